@@ -1,0 +1,29 @@
+"""One error hierarchy for the whole stack.
+
+The command line turns a :class:`BadInput` into one line on stderr and exit code 2,
+and any other :class:`SimError` into exit code 1.
+"""
+
+
+class SimError(Exception):
+    """Base class of every error raised on purpose by sim."""
+
+
+class BadInput(SimError):
+    """The user asked for something invalid: a scenario, an option, a basis."""
+
+
+class ScenarioError(BadInput):
+    """A scenario name or file that cannot be used, with the reason."""
+
+
+class BasisError(BadInput):
+    """A basis that cannot parametrise the input (wrong shape, rank-deficient, bad parameter)."""
+
+
+class NotAvailable(BadInput):
+    """A feature that exists in the interface but is not built yet."""
+
+
+class InfeasiblePlan(SimError):
+    """The pattern generator found no plan satisfying its constraints."""
