@@ -1,0 +1,154 @@
+"""Command line: ``python -m sim run|bench|replay``.
+
+Exit codes: 0 completed; 1 the robot fell or the run failed; 2 bad input (one line on
+stderr, no traceback).
+"""
+
+import argparse
+import sys
+from pathlib import Path
+
+from sim.errors import BadInput, SimError
+from sim.mpc.basis_choice import AXES, FAMILIES, BasisChoice, load_user_matrix
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="python -m sim",
+        description="Humanoid walking with a basis-function linear MPC.",
+    )
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    run = commands.add_parser("run", help="run a scenario headless and write its outputs")
+    run.add_argument(
+        "scenario", help="a name in scenarios/ (forward, sidewalk, turn, stand) or a .toml path"
+    )
+    run.add_argument(
+        "--basis",
+        default="pulse",
+        help=f"{' | '.join(FAMILIES)}, or a .npy/.txt/.csv file holding your own N_c x n matrix Φ",
+    )
+    run.add_argument(
+        "--basis-axes",
+        default="x,yaw",
+        help=f"comma-separated input channels that get the basis, of {','.join(AXES)} "
+        "(default x,yaw; the others stay pulse)",
+    )
+    run.add_argument("--laguerre-a", type=float, default=0.3, help="Laguerre pole a in [0, 1)")
+    run.add_argument("--laguerre-n", type=int, default=10, help="number of Laguerre functions N")
+    run.add_argument(
+        "--haar-keep",
+        type=int,
+        default=None,
+        help="Haar coefficients kept on every basis channel (default 13 on x/y, 14 on yaw)",
+    )
+    run.add_argument(
+        "--model",
+        default=None,
+        help="lipm (the LIPM itself) or full (the humanoid in MuJoCo); default: full where the "
+        "robot can run the scenario (stand), lipm for walking until full-body walking lands",
+    )
+    run.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help="rerun recording (default recordings/<scenario>-<basis>.rrd)",
+    )
+    run.add_argument("--no-record", action="store_true", help="write no rerun recording")
+    run.add_argument("--summary", type=Path, default=None, help="write the summary JSON here")
+    run.add_argument("--trajectory", type=Path, default=None, help="write the trajectory NPZ here")
+    run.add_argument("--seed", type=int, default=0, help="random seed")
+
+    bench = commands.add_parser(
+        "bench", help="the paper's Tables 1-4 and the horizon scaling, measured here"
+    )
+    bench.add_argument("--model", default="lipm", help="lipm or full")
+    bench.add_argument("--json", type=Path, default=None, help="write the rows as JSON")
+    bench.add_argument("--markdown", type=Path, default=None, help="write the tables as markdown")
+    bench.add_argument(
+        "--quick", action="store_true", help="a few repeats only (checks the structure)"
+    )
+
+    replay = commands.add_parser(
+        "replay", help="open a recording (or summarise it without a display)"
+    )
+    replay.add_argument("file", type=Path, help="a .rrd file")
+    return parser
+
+
+def _basis_choice(args: argparse.Namespace) -> BasisChoice:
+    axes = tuple(a.strip() for a in args.basis_axes.split(",") if a.strip())
+    unknown = set(axes) - set(AXES)
+    if unknown or not axes:
+        raise BadInput(
+            f"--basis-axes: unknown channel(s) {sorted(unknown)}; choose from {','.join(AXES)}"
+        )
+    keep = BasisChoice().haar_keep
+    if args.haar_keep is not None:
+        keep = tuple((axis, args.haar_keep) for axis in AXES)
+    if args.basis in FAMILIES:
+        return BasisChoice(args.basis, axes, args.laguerre_a, args.laguerre_n, keep)
+    path = Path(args.basis)
+    if path.suffix in (".npy", ".txt", ".csv") and path.is_file():
+        return BasisChoice("user", axes, user_matrix=load_user_matrix(str(path)))
+    raise BadInput(
+        f"--basis {args.basis!r}: choose from {', '.join(FAMILIES)} or give an existing "
+        ".npy/.txt/.csv file with your own matrix"
+    )
+
+
+def _run(args: argparse.Namespace) -> int:
+    from sim.run import RunOptions, execute, print_summary
+
+    options = RunOptions(
+        scenario=args.scenario,
+        basis=_basis_choice(args),
+        model=args.model,
+        out=args.out,
+        summary=args.summary,
+        trajectory=args.trajectory,
+        record=not args.no_record,
+        seed=args.seed,
+    )
+    result, summary = execute(options)
+    print_summary(summary)
+    return 1 if result.fell or result.end != "completed" else 0
+
+
+def _bench(args: argparse.Namespace) -> int:
+    try:
+        from sim import bench
+    except ImportError:
+        from sim.errors import NotAvailable
+
+        raise NotAvailable("the benchmark is not built yet") from None
+    return bench.main(
+        model=args.model, json_path=args.json, markdown_path=args.markdown, quick=args.quick
+    )
+
+
+def _replay(args: argparse.Namespace) -> int:
+    from sim import record
+
+    return record.replay(args.file)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; returns the exit code."""
+    args = _parser().parse_args(argv)
+    handlers = {"run": _run, "bench": _bench, "replay": _replay}
+    try:
+        return handlers[args.command](args)
+    except BadInput as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    except SimError as err:
+        print(f"run failed: {err}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

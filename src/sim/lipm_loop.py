@@ -1,0 +1,113 @@
+"""The paper's own simulation: the pattern generator's loop closed on the LIPM itself.
+
+Every T the generator plans from the LIPM's state; the first jerk of the plan is applied
+for T; the state is advanced exactly. The trajectory is logged at 1 kHz from the exact
+cubic CoM motion between samples.
+"""
+
+import time
+
+import numpy as np
+
+from sim.mpc.generator import Bases, PatternGenerator
+from sim.mpc.lipm import integrate
+from sim.mpc.steps import LEFT, SupportSchedule, count_steps
+from sim.results import RunResult
+from sim.scenario import Scenario
+
+LOG_PERIOD_S = 0.001
+
+
+def initial_footholds(schedule: SupportSchedule, stance_width_m: float) -> np.ndarray:
+    """Footholds (x, y, yaw) for a robot standing at the origin facing +x.
+
+    The future footholds get a nominal guess beside their predecessor; the generator
+    only uses it to start its first solve.
+    """
+    footholds = np.zeros((schedule.n_footholds, 3))
+    for i, side in enumerate(schedule.sides):
+        footholds[i, 1] = stance_width_m / 2.0 * (1.0 if side == LEFT else -1.0)
+    return footholds
+
+
+def command_over_horizon(scenario: Scenario, t_s: float, horizon: int) -> np.ndarray:
+    """The velocity reference the generator sees at t: today's command, held.
+
+    Like a joystick, the generator is not told the future command. Previewing the
+    scenario's stop made it slow down a step early (sidewalk: -12 % instead of +2 %).
+    """
+    return np.repeat(scenario.command_at([t_s]), horizon, axis=0)
+
+
+def simulate_lipm(scenario: Scenario, bases: Bases, basis_label: str = "") -> RunResult:
+    """Run a scenario on the LIPM.
+
+    Args:
+        scenario: the command and the generator's parameters.
+        bases: Φ for the x, y and yaw jerks.
+        basis_label: name for the summary.
+    """
+    config = scenario.config
+    period = config.period_s
+    n_steps = count_steps(config.timing, scenario.walking_until_s)
+    schedule = SupportSchedule(config.timing, n_steps, period, config.horizon)
+    generator = PatternGenerator(config, bases, schedule)
+    footholds = initial_footholds(schedule, config.hull.stance_width_m)
+    com = np.zeros((3, 2))
+    yaw = np.zeros(3)
+    n_samples = int(round(scenario.duration_s / period))
+    per_sample = int(round(period / LOG_PERIOD_S))
+    taus = np.arange(per_sample) * LOG_PERIOD_S
+    n_log = n_samples * per_sample
+    log_com = np.empty((n_log, 3, 2))
+    log_yaw = np.empty((n_log, 3))
+    log_zmp_ref = np.empty((n_log, 2))
+    plans = []
+    start = time.perf_counter()
+    for k in range(n_samples):
+        velocity_ref = command_over_horizon(scenario, k * period, config.horizon)
+        plan = generator.solve(k, com, yaw, footholds, velocity_ref)
+        plans.append(plan)
+        footholds = plan.footholds
+        rows = slice(k * per_sample, (k + 1) * per_sample)
+        log_com[rows] = integrate(com, plan.com_jerk[0], taus)
+        log_yaw[rows] = integrate(yaw, plan.yaw.jerk[0], taus)
+        # the plan's CoP reference between samples: linear between its sampled CoPs
+        zmp_now = com[0] - config.com_height_m / 9.81 * com[2]
+        log_zmp_ref[rows] = zmp_now + np.outer(taus / period, plan.zmp[0] - zmp_now)
+        com = integrate(com, plan.com_jerk[0], [period])[0]
+        yaw = integrate(yaw, plan.yaw.jerk[0], [period])[0]
+    wall = time.perf_counter() - start
+
+    t = np.arange(n_log) * LOG_PERIOD_S
+    h = config.com_height_m
+    com_pos = np.column_stack([log_com[:, 0, 0], log_com[:, 0, 1], np.full(n_log, h)])
+    zmp = log_com[:, 0, :] - h / 9.81 * log_com[:, 2, :]
+    contact = np.array([schedule.in_contact(ti) for ti in t])
+    landed = schedule.land_times_s <= scenario.duration_s + 1e-9
+    footsteps = np.column_stack([schedule.land_times_s, footholds])[landed]
+    trajectory = {
+        "t": t,
+        "com": com_pos,
+        "com_ref": com_pos.copy(),
+        "com_vel": np.column_stack([log_com[:, 1, 0], log_com[:, 1, 1], np.zeros(n_log)]),
+        "zmp": zmp,
+        "zmp_ref": log_zmp_ref,
+        "waist_yaw": log_yaw[:, 0],
+        "footsteps": footsteps,
+        "footstep_side": schedule.sides[landed],
+        "contact": contact,
+    }
+    return RunResult(
+        scenario=scenario,
+        basis=basis_label,
+        model="lipm",
+        fell=False,
+        end="completed",
+        sim_time_s=n_samples * period,
+        wall_time_s=wall,
+        trajectory=trajectory,
+        plans=plans,
+        schedule=schedule,
+        bases=bases,
+    )

@@ -1,0 +1,161 @@
+"""One run: load the scenario, build the bases, run the model, write what it produced."""
+
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+from sim import scenario as scenarios
+from sim.errors import BadInput, NotAvailable
+from sim.lipm_loop import simulate_lipm
+from sim.mpc.basis_choice import BasisChoice
+from sim.results import RunResult, summarise, write_summary, write_trajectory
+
+REPO_ROOT = Path(__file__).resolve().parents[2]
+MODELS = ("lipm", "full")
+
+
+def default_model(scenario: scenarios.Scenario) -> str:
+    """The full robot where it can run the scenario, the LIPM otherwise.
+
+    Full-body walking is not built yet, so a walking scenario runs on the LIPM by default.
+    """
+    return "lipm" if scenario.walking_until_s > 0.0 else "full"
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    """What the user asked for on the command line.
+
+    Attributes:
+        scenario: a scenario name or a path to a TOML file.
+        basis: the basis choice.
+        model: ``lipm`` (the LIPM itself), ``full`` (the humanoid in MuJoCo), or None for
+            :func:`default_model`.
+        out: the rerun recording to write; None for ``recordings/<scenario>-<basis>.rrd``.
+        summary: where to write the summary JSON, if anywhere.
+        trajectory: where to write the trajectory NPZ, if anywhere.
+        record: write a rerun recording at all.
+        seed: random seed (noise, pushes); runs are deterministic for a seed.
+    """
+
+    scenario: str
+    basis: BasisChoice
+    model: str | None = None
+    out: Path | None = None
+    summary: Path | None = None
+    trajectory: Path | None = None
+    record: bool = True
+    seed: int = 0
+
+
+def check_writable(path: Path) -> None:
+    """Fail before simulating if an output file cannot be written."""
+    parent = path.parent if str(path.parent) else Path(".")
+    if path.is_dir():
+        raise BadInput(f"output path {str(path)!r} is a directory")
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+        probe = parent / f".{path.name}.probe"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as err:
+        raise BadInput(f"cannot write {str(path)!r}: {err.strerror or err}") from None
+
+
+def execute(options: RunOptions) -> tuple[RunResult, dict]:
+    """Validate everything, run, and write the outputs; returns the result and summary."""
+    if options.model is not None and options.model not in MODELS:
+        raise BadInput(f"unknown model {options.model!r}; choose from {', '.join(MODELS)}")
+    scenario = scenarios.load(options.scenario)
+    model = options.model or default_model(scenario)
+    bases = options.basis.build(scenario.config.horizon)
+    out = options.out
+    if options.record and out is None:
+        out = REPO_ROOT / "recordings" / f"{scenario.name}-{options.basis.label}.rrd"
+    for path in (out if options.record else None, options.summary, options.trajectory):
+        if path is not None:
+            check_writable(Path(path))
+
+    if model == "lipm":
+        result = simulate_lipm(scenario, bases, options.basis.label)
+    else:
+        result = _run_full(scenario, bases, options)
+
+    summary = summarise(result)
+    if options.summary is not None:
+        write_summary(summary, options.summary)
+    if options.trajectory is not None:
+        write_trajectory(result, options.trajectory)
+    if options.record:
+        from sim import record
+
+        record.write_recording(result, Path(out))
+        summary["recording"] = str(out)
+    return result, summary
+
+
+def _run_full(scenario, bases, options: RunOptions) -> RunResult:
+    if scenario.walking_until_s > 0.0:
+        raise NotAvailable(
+            f"scenario {scenario.name!r} walks, and full-body walking in MuJoCo is not built "
+            "yet; run it on the LIPM with --model lipm"
+        )
+    from sim.stand import run_stand
+
+    stand = run_stand(scenario.duration_s)
+    return RunResult(
+        scenario=scenario,
+        basis=options.basis.label,
+        model="full",
+        fell=stand.fell,
+        end="fell" if stand.fell else "completed",
+        sim_time_s=stand.sim_time_s,
+        wall_time_s=stand.wall_time_s,
+        trajectory=stand.trajectory,
+        bases=bases,
+        extra={
+            "max_tilt_deg": stand.max_tilt_deg,
+            "force_sum_error_pct": stand.force_sum_error_pct,
+            "zmp_margin_m": stand.cop_margin_m,
+            "foot_cop_margin_m": stand.foot_cop_margin_m,
+        },
+    )
+
+
+def print_summary(summary: dict, stream=sys.stdout) -> None:
+    """A few human lines about a run."""
+    mpc = summary["mpc"]
+    err = summary["velocity_error_pct"]
+    labels = ("v_x", "v_y", "ω_z")
+    errors = ", ".join(
+        f"{lab} {e:+.1f} %" for lab, e in zip(labels, err, strict=True) if e is not None
+    )
+    print(
+        f"{summary['scenario']} [{summary['model']}, {summary['basis']}]: "
+        f"{summary['end']} after {summary['sim_time_s']:.1f} s simulated "
+        f"({summary['realtime_factor']:.1f}x real time)",
+        file=stream,
+    )
+    if errors:
+        print(
+            f"  velocity error over {summary['velocity_window_s'][0]:g}-"
+            f"{summary['velocity_window_s'][1]:g} s: {errors}",
+            file=stream,
+        )
+    if mpc["solves"]:
+        solve = mpc["solve_ms"]
+        print(
+            f"  MPC: {mpc['solves']} solves, {mpc['infeasible']} infeasible, inputs "
+            f"{mpc['inputs']}, cycle {solve['median']:.2f} ms median / {solve['p90']:.2f} p90",
+            file=stream,
+        )
+    if "max_tilt_deg" in summary:
+        print(
+            f"  standing: max tilt {summary['max_tilt_deg']:.2f} deg, contact forces vs m g "
+            f"{summary['force_sum_error_pct']:.3f} %, ZMP {summary['zmp_margin_m'] * 1e3:.0f} mm "
+            "inside the support polygon",
+            file=stream,
+        )
+    for key in ("recording",):
+        if key in summary:
+            print(f"  {key}: {summary[key]}", file=stream)

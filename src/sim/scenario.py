@@ -1,0 +1,240 @@
+"""Scenarios: a velocity command over time and the parameters of a run, from TOML.
+
+A scenario file looks like::
+
+    description = "Walk forward at 0.2 m/s for 4 s, then stop in double support."
+    duration_s = 6.0
+
+    [[command]]            # piecewise constant; zero outside the segments
+    start_s = 0.0
+    end_s = 4.0
+    velocity = [0.2, 0.0, 0.0]   # v_x [m/s], v_y [m/s], ω_z [rad/s], robot heading frame
+
+    [gait]                 # optional: any field of GaitTiming
+    [hull]                 # optional: any field of FootHull
+    [polygon]              # optional: any field of SupportPolygon
+    [weights]              # optional: any field of MpcWeights
+
+Everything is validated before anything runs; every problem is a ScenarioError that
+says what to change.
+"""
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from sim.errors import ScenarioError
+from sim.mpc.constraints import FootHull, SupportPolygon
+from sim.mpc.generator import GeneratorConfig, MpcWeights
+from sim.mpc.steps import GaitTiming
+
+SCENARIO_DIR = Path(__file__).resolve().parents[2] / "scenarios"
+_TABLES = {"gait": GaitTiming, "hull": FootHull, "polygon": SupportPolygon, "weights": MpcWeights}
+_TOP_KEYS = {"description", "duration_s", "command", *_TABLES}
+
+
+@dataclass(frozen=True)
+class CommandSegment:
+    """A constant velocity command over [start_s, end_s).
+
+    Attributes:
+        start_s: start time [s].
+        end_s: end time [s].
+        velocity: (v_x [m/s], v_y [m/s], ω_z [rad/s]) in the robot's heading frame.
+    """
+
+    start_s: float
+    end_s: float
+    velocity: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario.
+
+    Attributes:
+        name: the file's stem.
+        description: one line for humans.
+        duration_s: simulated time [s].
+        commands: the velocity command's segments, in time order.
+        config: the pattern generator's parameters, defaults overridden by the file.
+    """
+
+    name: str
+    description: str
+    duration_s: float
+    commands: tuple[CommandSegment, ...]
+    config: GeneratorConfig
+
+    @property
+    def walking_until_s(self) -> float:
+        """End of the last non-zero command segment (0 if it never walks) [s]."""
+        ends = [s.end_s for s in self.commands if any(v != 0.0 for v in s.velocity)]
+        return max(ends, default=0.0)
+
+    def command_at(self, times_s: np.ndarray) -> np.ndarray:
+        """The command at each time, (len(times), 3)."""
+        times_s = np.asarray(times_s, dtype=float)
+        out = np.zeros((times_s.size, 3))
+        for seg in self.commands:
+            active = (times_s >= seg.start_s - 1e-9) & (times_s < seg.end_s - 1e-9)
+            out[active] = seg.velocity
+        return out
+
+
+def available() -> list[str]:
+    """Names of the scenarios shipped in ``scenarios/``."""
+    return sorted(p.stem for p in SCENARIO_DIR.glob("*.toml"))
+
+
+def load(name_or_path: str) -> Scenario:
+    """Load a scenario by name (``forward``) or by path to a TOML file."""
+    path = Path(name_or_path)
+    if path.suffix != ".toml":
+        path = SCENARIO_DIR / f"{name_or_path}.toml"
+        if not path.is_file():
+            raise ScenarioError(
+                f"unknown scenario {name_or_path!r}; available: {', '.join(available())} "
+                "(or give a path to a .toml file)"
+            )
+    if not path.is_file():
+        raise ScenarioError(f"scenario file {str(path)!r} does not exist")
+    try:
+        data = tomllib.loads(path.read_text())
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
+        raise ScenarioError(f"{path}: not valid TOML: {err}") from None
+    return parse(data, name=path.stem, source=str(path))
+
+
+def parse(data: dict, name: str, source: str = "<scenario>") -> Scenario:
+    """Validate a scenario's TOML content."""
+    unknown = set(data) - _TOP_KEYS
+    if unknown:
+        raise ScenarioError(
+            f"{source}: unknown key(s) {sorted(unknown)}; allowed: {sorted(_TOP_KEYS)}"
+        )
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        raise ScenarioError(f"{source}: description must be a string")
+    if "duration_s" not in data:
+        raise ScenarioError(f"{source}: missing key 'duration_s' (simulated time in seconds)")
+    duration = _positive(data["duration_s"], f"{source}: duration_s")
+    commands = tuple(
+        _segment(seg, f"{source}: command[{i}]")
+        for i, seg in enumerate(_list_of_tables(data.get("command", []), f"{source}: command"))
+    )
+    overrides = {
+        key: _dataclass_from(cls, data.get(key, {}), f"{source}: [{key}]")
+        for key, cls in _TABLES.items()
+    }
+    config = GeneratorConfig(
+        timing=overrides["gait"],
+        hull=overrides["hull"],
+        polygon=overrides["polygon"],
+        weights=overrides["weights"],
+    )
+    scenario = Scenario(name, description, duration, commands, config)
+    _check_feasible(scenario, source)
+    return scenario
+
+
+def velocity_limits(config: GeneratorConfig) -> tuple[float, float, float]:
+    """Largest |v_x|, |v_y|, |ω_z| the gait and the foot hull allow at steady state."""
+    step_s = config.timing.step_s
+    hull = config.hull
+    vx = min(hull.forward_max_m, -hull.forward_min_m) / step_s
+    # sidewalking: both feet advance by (width_max - width_min) every two steps
+    vy = (hull.width_max_m - hull.width_min_m) / (2.0 * step_s)
+    wz = hull.max_step_yaw_rad / step_s
+    return vx, vy, wz
+
+
+def _check_feasible(scenario: Scenario, source: str) -> None:
+    limits = velocity_limits(scenario.config)
+    names = ("v_x", "v_y", "ω_z")
+    units = ("m/s", "m/s", "rad/s")
+    for seg in scenario.commands:
+        for value, limit, label, unit in zip(seg.velocity, limits, names, units, strict=True):
+            if abs(value) > limit + 1e-12:
+                raise ScenarioError(
+                    f"{source}: {label} = {value:g} {unit} is beyond what the gait allows "
+                    f"(|{label}| <= {limit:.3f} {unit} with {scenario.config.timing.step_s:g} s "
+                    "steps and this foot hull); lower it or widen [hull]"
+                )
+    if scenario.config.timing.first_swing not in ("left", "right"):
+        raise ScenarioError(f"{source}: [gait] first_swing must be 'left' or 'right'")
+    timing = scenario.config.timing
+    for name in ("single_support_s", "double_support_s", "initial_double_support_s"):
+        value = getattr(timing, name)
+        steps = value / scenario.config.period_s
+        if value <= 0 or abs(steps - round(steps)) > 1e-9:
+            raise ScenarioError(
+                f"{source}: [gait] {name} = {value:g} must be a positive multiple of the "
+                f"{scenario.config.period_s:g} s MPC period"
+            )
+
+
+def _positive(value, label: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ScenarioError(f"{label} must be a number, got {type(value).__name__}")
+    value = float(value)
+    if not math.isfinite(value) or value <= 0.0:
+        raise ScenarioError(f"{label} must be a positive finite number, got {value}")
+    return value
+
+
+def _list_of_tables(value, label: str) -> list[dict]:
+    if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
+        raise ScenarioError(f"{label} must be an array of tables ([[command]])")
+    return value
+
+
+def _segment(seg: dict, label: str) -> CommandSegment:
+    allowed = {"start_s", "end_s", "velocity"}
+    if set(seg) - allowed:
+        raise ScenarioError(f"{label}: unknown key(s) {sorted(set(seg) - allowed)}")
+    missing = allowed - set(seg)
+    if missing:
+        raise ScenarioError(f"{label}: missing key(s) {sorted(missing)}")
+    start = _finite(seg["start_s"], f"{label}.start_s")
+    end = _finite(seg["end_s"], f"{label}.end_s")
+    if start < 0 or end <= start:
+        raise ScenarioError(f"{label}: needs 0 <= start_s < end_s, got {start} .. {end}")
+    vel = seg["velocity"]
+    if not (isinstance(vel, list) and len(vel) == 3):
+        raise ScenarioError(f"{label}.velocity must be [v_x, v_y, ω_z], got {vel!r}")
+    return CommandSegment(start, end, tuple(_finite(v, f"{label}.velocity") for v in vel))
+
+
+def _finite(value, label: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ScenarioError(f"{label} must be a number, got {value!r}")
+    if not math.isfinite(value):
+        raise ScenarioError(f"{label} must be finite, got {value}")
+    return float(value)
+
+
+def _dataclass_from(cls, table, label: str):
+    if not isinstance(table, dict):
+        raise ScenarioError(f"{label} must be a table")
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    unknown = set(table) - set(fields)
+    if unknown:
+        raise ScenarioError(f"{label}: unknown key(s) {sorted(unknown)}; allowed: {sorted(fields)}")
+    values = {}
+    for key, value in table.items():
+        default = getattr(cls(), key)
+        if isinstance(default, str):
+            if not isinstance(value, str):
+                raise ScenarioError(f"{label}.{key} must be a string, got {value!r}")
+            values[key] = value
+        else:
+            number = _finite(value, f"{label}.{key}")
+            if key.endswith("_s") and number < 0:
+                raise ScenarioError(f"{label}.{key} must not be negative, got {number}")
+            values[key] = number
+    return cls(**values)

@@ -1,0 +1,100 @@
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+
+def sim(*args, cwd=None):
+    return subprocess.run(
+        [sys.executable, "-m", "sim", *args], capture_output=True, text=True, cwd=cwd, timeout=120
+    )
+
+
+def test_lipm_run_writes_the_summary_and_trajectory_of_design_md(tmp_path):
+    summary_path, traj_path = tmp_path / "s.json", tmp_path / "t.npz"
+    done = sim(
+        "run",
+        "forward",
+        "--model",
+        "lipm",
+        "--no-record",
+        "--summary",
+        str(summary_path),
+        "--trajectory",
+        str(traj_path),
+    )
+    assert done.returncode == 0, done.stderr
+    assert "velocity error" in done.stdout
+    summary = json.loads(summary_path.read_text())
+    for key in (
+        "scenario",
+        "basis",
+        "model",
+        "fell",
+        "sim_time_s",
+        "wall_time_s",
+        "realtime_factor",
+        "velocity_ref",
+        "velocity_mean",
+        "velocity_error_pct",
+        "velocity_error_pct_whole",
+        "mpc",
+        "ik",
+    ):
+        assert key in summary
+    assert summary["mpc"]["solves"] == 60 and summary["fell"] is False
+    assert set(summary["mpc"]["solve_ms"]) == {"median", "p90", "max"}
+    traj = np.load(traj_path)
+    n = traj["t"].shape[0]
+    assert traj["com"].shape == (n, 3) and traj["zmp"].shape == (n, 2)
+    assert traj["zmp_ref"].shape == (n, 2) and traj["contact"].shape == (n, 2)
+    assert traj["footsteps"].shape[1] == 4
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (("run", "moonwalk"), "unknown scenario"),
+        (("run", "forward", "--basis", "foo"), "--basis"),
+        (("run", "forward", "--basis", "laguerre", "--laguerre-a", "1.2"), "pole"),
+        (("run", "forward", "--basis", "laguerre", "--laguerre-n", "40"), "Laguerre N"),
+        (("run", "forward", "--basis-axes", "z"), "basis-axes"),
+        (("run", "forward", "--model", "quantum"), "unknown model"),
+        (("run", "forward", "--model", "full"), "not built yet"),
+        (("run", "forward", "--summary", "/proc/forbidden/s.json"), "cannot write"),
+    ],
+)
+def test_bad_input_exits_2_with_one_line_and_no_traceback(args, message):
+    done = sim(*args, "--no-record") if "--summary" not in args else sim(*args, "--no-record")
+    assert done.returncode == 2, (done.stdout, done.stderr)
+    assert message in done.stderr
+    assert "Traceback" not in done.stderr
+
+
+def test_a_user_basis_from_a_file(tmp_path):
+    rng = np.random.default_rng(3)
+    phi = np.linalg.qr(rng.normal(size=(16, 12)))[0]
+    np.save(tmp_path / "phi.npy", phi)
+    done = sim(
+        "run",
+        "forward",
+        "--basis",
+        str(tmp_path / "phi.npy"),
+        "--no-record",
+        "--summary",
+        str(tmp_path / "s.json"),
+    )
+    assert done.returncode == 0, done.stderr
+    assert json.loads((tmp_path / "s.json").read_text())["mpc"]["inputs"]["x"] == 12
+    np.save(tmp_path / "bad.npy", np.ones((16, 3)))
+    done = sim("run", "forward", "--basis", str(tmp_path / "bad.npy"), "--no-record")
+    assert done.returncode == 2 and "rank" in done.stderr
+
+
+def test_help_lists_the_commands():
+    done = sim("--help")
+    assert done.returncode == 0
+    for command in ("run", "bench", "replay"):
+        assert command in done.stdout

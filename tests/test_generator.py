@@ -1,0 +1,121 @@
+import dataclasses
+from functools import cache
+
+import numpy as np
+import pytest
+
+from sim import scenario as scenarios
+from sim.lipm_loop import simulate_lipm
+from sim.mpc.basis import laguerre, pulse
+from sim.mpc.basis_choice import BasisChoice
+from sim.mpc.constraints import SupportPolygon
+from sim.mpc.generator import Bases
+from sim.results import summarise
+
+SCENARIOS = ("forward", "sidewalk", "turn")
+FAMILIES = ("pulse", "haar", "laguerre")
+TOL = 1e-6
+
+
+@cache
+def run(name: str, family: str):
+    scenario = scenarios.load(name)
+    result = simulate_lipm(scenario, BasisChoice(family).build(16), family)
+    return result, summarise(result)
+
+
+def rotation(yaw):
+    return np.array([[np.cos(yaw), -np.sin(yaw)], [np.sin(yaw), np.cos(yaw)]])
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+@pytest.mark.parametrize("family", FAMILIES)
+def test_every_plan_keeps_its_cop_in_the_support_polygon(name, family):
+    result, _ = run(name, family)
+    hx, hy = result.scenario.config.polygon.half_extents_m
+    for plan in result.plans:
+        layout = result.schedule.layout(plan.k)
+        feet = plan.footholds[layout.footholds]
+        centre = layout.weights @ feet[:, :2]
+        yaw = layout.weights @ feet[:, 2]
+        for i in range(len(yaw)):
+            local = rotation(yaw[i]).T @ (plan.zmp[i] - centre[i])
+            assert abs(local[0]) <= hx + TOL and abs(local[1]) <= hy + TOL, (plan.k, i, local)
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+@pytest.mark.parametrize("family", FAMILIES)
+def test_every_foothold_lands_inside_the_kinematic_hull(name, family):
+    result, _ = run(name, family)
+    hull = result.scenario.config.hull
+    schedule = result.schedule
+    last = schedule.n_footholds - 1
+    for plan in result.plans:
+        layout = schedule.layout(plan.k)
+        for i in layout.footholds[layout.free]:
+            p = schedule.predecessor(int(i))
+            local = rotation(plan.footholds[p, 2]).T @ (
+                plan.footholds[i, :2] - plan.footholds[p, :2]
+            )
+            lo, hi = hull.bounds(int(schedule.sides[i]), closing=i == last)
+            assert np.all(local >= lo - TOL) and np.all(local <= hi + TOL), (plan.k, i, local)
+            step_yaw = plan.footholds[i, 2] - plan.footholds[p, 2]
+            assert abs(step_yaw) <= hull.max_step_yaw_rad + TOL
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+@pytest.mark.parametrize("family", FAMILIES)
+def test_walks_at_the_commanded_velocity_and_comes_to_rest(name, family):
+    result, summary = run(name, family)
+    assert summary["mpc"]["infeasible"] == 0
+    errors = [e for e in summary["velocity_error_pct"] if e is not None]
+    assert errors, "the scenario commands a velocity"
+    for error in errors:
+        assert abs(error) < 10.0, summary["velocity_error_pct"]
+    if name == "turn":
+        assert summary["velocity_error_pct"][2] is not None
+    # at rest in double support at the end
+    assert summary["final_com_speed_m_s"] < 0.01
+    assert result.trajectory["contact"][-1].tolist() == [True, True]
+    com = result.trajectory["com"][-1, :2]
+    feet = result.trajectory["footsteps"][-2:, 1:3]
+    assert np.linalg.norm(com - feet.mean(axis=0)) < 0.03
+
+
+def test_footholds_alternate_sides_and_follow_the_turn():
+    result, _ = run("turn", "pulse")
+    steps = result.trajectory["footsteps"]  # t_land, x, y, yaw
+    sides = result.trajectory["footstep_side"]
+    assert np.all(sides[1:] != sides[:-1])
+    yaws = steps[:, 3]
+    assert np.all(np.diff(yaws) >= -1e-9) and yaws[-1] > 0.5  # 0.2 rad/s for 4 s
+    # each foot lies on its own side of the one before it, in that foot's frame
+    for prev, cur, side in zip(steps[1:-1], steps[2:], sides[2:], strict=True):
+        lateral = (rotation(prev[3]).T @ (cur[1:3] - prev[1:3]))[1]
+        assert lateral > 0 if side == 0 else lateral < 0
+
+
+def test_laguerre_with_zero_pole_and_n_equal_horizon_plans_like_pulse():
+    scenario = scenarios.load("turn")
+    as_pulse = Bases(pulse(16), pulse(16), pulse(16))
+    as_laguerre = Bases(laguerre(16, 0.0, 16), laguerre(16, 0.0, 16), laguerre(16, 0.0, 16))
+    a = simulate_lipm(scenario, as_pulse)
+    b = simulate_lipm(scenario, as_laguerre)
+    for pa, pb in zip(a.plans, b.plans, strict=True):
+        assert np.max(np.abs(pa.com_jerk - pb.com_jerk)) < 1e-9
+        assert np.max(np.abs(pa.footholds - pb.footholds)) < 1e-9
+    assert np.max(np.abs(a.trajectory["com"] - b.trajectory["com"])) < 1e-9
+
+
+def test_an_impossible_support_polygon_is_counted_as_infeasible_not_a_crash():
+    scenario = scenarios.load("forward")
+    tiny = SupportPolygon(sole_length_m=0.02, sole_width_m=0.02, margin_m=0.0)
+    narrow_hull = dataclasses.replace(scenario.config.hull, forward_max_m=0.01, forward_min_m=-0.01)
+    scenario = dataclasses.replace(
+        scenario, config=dataclasses.replace(scenario.config, polygon=tiny, hull=narrow_hull)
+    )
+    result = simulate_lipm(scenario, BasisChoice("pulse").build(16))
+    summary = summarise(result)
+    assert summary["mpc"]["solves"] == 60
+    assert summary["mpc"]["infeasible"] > 0
+    assert np.all(np.isfinite(result.trajectory["com"]))
