@@ -1,0 +1,313 @@
+"""Generate Talos' MuJoCo model from example-robot-data's URDF.
+
+Run ``python robots/talos/build.py`` to regenerate ``talos.xml`` (the robot) and
+``scene.xml`` (the robot on a floor, with a light and the physics options) beside this file.
+The output depends only on the URDF and the parameters below: running it twice gives the same
+bytes, and no absolute path is written. The meshes stay in the installed example-robot-data;
+the files name them relative to its ``robots`` directory (``talos_data/meshes/...``), and the
+loader (:class:`sim.physics.Physics`) gives MuJoCo that directory as ``meshdir`` at load time.
+
+What the model adds to the URDF:
+
+- a free joint on ``base_link`` (MuJoCo's URDF import would otherwise fuse the joint-less
+  root link, 13.5 kg, into the world);
+- joint-position actuators (kp, kv) whose torques are capped by the URDF effort limits, and
+  joint armature;
+- a box under each sole matching the flat patch of the ankle mesh (0.208 x 0.124 m), the only
+  geometry that touches the floor while standing; the other collision meshes only collide with
+  the floor (so a fallen robot lands on it) and never with each other (self-collisions would
+  fight the joint targets);
+- force/torque sensors at the soles, an IMU (gyro, accelerometer, orientation) on the base.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from sim.robot import LEFT_SOLE_FRAME, RIGHT_SOLE_FRAME, ROOT_JOINT, mesh_dir, urdf_path
+
+HERE = Path(__file__).resolve().parent
+PACKAGE_PREFIX = "package://example-robot-data/robots/"
+
+#: contype / conaffinity bits: the floor (in scene.xml) has contype 1, conaffinity 1 | 2.
+SOLE_CONTYPE = 1
+BODY_CONTYPE = 2
+FLOOR_CONAFFINITY = SOLE_CONTYPE | BODY_CONTYPE
+
+FEET = {
+    "left": ("leg_left_6_link", LEFT_SOLE_FRAME),
+    "right": ("leg_right_6_link", RIGHT_SOLE_FRAME),
+}
+ANKLE_MESH = "ankle_X_collision.stl"
+
+
+@dataclass(frozen=True)
+class ModelParams:
+    """Parameters of the generated model.
+
+    Attributes:
+        kp_nm_per_rad: position gain of every joint actuator (1e4 holds half-sitting; 1e3
+            falls).
+        kv_nms_per_rad: velocity gain of every joint actuator.
+        armature_kg_m2: reflected rotor inertia added to every joint.
+        sole_thickness_m: thickness of the sole boxes (their bottom is the sole plane).
+        sole_patch_tolerance_m: vertices of the ankle mesh this close to its lowest point form
+            the flat sole patch.
+        friction: sliding friction coefficient of the soles (the floor uses the same).
+        timestep_s: physics timestep (1 kHz control ticks take 1 ms / timestep_s steps).
+    """
+
+    kp_nm_per_rad: float = 1.0e4
+    kv_nms_per_rad: float = 1.0e2
+    armature_kg_m2: float = 0.1
+    sole_thickness_m: float = 0.01
+    sole_patch_tolerance_m: float = 0.003
+    friction: float = 1.0
+    timestep_s: float = 0.0005
+
+
+def urdf_for_mujoco(path: Path) -> str:
+    """The URDF as text MuJoCo can import: relative mesh paths, visual geoms kept.
+
+    The ``<robot>`` tag carries namespace declarations, so it is edited as XML, not as text.
+    """
+    root = ET.parse(path).getroot()
+    for mesh in root.iter("mesh"):
+        mesh.set("filename", mesh.get("filename").removeprefix(PACKAGE_PREFIX))
+    extension = ET.SubElement(root, "mujoco")
+    ET.SubElement(extension, "compiler", discardvisual="false", strippath="false")
+    return ET.tostring(root, encoding="unicode")
+
+
+def sole_patch(spec: mujoco.MjSpec, ankle_body: str, tolerance_m: float) -> np.ndarray:
+    """Bounds of the flat bottom of the ankle's collision mesh, in the ankle frame.
+
+    Args:
+        spec: the imported robot (its meshes already resolvable).
+        ankle_body: the body holding the foot (``leg_*_6_link``).
+        tolerance_m: vertices within this height of the lowest one belong to the patch.
+
+    Returns:
+        ``[[x_min, y_min, z_min], [x_max, y_max, z_max]]`` (m).
+    """
+    geom = next(
+        g for g in spec.body(ankle_body).geoms if spec.mesh(g.meshname).file.endswith(ANKLE_MESH)
+    )
+    probe = mujoco.MjSpec()
+    probe.meshdir = spec.meshdir
+    source = spec.mesh(geom.meshname)
+    probe.add_mesh(name="ankle", file=source.file, scale=source.scale)
+    probe.worldbody.add_geom(
+        type=mujoco.mjtGeom.mjGEOM_MESH, meshname="ankle", pos=geom.pos, quat=geom.quat
+    )
+    model = probe.compile()
+    rotation = np.zeros(9)
+    mujoco.mju_quat2Mat(rotation, model.geom_quat[0])
+    vertices = model.mesh_vert.reshape(-1, 3) @ rotation.reshape(3, 3).T + model.geom_pos[0]
+    bottom = vertices[vertices[:, 2] < vertices[:, 2].min() + tolerance_m]
+    return np.stack([bottom.min(axis=0), bottom.max(axis=0)])
+
+
+def add_sole(spec: mujoco.MjSpec, side: str, params: ModelParams) -> None:
+    """Replace the ankle's collision mesh by a sole box; add the F/T site on the sole frame.
+
+    The box spans the mesh's flat patch in x and y, and its bottom face is the URDF's sole
+    plane (the sole frame, 0.107 m under the ankle; the mesh's lowest point is 0.4 mm lower).
+    The site sits at the sole frame's origin, so the sensor frame is Pinocchio's sole frame.
+    """
+    ankle_body, sole_frame = FEET[side]
+    patch = sole_patch(spec, ankle_body, params.sole_patch_tolerance_m)
+    for geom in list(spec.body(ankle_body).geoms):
+        if geom.contype != 0 or geom.conaffinity != 0:
+            spec.delete(geom)
+    sole = spec.body(sole_frame)
+    half_x, half_y = np.round(0.5 * (patch[1, :2] - patch[0, :2]), 4)
+    centre_x, centre_y = np.round(0.5 * (patch[1, :2] + patch[0, :2]), 4)
+    half_z = 0.5 * params.sole_thickness_m
+    sole.add_geom(
+        name=f"{side}_sole_box",
+        default=spec.find_default("sole"),
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[half_x, half_y, half_z],
+        pos=[centre_x, centre_y, half_z],
+    )
+    sole.add_site(name=f"{side}_sole")
+    spec.add_sensor(
+        name=f"{side}_sole_force",
+        type=mujoco.mjtSensor.mjSENS_FORCE,
+        objtype=mujoco.mjtObj.mjOBJ_SITE,
+        objname=f"{side}_sole",
+    )
+    spec.add_sensor(
+        name=f"{side}_sole_torque",
+        type=mujoco.mjtSensor.mjSENS_TORQUE,
+        objtype=mujoco.mjtObj.mjOBJ_SITE,
+        objname=f"{side}_sole",
+    )
+
+
+def add_imu(spec: mujoco.MjSpec) -> None:
+    """An IMU on the base frame: gyro and accelerometer (base frame), orientation (world)."""
+    spec.body("base_link").add_site(name="imu")
+    site = mujoco.mjtObj.mjOBJ_SITE
+    spec.add_sensor(name="imu_gyro", type=mujoco.mjtSensor.mjSENS_GYRO, objtype=site, objname="imu")
+    spec.add_sensor(
+        name="imu_accelerometer",
+        type=mujoco.mjtSensor.mjSENS_ACCELEROMETER,
+        objtype=site,
+        objname="imu",
+    )
+    spec.add_sensor(
+        name="imu_orientation", type=mujoco.mjtSensor.mjSENS_FRAMEQUAT, objtype=site, objname="imu"
+    )
+
+
+def classify_geoms(spec: mujoco.MjSpec) -> None:
+    """Put URDF visual meshes in class ``visual`` and collision meshes in ``collision``."""
+    visual, collision = spec.find_default("visual"), spec.find_default("collision")
+    for geom in spec.geoms:
+        if geom.contype == 0 and geom.conaffinity == 0:
+            geom.classname, geom.group = visual, 2
+        else:
+            geom.classname, geom.group = collision, 3
+            geom.contype, geom.conaffinity = BODY_CONTYPE, 0
+            geom.rgba = [0.5, 0.5, 0.5, 1.0]
+        geom.density = 0.0
+
+
+def add_defaults(spec: mujoco.MjSpec, params: ModelParams) -> None:
+    """Default classes: joint armature; visual, collision and sole geoms."""
+    spec.default.joint.armature = params.armature_kg_m2
+    visual = spec.add_default("visual", spec.default)
+    visual.geom.contype, visual.geom.conaffinity, visual.geom.group = 0, 0, 2
+    visual.geom.density = 0.0
+    collision = spec.add_default("collision", spec.default)
+    collision.geom.contype, collision.geom.conaffinity, collision.geom.group = BODY_CONTYPE, 0, 3
+    collision.geom.density = 0.0
+    collision.geom.rgba = [0.5, 0.5, 0.5, 1.0]
+    sole = spec.add_default("sole", spec.default)
+    sole.geom.contype, sole.geom.conaffinity, sole.geom.group = SOLE_CONTYPE, 0, 3
+    sole.geom.friction = [params.friction, 0.005, 0.0001]
+    sole.geom.rgba = [0.8, 0.3, 0.2, 1.0]
+
+
+def add_actuators(spec: mujoco.MjSpec, params: ModelParams) -> None:
+    """One position actuator per revolute joint, torque-limited by the URDF effort."""
+    for joint in spec.joints:
+        if joint.type == mujoco.mjtJoint.mjJNT_FREE:
+            continue
+        joint.armature = params.armature_kg_m2
+        actuator = spec.add_actuator(
+            name=joint.name, target=joint.name, trntype=mujoco.mjtTrn.mjTRN_JOINT
+        )
+        actuator.set_to_position(kp=params.kp_nm_per_rad, kv=params.kv_nms_per_rad)
+        actuator.forcelimited = True
+        actuator.forcerange = joint.actfrcrange
+
+
+def build_robot_spec(params: ModelParams) -> mujoco.MjSpec:
+    """Import the URDF and add everything the simulation needs (see the module docstring)."""
+    spec = mujoco.MjSpec.from_string(urdf_for_mujoco(urdf_path()))
+    spec.meshdir = str(mesh_dir())
+    spec.modelname = "talos"
+    spec.body("base_link").add_freejoint(name=ROOT_JOINT)
+    add_defaults(spec, params)
+    classify_geoms(spec)
+    for side in FEET:
+        add_sole(spec, side, params)
+    add_imu(spec)
+    add_actuators(spec, params)
+    return spec
+
+
+def _tidy_number(text: str) -> str:
+    """Round away MuJoCo's round-trip noise (|x| < 1e-12 becomes 0) in a number list."""
+    try:
+        values = [float(token) for token in text.split()]
+    except ValueError:
+        return text
+    return " ".join("0" if abs(value) < 1e-12 else f"{value:.12g}" for value in values)
+
+
+def tidy_mjcf(xml: str) -> str:
+    """Drop the build machine's meshdir, zero-valued offsets and numeric noise."""
+    root = ET.fromstring(xml)
+    root.find("compiler").attrib.pop("meshdir", None)
+    for element in root.iter():
+        for key, value in list(element.attrib.items()):
+            if key in ("name", "class", "mesh", "file", "joint", "site", "objname"):
+                continue
+            value = _tidy_number(value)
+            if (key, value) in (
+                ("pos", "0 0 0"),
+                ("quat", "1 0 0 0"),
+            ) and element.tag != "inertial":
+                del element.attrib[key]
+            else:
+                element.set(key, value)
+    ET.indent(root, space="  ")
+    header = (
+        "<!-- Generated by robots/talos/build.py from example-robot-data's "
+        "talos_reduced.urdf. Do not edit. -->\n"
+    )
+    return header + ET.tostring(root, encoding="unicode") + "\n"
+
+
+def scene_xml(params: ModelParams) -> str:
+    """The scene: the robot, a floor that collides with soles and bodies, a light."""
+    return f"""<!-- Generated by robots/talos/build.py. Do not edit. -->
+<mujoco model="talos scene">
+  <include file="talos.xml"/>
+
+  <option timestep="{params.timestep_s:g}" integrator="implicitfast"/>
+
+  <statistic center="0 0 0.8" extent="2"/>
+
+  <visual>
+    <headlight diffuse="0.6 0.6 0.6" ambient="0.3 0.3 0.3" specular="0 0 0"/>
+    <global azimuth="150" elevation="-20"/>
+  </visual>
+
+  <asset>
+    <texture name="grid" type="2d" builtin="checker" rgb1="0.2 0.3 0.4" rgb2="0.1 0.2 0.3"
+      width="512" height="512" mark="edge" markrgb="0.8 0.8 0.8"/>
+    <material name="grid" texture="grid" texrepeat="5 5" texuniform="true" reflectance="0.2"/>
+  </asset>
+
+  <worldbody>
+    <light pos="0 0 3" dir="0 0 -1" directional="true"/>
+    <geom name="floor" type="plane" size="0 0 0.05" material="grid"
+      contype="1" conaffinity="{FLOOR_CONAFFINITY}" friction="{params.friction:g} 0.005 0.0001"/>
+  </worldbody>
+</mujoco>
+"""
+
+
+def generate(params: ModelParams = ModelParams()) -> dict[str, str]:
+    """The generated files' names and contents (nothing is written)."""
+    spec = build_robot_spec(params)
+    spec.compile()
+    return {"talos.xml": tidy_mjcf(spec.to_xml()), "scene.xml": scene_xml(params)}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Write the generated files (into ``--out-dir``, by default beside this script)."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out-dir", type=Path, default=HERE)
+    args = parser.parse_args(argv)
+    args.out_dir.mkdir(parents=True, exist_ok=True)
+    for name, text in generate().items():
+        (args.out_dir / name).write_text(text)
+        print(f"wrote {args.out_dir / name}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
