@@ -30,13 +30,14 @@ def initial_footholds(schedule: SupportSchedule, stance_width_m: float) -> np.nd
     return footholds
 
 
-def command_over_horizon(scenario: Scenario, t_s: float, horizon: int) -> np.ndarray:
-    """The velocity reference the generator sees at t: today's command, held.
+def command_over_horizon(scenario: Scenario, k: int, horizon: int) -> np.ndarray:
+    """The velocity reference the generator sees at sample k: today's command, held.
 
     Like a joystick, the generator is not told the future command. Previewing the
     scenario's stop made it slow down a step early (sidewalk: -12 % instead of +2 %).
+    The command is rate-limited (Scenario.limits).
     """
-    return np.repeat(scenario.command_at([t_s]), horizon, axis=0)
+    return np.repeat(scenario.limited_command(k)[None, :], horizon, axis=0)
 
 
 def simulate_lipm(scenario: Scenario, bases: Bases, basis_label: str = "") -> RunResult:
@@ -65,7 +66,7 @@ def simulate_lipm(scenario: Scenario, bases: Bases, basis_label: str = "") -> Ru
     plans = []
     start = time.perf_counter()
     for k in range(n_samples):
-        velocity_ref = command_over_horizon(scenario, k * period, config.horizon)
+        velocity_ref = command_over_horizon(scenario, k, config.horizon)
         plan = generator.solve(k, com, yaw, footholds, velocity_ref)
         plans.append(plan)
         footholds = plan.footholds

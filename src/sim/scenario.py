@@ -14,6 +14,7 @@ A scenario file looks like::
     [hull]                 # optional: any field of FootHull
     [polygon]              # optional: any field of SupportPolygon
     [weights]              # optional: any field of MpcWeights
+    [command_limits]       # optional: any field of CommandLimits
 
 Everything is validated before anything runs; every problem is a ScenarioError that
 says what to change.
@@ -33,7 +34,31 @@ from sim.mpc.generator import GeneratorConfig, MpcWeights
 from sim.mpc.steps import GaitTiming
 
 SCENARIO_DIR = Path(__file__).resolve().parents[2] / "scenarios"
-_TABLES = {"gait": GaitTiming, "hull": FootHull, "polygon": SupportPolygon, "weights": MpcWeights}
+
+
+@dataclass(frozen=True)
+class CommandLimits:
+    """How fast the command given to the pattern generator may grow.
+
+    A step from standing to 0.2 m/s planned a 0.3 m first step that tipped the robot;
+    ramped at 0.25 m/s² the command reaches 0.2 m/s within the initial double support.
+
+    Attributes:
+        linear_accel_m_s2: largest increase of v_x, v_y per second [m/s²].
+        yaw_accel_rad_s2: largest increase of ω_z per second [rad/s²].
+    """
+
+    linear_accel_m_s2: float = 0.25
+    yaw_accel_rad_s2: float = 0.25
+
+
+_TABLES = {
+    "gait": GaitTiming,
+    "hull": FootHull,
+    "polygon": SupportPolygon,
+    "weights": MpcWeights,
+    "command_limits": CommandLimits,
+}
 _TOP_KEYS = {"description", "duration_s", "command", *_TABLES}
 
 
@@ -62,6 +87,7 @@ class Scenario:
         duration_s: simulated time [s].
         commands: the velocity command's segments, in time order.
         config: the pattern generator's parameters, defaults overridden by the file.
+        limits: rate limits on the command the generator is given.
     """
 
     name: str
@@ -69,12 +95,31 @@ class Scenario:
     duration_s: float
     commands: tuple[CommandSegment, ...]
     config: GeneratorConfig
+    limits: CommandLimits = CommandLimits()
 
     @property
     def walking_until_s(self) -> float:
         """End of the last non-zero command segment (0 if it never walks) [s]."""
         ends = [s.end_s for s in self.commands if any(v != 0.0 for v in s.velocity)]
         return max(ends, default=0.0)
+
+    def limited_command(self, sample: int) -> np.ndarray:
+        """The command at MPC sample k (t = k T), rate-limited by ``limits``, (3,)."""
+        period = self.config.period_s
+        step = period * np.array(
+            [
+                self.limits.linear_accel_m_s2,
+                self.limits.linear_accel_m_s2,
+                self.limits.yaw_accel_rad_s2,
+            ]
+        )
+        raw = self.command_at(period * np.arange(sample + 1))
+        command = np.zeros(3)
+        for target in raw:
+            # speeding up is limited, slowing down is not: the steps end with the command
+            slowing = np.abs(target) < np.abs(command)
+            command = np.where(slowing, target, command + np.clip(target - command, -step, step))
+        return command
 
     def command_at(self, times_s: np.ndarray) -> np.ndarray:
         """The command at each time, (len(times), 3)."""
@@ -137,16 +182,16 @@ def parse(data: dict, name: str, source: str = "<scenario>") -> Scenario:
         polygon=overrides["polygon"],
         weights=overrides["weights"],
     )
-    scenario = Scenario(name, description, duration, commands, config)
+    scenario = Scenario(name, description, duration, commands, config, overrides["command_limits"])
     _check_feasible(scenario, source)
     return scenario
 
 
-def velocity_limits(config: GeneratorConfig) -> tuple[float, float, float]:
+def velocity_limits(config: GeneratorConfig, backward: bool = False) -> tuple[float, float, float]:
     """Largest |v_x|, |v_y|, |ω_z| the gait and the foot hull allow at steady state."""
     step_s = config.timing.step_s
     hull = config.hull
-    vx = min(hull.forward_max_m, -hull.forward_min_m) / step_s
+    vx = (-hull.forward_min_m if backward else hull.forward_max_m) / step_s
     # sidewalking: both feet advance by (width_max - width_min) every two steps
     vy = (hull.width_max_m - hull.width_min_m) / (2.0 * step_s)
     wz = hull.max_step_yaw_rad / step_s
@@ -154,10 +199,10 @@ def velocity_limits(config: GeneratorConfig) -> tuple[float, float, float]:
 
 
 def _check_feasible(scenario: Scenario, source: str) -> None:
-    limits = velocity_limits(scenario.config)
     names = ("v_x", "v_y", "ω_z")
     units = ("m/s", "m/s", "rad/s")
     for seg in scenario.commands:
+        limits = velocity_limits(scenario.config, backward=seg.velocity[0] < 0)
         for value, limit, label, unit in zip(seg.velocity, limits, names, units, strict=True):
             if abs(value) > limit + 1e-12:
                 raise ScenarioError(

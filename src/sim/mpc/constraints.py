@@ -6,6 +6,12 @@ stance foot.
 Both are rotated by yaws that the orientation QP fixed beforehand, which is what keeps
 them linear (section 3.4.1). Each builder returns double-sided rows ``l <= C z <= u``
 over the position QP's variables z = [c_x, c_y, F_x, F_y].
+
+A horizon layout repeats its structure every solve at that sample, so each kind of row
+is a class built once per layout (``CopRows``, ``FootRows``) that writes its rows into
+slices of the caller's preallocated (C, l, u) per solve; only the yaw-dependent entries
+are rewritten, and only when the yaws changed (never, when walking straight).
+``cop_rows`` and ``foot_rows`` build them for a single solve.
 """
 
 from dataclasses import dataclass
@@ -56,8 +62,8 @@ class FootHull:
         closing_tolerance_m: how far the closing step may land from the standing stance [m].
     """
 
-    forward_min_m: float = -0.2
-    forward_max_m: float = 0.3
+    forward_min_m: float = -0.15
+    forward_max_m: float = 0.22
     width_min_m: float = 0.16
     width_max_m: float = 0.54
     max_step_yaw_rad: float = 0.4
@@ -78,6 +84,167 @@ class FootHull:
         return lo, hi
 
 
+class CopRows:
+    """Eq. (10) for one layout: the yaw-free blocks condensed once, rotated per solve.
+
+    In the box's frame (rotated by the weighted yaw of the footholds it stands on):
+    ``|R(θ_i)ᵀ (Z_i - centre_i)| <= half extents``, with Z = Z0 + P_z Φ c and
+    centre = W_fixed p_fixed + W_free F. With X = [P_zΦ_x, 0, -W_free, 0] and
+    Y = [0, P_zΦ_y, 0, -W_free], the rows are ``cos θ X + sin θ Y`` (along the foot) and
+    ``-sin θ X + cos θ Y`` (across it).
+
+    Args:
+        weights: (n_rows, n_involved) centre weights of the constrained samples.
+        free: bool per involved foothold.
+        cop_x: P_zΦ_x, (n_rows, n_x): the CoP's map from c_x.
+        cop_y: P_zΦ_y, (n_rows, n_y).
+        polygon: the CoP box.
+        out: (C, l, u) views with 2 n_rows rows that ``update`` writes.
+    """
+
+    def __init__(self, weights, free, cop_x, cop_y, polygon: SupportPolygon, out):
+        n_rows, n_x, n_y = weights.shape[0], cop_x.shape[1], cop_y.shape[1]
+        w_free = weights[:, free]
+        m = w_free.shape[1]
+        self._weights = weights
+        self._w_fixed = weights[:, ~free]
+        self._x = np.zeros((n_rows, n_x + n_y + 2 * m))
+        self._y = np.zeros_like(self._x)
+        self._x[:, :n_x] = cop_x
+        self._x[:, n_x + n_y : n_x + n_y + m] = -w_free
+        self._y[:, n_x : n_x + n_y] = cop_y
+        self._y[:, n_x + n_y + m :] = -w_free
+        self._half = polygon.half_extents_m
+        c, self._lower, self._upper = out
+        self._along, self._across = c[:n_rows], c[n_rows:]
+        self._scratch = np.empty_like(self._x)
+        self._yaw = np.zeros(n_rows)  # the rows start rotated for a zero yaw
+        self._rotate(np.ones((n_rows, 1)), np.zeros((n_rows, 1)))
+
+    def update(self, yaw_involved: np.ndarray, z0: np.ndarray, fixed_xy: np.ndarray) -> None:
+        """Write the rows for this solve.
+
+        Args:
+            yaw_involved: yaw of each involved foothold [rad].
+            z0: (n_rows, 2) free CoP response Z0 (x, y) of the constrained samples [m].
+            fixed_xy: (n_fixed, 2) world positions of the fixed involved footholds [m].
+        """
+        yaw = self._weights @ yaw_involved
+        cos, sin = np.cos(yaw), np.sin(yaw)
+        if not np.array_equal(yaw, self._yaw):
+            self._rotate(cos[:, None], sin[:, None])
+            self._yaw = yaw
+        e = z0 - self._w_fixed @ fixed_xy  # CoP minus centre, without the free variables
+        n_rows = yaw.shape[0]
+        along = cos * e[:, 0] + sin * e[:, 1]
+        across = -sin * e[:, 0] + cos * e[:, 1]
+        hx, hy = self._half
+        np.subtract(-hx, along, out=self._lower[:n_rows])
+        np.subtract(hx, along, out=self._upper[:n_rows])
+        np.subtract(-hy, across, out=self._lower[n_rows:])
+        np.subtract(hy, across, out=self._upper[n_rows:])
+
+    def _rotate(self, cos: np.ndarray, sin: np.ndarray) -> None:
+        scratch = self._scratch
+        np.multiply(cos, self._x, out=self._along)
+        self._along += np.multiply(sin, self._y, out=scratch)
+        np.multiply(cos, self._y, out=self._across)
+        self._across -= np.multiply(sin, self._x, out=scratch)
+
+
+class FootRows:
+    """Eq. (11) for one layout: every free foothold inside the hull of its stance foot.
+
+    ``lo <= R(θ_p)ᵀ (f_i - f_p) <= hi``, with f_p fixed or free; two rows per free
+    foothold, in the order of the free columns of z.
+
+    Args:
+        layout: the horizon's footholds.
+        sides: side (LEFT/RIGHT) of every foothold of the run.
+        n_coefficients: n_x + n_y, the jerk coefficients before the footholds in z.
+        hull: the kinematic hull.
+        closing_foothold: index of the last foothold (it lands beside the stance foot).
+        out: (C, l, u) views with 2 rows per free foothold that ``update`` writes.
+    """
+
+    def __init__(
+        self,
+        layout: HorizonLayout,
+        sides,
+        n_coefficients,
+        hull: FootHull,
+        closing_foothold: int,
+        out,
+    ):
+        free = layout.footholds[layout.free_positions]
+        m = len(free)
+        column = {int(i): c for c, i in enumerate(free)}
+        position = {int(i): c for c, i in enumerate(layout.footholds)}
+        pred = [int(p) for p in layout.predecessor[layout.free_positions]]
+        self._yaw_position = np.array([position[p] for p in pred], dtype=int)
+        self._free_pred = np.array([p in column for p in pred], dtype=bool)
+        self.fixed_predecessors = np.array([p for p in pred if p not in column], dtype=int)
+        self._pred_column = np.array([column[p] for p in pred if p in column], dtype=int)
+        bounds = [hull.bounds(int(sides[i]), closing=i == closing_foothold) for i in free]
+        self._lo = np.concatenate([b[0] for b in bounds]) if m else np.empty(0)
+        self._hi = np.concatenate([b[1] for b in bounds]) if m else np.empty(0)
+        self._c, self._lower, self._upper = out
+        self._along = 2 * np.arange(m)
+        self._entries = self._rotation_entries(n_coefficients, m)
+        self._yaw = np.zeros(m)  # the rows start rotated for a zero yaw
+        self._rotate(np.ones(m), np.zeros(m))
+
+    def _rotation_entries(self, n_coefficients: int, m: int) -> np.ndarray:
+        """Flat indices into C of R(θ_p)ᵀ's entries, in the order ``_rotate`` lists them."""
+        n = self._c.shape[1]
+        along, f_x = self._along, n_coefficients + np.arange(m)
+        p = self._free_pred
+        p_x = n_coefficients + self._pred_column
+        pairs = [
+            (along, f_x), (along + 1, f_x), (along, f_x + m), (along + 1, f_x + m),
+            (along[p], p_x), (along[p] + 1, p_x), (along[p], p_x + m), (along[p] + 1, p_x + m),
+        ]  # fmt: skip
+        return np.concatenate([row * n + col for row, col in pairs])
+
+    def update(self, yaw_involved: np.ndarray, predecessor_xy: np.ndarray) -> None:
+        """Write the rows for this solve.
+
+        Args:
+            yaw_involved: yaw of each involved foothold [rad].
+            predecessor_xy: (len(fixed_predecessors), 2) world positions of the fixed
+                stance feet, in the order of ``fixed_predecessors`` [m].
+        """
+        yaw = yaw_involved[self._yaw_position]
+        cos, sin = np.cos(yaw), np.sin(yaw)
+        if not np.array_equal(yaw, self._yaw):
+            self._rotate(cos, sin)
+            self._yaw = yaw
+        lower, upper = self._lower, self._upper
+        lower[:] = self._lo
+        upper[:] = self._hi
+        fixed = ~self._free_pred
+        if fixed.any():
+            px, py = predecessor_xy[:, 0], predecessor_xy[:, 1]
+            c, s = cos[fixed], sin[fixed]
+            along, across = self._along[fixed], self._along[fixed] + 1
+            # offset = -R(θ_p)ᵀ p, subtracted from both bounds
+            lower[along] += c * px + s * py
+            upper[along] += c * px + s * py
+            lower[across] += -s * px + c * py
+            upper[across] += -s * px + c * py
+
+    def _rotate(self, cos: np.ndarray, sin: np.ndarray) -> None:
+        # R(θ_p)ᵀ = [[cos, sin], [-sin, cos]] on f_i, minus it on a free f_p
+        p = self._free_pred
+        cp, sp = cos[p], sin[p]
+        values = np.concatenate([cos, -sin, sin, cos, -cp, sp, -sp, -cp])
+        np.put(self._c, self._entries, values)
+
+
+def _empty_rows(n_rows: int, n: int):
+    return np.zeros((n_rows, n)), np.empty(n_rows), np.empty(n_rows)
+
+
 def cop_rows(
     layout: HorizonLayout,
     yaw_involved: np.ndarray,
@@ -86,14 +253,10 @@ def cop_rows(
     fixed_xy: np.ndarray,
     polygon: SupportPolygon,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Eq. (10): the CoP of every horizon sample inside the box around its centre.
-
-    In the box's frame (rotated by the weighted yaw of the footholds it stands on):
-    ``|R(θ_i)ᵀ (Z_i - centre_i)| <= half extents``, with Z = Z0 + P_z Φ c and
-    centre = W_fixed p_fixed + W_free F.
+    """Eq. (10) for one solve: the CoP of every horizon sample inside its box.
 
     Args:
-        layout: the horizon's footholds and weights.
+        layout: the horizon's footholds and weights (one row per constrained sample).
         yaw_involved: yaw of each involved foothold [rad].
         cop_x: (Z0_x, P_zΦ_x): free CoP response and its map from c_x.
         cop_y: the same for y.
@@ -103,23 +266,12 @@ def cop_rows(
     Returns:
         (C, l, u) with 2 N_p rows.
     """
-    z0_x, g_x = cop_x
-    z0_y, g_y = cop_y
-    w = layout.weights
-    w_free = w[:, layout.free_positions]
-    w_fixed = w[:, layout.fixed_positions]
-    yaw = w @ yaw_involved
-    cos, sin = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
-    # CoP minus centre, without the free variables
-    e_x = z0_x - w_fixed @ fixed_xy[:, 0]
-    e_y = z0_y - w_fixed @ fixed_xy[:, 1]
-    along = np.hstack([cos * g_x, sin * g_y, -cos * w_free, -sin * w_free])
-    across = np.hstack([-sin * g_x, cos * g_y, sin * w_free, -cos * w_free])
-    c = np.vstack([along, across])
-    offset = np.concatenate([cos[:, 0] * e_x + sin[:, 0] * e_y, -sin[:, 0] * e_x + cos[:, 0] * e_y])
-    hx, hy = polygon.half_extents_m
-    half = np.repeat([hx, hy], w.shape[0])
-    return c, -half - offset, half - offset
+    (z0_x, g_x), (z0_y, g_y) = cop_x, cop_y
+    n = g_x.shape[1] + g_y.shape[1] + 2 * len(layout.free_positions)
+    out = _empty_rows(2 * layout.weights.shape[0], n)
+    rows = CopRows(layout.weights, layout.free, g_x, g_y, polygon, out)
+    rows.update(yaw_involved, np.column_stack([z0_x, z0_y]), fixed_xy)
+    return out
 
 
 def foot_rows(
@@ -131,9 +283,7 @@ def foot_rows(
     hull: FootHull,
     closing_foothold: int,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Eq. (11): every free foothold inside the hull of the foot it steps from.
-
-    ``lo <= R(θ_p)ᵀ (f_i - f_p) <= hi``, with f_p fixed or free.
+    """Eq. (11) for one solve: every free foothold inside the hull of its stance foot.
 
     Args:
         layout: the horizon's footholds.
@@ -147,27 +297,10 @@ def foot_rows(
     Returns:
         (C, l, u) with 2 rows per free foothold.
     """
-    free = [int(layout.footholds[c]) for c in layout.free_positions]
-    m = len(free)
-    column = {i: c for c, i in enumerate(free)}
-    c = np.zeros((2 * m, n_coefficients + 2 * m))
-    lo = np.empty(2 * m)
-    hi = np.empty(2 * m)
-    for r, i in enumerate(free):
-        p = int(layout.predecessor[layout.footholds == i][0])
-        yaw = yaw_by_foothold[p]
-        rot_t = np.array([[np.cos(yaw), np.sin(yaw)], [-np.sin(yaw), np.cos(yaw)]])
-        rows = slice(2 * r, 2 * r + 2)
-        fx, fy = n_coefficients + column[i], n_coefficients + m + column[i]
-        c[rows, fx] += rot_t[:, 0]
-        c[rows, fy] += rot_t[:, 1]
-        offset = np.zeros(2)
-        if p in column:
-            c[rows, n_coefficients + column[p]] -= rot_t[:, 0]
-            c[rows, n_coefficients + m + column[p]] -= rot_t[:, 1]
-        else:
-            offset = -rot_t @ fixed_xy[p]
-        b_lo, b_hi = hull.bounds(int(sides[i]), closing=i == closing_foothold)
-        lo[rows] = b_lo - offset
-        hi[rows] = b_hi - offset
-    return c, lo, hi
+    m = len(layout.free_positions)
+    out = _empty_rows(2 * m, n_coefficients + 2 * m)
+    rows = FootRows(layout, sides, n_coefficients, hull, closing_foothold, out)
+    yaw = np.array([yaw_by_foothold[int(i)] for i in layout.footholds])
+    xy = np.array([fixed_xy[int(p)] for p in rows.fixed_predecessors]).reshape(-1, 2)
+    rows.update(yaw, xy)
+    return out

@@ -8,34 +8,39 @@ Eq. (7), per axis a, with Z the CoP, V the CoM velocity and W the layout's weigh
 
     α/2 ||V_a - V_ref,a||² + β/2 ||Z_a - (W_fixed p_a + W_free F_a)||² + γ/2 ||Φ_a c_a||²
 
-is a QP (eq. 8) whose coefficient blocks ``H_cc`` depend on the basis only: they are
-condensed once, at construction.
+is a QP (eq. 8) whose coefficient blocks ``H_cc`` depend on the basis only, and whose
+whole Hessian, gradient map and constraint structure depend on the basis and the
+horizon's layout only. Both are condensed once, at construction (a ``_HorizonQp`` per
+layout of the run); a solve fills in the state, the command and the yaws.
 """
 
-import dataclasses
+import math
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from sim.mpc.basis import Basis
-from sim.mpc.constraints import FootHull, SupportPolygon, cop_rows, foot_rows
+from sim.mpc.constraints import CopRows, FootHull, FootRows, SupportPolygon
 from sim.mpc.lipm import Lipm
-from sim.mpc.orientation import OrientationQp, YawPlan
+from sim.mpc.orientation import OrientationQp, YawLimits, YawPlan
 from sim.mpc.qp import DenseQpSolver, QpResult, SolverSettings
-from sim.mpc.steps import GaitTiming, SupportSchedule
+from sim.mpc.steps import GaitTiming, HorizonLayout, SupportSchedule
 
 
 @dataclass(frozen=True)
 class MpcWeights:
     """Weights of eq. (7) and eq. (9).
 
-    Herdt et al.'s velocity / CoP / jerk weights (1, 1e-6, 1e-5) plus a term on the
-    horizon-mean velocity; with a terminal DCM constraint (GeneratorConfig.terminal_dcm)
-    that term cannot be met by a CoM running away at the horizon's end. Measured in the
-    LIPM (forward / sidewalk / turn, pulse): +7 / +2 / +4 % velocity error, against
-    -2 / -54 / -1 % without the mean term. A CoP weight of 1e-2 instead of 1e-6 changes
-    the plans by < 0.1 % and conditions the QP better.
+    Eq. (7)'s three terms plus one on the horizon-mean velocity; with a terminal DCM
+    constraint (GeneratorConfig.terminal_dcm) that term cannot be met by a CoM running
+    away at the horizon's end. With Herdt et al.'s (1, 1e-6, 1e-5) and no mean term the
+    LIPM walked forward / sideways / turning at -2 / -54 / -1 %. The CoP weight is high
+    (10) because a real robot needs its planned ZMP away from the sole edges: with 1e-2
+    the plan rode the front edge of the CoP box and Talos tipped onto its toes; with 10
+    the planned ZMP stays within 3 cm of the foot centre (p90). Measured in the LIPM
+    with these defaults (pulse, steady window): forward +4.9 %, sidewalk -2.5 %, turn
+    +1.9 % (python -m sim run SCENARIO --model lipm).
 
     Attributes:
         velocity: α, CoM velocity tracking, sample by sample [1/(m/s)²].
@@ -44,17 +49,18 @@ class MpcWeights:
             too slowly when the gait needs a large sway (sidewalking at 0.2 m/s came out
             57-83 % slow): the sway costs it more than the lost mean speed.
         cop: β, CoP centring on the footholds [1/m²].
-        cop_at_rest: β when the command is zero over the horizon, so the robot stops with
-            its CoM between the feet (with β = 1e-2 it stopped 9 cm behind them).
+        cop_at_rest: β when the command is zero over the horizon, so the robot comes to
+            rest with its CoM between the feet (with 1e-2 it stopped 9 cm behind them; with
+            10 it still moved at 9 mm/s at 6 s, with 100 at 4 mm/s).
         jerk: γ, CoM jerk [1/(m/s³)²].
         yaw_rate: α of eq. (9) [1/(rad/s)²].
         yaw_jerk: jerk regularisation of eq. (9) [1/(rad/s³)²].
     """
 
-    velocity: float = 1.0
+    velocity: float = 2.0
     mean_velocity: float = 10.0
-    cop: float = 1e-2
-    cop_at_rest: float = 10.0
+    cop: float = 10.0
+    cop_at_rest: float = 100.0
     jerk: float = 1e-5
     yaw_rate: float = 1.0
     yaw_jerk: float = 1e-4
@@ -143,6 +149,30 @@ class Plan:
     stats: SolveStats
 
 
+@dataclass
+class _HorizonQp:
+    """The position QP at one layout, condensed: everything but the state's share.
+
+    ``g = K q`` with q = [com (row-major), world v_ref x then y, fixed footholds xy
+    (row-major)], so a solve fills q and the rotated constraint rows in place.
+    """
+
+    layout: HorizonLayout
+    hessian: dict[float, np.ndarray]  # per CoP weight β
+    gradient_map: dict[float, np.ndarray]  # K per β
+    q: np.ndarray
+    g: np.ndarray
+    c: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    cop: CopRows
+    feet: FootRows
+    yaw_limits: YawLimits
+    land: np.ndarray  # per involved foothold, its landing sample clipped at 0
+    free: np.ndarray  # foothold indices of the free footholds
+    fixed: np.ndarray  # foothold indices of the fixed involved footholds
+
+
 class PatternGenerator:
     """Basis-function linear MPC for walking (the paper's WPG).
 
@@ -177,8 +207,10 @@ class PatternGenerator:
         # DCM ξ = c + ċ / ω at the end of the horizon (terminal constraint)
         s_p, p_p = self.lipm.position
         omega = self.lipm.omega
-        self._s_dcm_end = s_p[-1] + s_v[-1] / omega
+        s_dcm_end = s_p[-1] + s_v[-1] / omega
         p_dcm_end = p_p[-1] + p_v[-1] / omega
+        # the constrained CoP samples (and the terminal DCM): Z0 = S_con x̂
+        self._s_con = np.vstack([s_z, s_dcm_end]) if config.terminal_dcm else s_z
         # mean CoM velocity over the horizon: a row over the state and over U
         self._s_mean = s_v.mean(axis=0)
         p_mean = p_v.mean(axis=0)
@@ -194,10 +226,18 @@ class PatternGenerator:
                 + w.jerk * phi.T @ phi
             )
             h_cc = {cop: h_no_cop + cop * pz_phi.T @ pz_phi for cop in (w.cop, w.cop_at_rest)}
-            self._axes.append((phi, pv_phi, pz_phi, h_cc, mean_phi, p_dcm_end @ phi))
+            pz_con = np.vstack([pz_phi, p_dcm_end @ phi]) if config.terminal_dcm else pz_phi
+            self._axes.append((phi, pv_phi, pz_phi, h_cc, mean_phi, pz_con))
         self._n_c = bases.x.n_inputs + bases.y.n_inputs
+        s, p = self.lipm.state_maps  # eq. (2), flattened to one matrix product
+        self._s_states, self._p_states = s.reshape(-1, 3), p.reshape(-1, n_p)
+        self._s_zmp, self._p_zmp = s_z, p_z
         self._previous: Plan | None = None
         self._previous_x: np.ndarray | None = None
+        # from this sample on every horizon sample is in the final double support
+        end_s = schedule.end_of_walking_s + config.timing.final_transfer_s
+        self._last_layout_k = max(0, math.ceil(end_s / config.period_s - 1e-9))
+        self._horizons = [self._condense(k) for k in range(self._last_layout_k + 1)]
 
     def solve(
         self,
@@ -219,23 +259,23 @@ class PatternGenerator:
                 robot's heading frame [m/s, m/s, rad/s].
         """
         start = time.perf_counter()
-        layout = self.schedule.layout(k)
+        qp = self._horizons[min(k, self._last_layout_k)]
+        layout = qp.layout
         warm = self._warm_start(k)
-        fixed_yaw = {int(i): float(footholds[i, 2]) for i in layout.footholds}
         yaw = self.orientation.solve(
-            yaw_state, velocity_ref[:, 2], layout, fixed_yaw, None if warm is None else warm[0]
+            yaw_state,
+            velocity_ref[:, 2],
+            qp.yaw_limits,
+            footholds[:, 2],
+            None if warm is None else warm[0],
         )
         # a free foothold takes the waist yaw at its landing
-        yaw_involved = np.where(
-            layout.free,
-            yaw.yaw[np.clip(layout.land_sample, 0, None)],
-            footholds[layout.footholds, 2],
-        )
-        h, g, c, lower, upper = self._position_qp(
-            com, yaw, layout, yaw_involved, footholds, velocity_ref
-        )
-        x0 = None if warm is None else self._warm_position(warm, layout, footholds)
-        result = self.solver.solve(h, g, c, lower, upper, x0)
+        yaw_involved = np.where(layout.free, yaw.yaw[qp.land], footholds[layout.footholds, 2])
+        h, g = self._position_qp(qp, com, yaw, yaw_involved, footholds, velocity_ref)
+        x0 = None
+        if warm is not None:  # primal only: shifted multipliers cost more than they saved
+            x0 = np.concatenate([warm[1], warm[2], footholds[qp.free, 0], footholds[qp.free, 1]])
+        result = self.solver.solve(h, g, qp.c, qp.lower, qp.upper, x0)
         feasible = result.solved and yaw.result.solved
         if not feasible and self._previous_x is not None and x0 is not None:
             result.x = x0  # keep the previous plan, shifted by one sample
@@ -244,77 +284,93 @@ class PatternGenerator:
         self._previous_x = result.x
         return plan
 
-    def _position_qp(self, com, yaw: YawPlan, layout, yaw_involved, footholds, velocity_ref):
-        wts = self.config.weights
-        beta = wts.cop_at_rest if not np.any(velocity_ref) else wts.cop
-        free = layout.free_positions
-        w_free = layout.weights[:, free]
-        w_fixed = layout.weights[:, layout.fixed_positions]
-        fixed_xy = footholds[layout.footholds[layout.fixed_positions], :2]
-        m = w_free.shape[1]
-        cos, sin = np.cos(yaw.yaw), np.sin(yaw.yaw)
-        # the heading-frame command rotated into the world by the planned waist yaw
-        v_ref = np.stack(
-            [
-                cos * velocity_ref[:, 0] - sin * velocity_ref[:, 1],
-                sin * velocity_ref[:, 0] + cos * velocity_ref[:, 1],
-            ]
+    def _condense(self, k: int) -> _HorizonQp:
+        """Everything of the position QP at sample k that the state does not change."""
+        layout = self.schedule.layout(k)
+        m = len(layout.free_positions)
+        n = self._n_c + 2 * m
+        betas = (self.config.weights.cop, self.config.weights.cop_at_rest)
+        costs = {beta: self._cost(layout, beta) for beta in betas}
+        n_cop = 2 * self._s_con.shape[0]
+        c = np.zeros((n_cop + 2 * m, n))
+        lower, upper = np.empty(c.shape[0]), np.empty(c.shape[0])
+        weights = layout.weights
+        if self.config.terminal_dcm:  # the last DCM is held in the last support region
+            weights = np.vstack([weights, weights[-1]])
+        (*_, pz_x), (*_, pz_y) = self._axes
+        cop_out, foot_out = zip(*((a[:n_cop], a[n_cop:]) for a in (c, lower, upper)), strict=True)
+        cop = CopRows(weights, layout.free, pz_x, pz_y, self.config.polygon, cop_out)
+        closing = self.schedule.n_footholds - 1 if self.schedule.n_steps else -1
+        feet = FootRows(layout, self.schedule.sides, self._n_c, self.config.hull, closing, foot_out)
+        return _HorizonQp(
+            layout=layout,
+            hessian={beta: cost[0] for beta, cost in costs.items()},
+            gradient_map={beta: cost[1] for beta, cost in costs.items()},
+            q=np.empty(costs[betas[0]][1].shape[1]),
+            g=np.empty(n),
+            c=c,
+            lower=lower,
+            upper=upper,
+            cop=cop,
+            feet=feet,
+            yaw_limits=self.orientation.limits(layout),
+            land=np.clip(layout.land_sample, 0, None),
+            free=layout.footholds[layout.free],
+            fixed=layout.footholds[~layout.free],
         )
+
+    def _cost(self, layout: HorizonLayout, beta: float) -> tuple[np.ndarray, np.ndarray]:
+        """Eq. (7)-(8) at one layout: the Hessian H and the gradient map K (g = K q)."""
+        wts, n_p = self.config.weights, self.config.horizon
+        w_free = layout.weights[:, layout.free]
+        w_fixed = layout.weights[:, ~layout.free]
+        m, n_fixed = w_free.shape[1], w_fixed.shape[1]
         n = self._n_c + 2 * m
         h = np.zeros((n, n))
-        g = np.zeros(n)
+        k_map = np.zeros((n, 6 + 2 * n_p + 2 * n_fixed))
         h_ff = beta * w_free.T @ w_free + 1e-9 * np.eye(m)
-        cops = []
         col = 0
-        n_p = self.config.horizon
-        for a, (phi, pv_phi, pz_phi, h_cc, mean_phi, dcm_phi) in enumerate(self._axes):
-            nc = phi.shape[1]
-            cs = slice(col, col + nc)
+        for a, (phi, pv_phi, pz_phi, h_cc, mean_phi, _) in enumerate(self._axes):
+            cs = slice(col, col + phi.shape[1])
             fs = slice(self._n_c + a * m, self._n_c + (a + 1) * m)
-            z0 = self._s_z @ com[:, a]
-            e = z0 - w_fixed @ fixed_xy[:, a]
             h[cs, cs] = h_cc[beta]
             h_cf = -beta * pz_phi.T @ w_free
-            h[cs, fs] = h_cf
-            h[fs, cs] = h_cf.T
-            h[fs, fs] = h_ff
-            mean_error = self._s_mean @ com[:, a] - v_ref[a].mean()
-            g[cs] = (
-                wts.velocity * pv_phi.T @ (self._s_v @ com[:, a] - v_ref[a])
-                + wts.mean_velocity * n_p * mean_error * mean_phi
-                + beta * pz_phi.T @ e
+            h[cs, fs], h[fs, cs], h[fs, fs] = h_cf, h_cf.T, h_ff
+            state = slice(a, 6, 2)  # x̂ of axis a in com.ravel()
+            k_map[cs, state] = (
+                wts.velocity * pv_phi.T @ self._s_v
+                + wts.mean_velocity * n_p * np.outer(mean_phi, self._s_mean)
+                + beta * pz_phi.T @ self._s_z
             )
-            g[fs] = -beta * w_free.T @ e
-            if self.config.terminal_dcm:
-                # the plan ends capturable: its last DCM inside the last support region
-                z0 = np.append(z0, self._s_dcm_end @ com[:, a])
-                pz_phi = np.vstack([pz_phi, dcm_phi])
-            cops.append((z0, pz_phi))
-            col += nc
-        c_cop, l_cop, u_cop = self._cop_rows(layout, yaw_involved, cops, fixed_xy)
-        yaw_by_foothold = dict(zip(layout.footholds.tolist(), yaw_involved.tolist(), strict=True))
-        fixed_by_foothold = {int(i): footholds[i, :2] for i in layout.footholds[~layout.free]}
-        c_foot, l_foot, u_foot = foot_rows(
-            layout,
-            self.schedule.sides,
-            yaw_by_foothold,
-            fixed_by_foothold,
-            self._n_c,
-            self.config.hull,
-            closing_foothold=self.schedule.n_footholds - 1 if self.schedule.n_steps else -1,
-        )
-        c = np.vstack([c_cop, c_foot])
-        return h, g, c, np.concatenate([l_cop, l_foot]), np.concatenate([u_cop, u_foot])
+            k_map[fs, state] = -beta * w_free.T @ self._s_z
+            # -α Vᵀ v_ref - α_mean N_p mean(v_ref) mean(V), and N_p mean = sum
+            v_ref = slice(6 + a * n_p, 6 + (a + 1) * n_p)
+            k_map[cs, v_ref] = -wts.velocity * pv_phi.T - wts.mean_velocity * mean_phi[:, None]
+            fixed = slice(6 + 2 * n_p + a, None, 2)  # the fixed footholds' a, row-major
+            k_map[cs, fixed] = -beta * pz_phi.T @ w_fixed
+            k_map[fs, fixed] = beta * w_free.T @ w_fixed
+            col += phi.shape[1]
+        return h, k_map
 
-    def _cop_rows(self, layout, yaw_involved, cops, fixed_xy):
-        (z0_x, pz_x), (z0_y, pz_y) = cops
-        if self.config.terminal_dcm:
-            layout = dataclasses.replace(
-                layout, weights=np.vstack([layout.weights, layout.weights[-1]])
-            )
-        return cop_rows(
-            layout, yaw_involved, (z0_x, pz_x), (z0_y, pz_y), fixed_xy, self.config.polygon
-        )
+    def _position_qp(
+        self, qp: _HorizonQp, com, yaw: YawPlan, yaw_involved, footholds, velocity_ref
+    ):
+        """Fill the gradient and the constraint rows of this solve; (H, g)."""
+        wts, n_p = self.config.weights, self.config.horizon
+        beta = wts.cop_at_rest if not velocity_ref.any() else wts.cop
+        q = qp.q
+        q[:6] = com.ravel()
+        # the heading-frame command rotated into the world by the planned waist yaw
+        cos, sin = np.cos(yaw.yaw), np.sin(yaw.yaw)
+        v_x, v_y = velocity_ref[:, 0], velocity_ref[:, 1]
+        q[6 : 6 + n_p] = cos * v_x - sin * v_y
+        q[6 + n_p : 6 + 2 * n_p] = sin * v_x + cos * v_y
+        fixed_xy = footholds[qp.fixed, :2]
+        q[6 + 2 * n_p :] = fixed_xy.ravel()
+        np.dot(qp.gradient_map[beta], q, out=qp.g)
+        qp.cop.update(yaw_involved, self._s_con @ com, fixed_xy)
+        qp.feet.update(yaw_involved, footholds[qp.feet.fixed_predecessors, :2])
+        return qp.hessian[beta], qp.g
 
     def _warm_start(self, k: int):
         """The previous coefficients shifted by one sample, if the last solve was k - 1."""
@@ -329,10 +385,6 @@ class PatternGenerator:
             self.bases.y.shift @ x_prev[n_x : self._n_c],
         )
 
-    def _warm_position(self, warm, layout, footholds) -> np.ndarray:
-        free = layout.footholds[layout.free]
-        return np.concatenate([warm[1], warm[2], footholds[free, 0], footholds[free, 1]])
-
     def _plan(
         self, k, com, yaw, layout, yaw_involved, footholds, result: QpResult, start, feasible
     ):
@@ -344,10 +396,12 @@ class PatternGenerator:
         planned[free, 0] = result.x[self._n_c : self._n_c + m]
         planned[free, 1] = result.x[self._n_c + m :]
         planned[layout.footholds, 2] = yaw_involved
-        jerk = np.stack([self.bases.x.matrix @ c_x, self.bases.y.matrix @ c_y], axis=1)
-        s, p = self.lipm.state_maps
-        states = s @ com + p @ jerk  # (N_p, 3, 2)
-        zmp = states.transpose(0, 2, 1) @ self.lipm.cop_row
+        n_p = self.config.horizon
+        jerk = np.empty((n_p, 2))
+        jerk[:, 0] = self.bases.x.matrix @ c_x
+        jerk[:, 1] = self.bases.y.matrix @ c_y
+        states = (self._s_states @ com + self._p_states @ jerk).reshape(n_p, 3, 2)
+        zmp = self._s_zmp @ com + self._p_zmp @ jerk
         cycle_ms = (time.perf_counter() - start) * 1e3
         n_var = result.x.shape[0]
         return Plan(

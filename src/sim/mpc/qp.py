@@ -1,8 +1,10 @@
 """A thin layer over proxsuite's dense QP: settings, warm start, timing, status.
 
 Solves ``min ½ zᵀ H z + gᵀ z  s.t.  l <= C z <= u``. A solver object is kept per problem
-size, so a walking run (whose size changes with the gait phase) reuses its
-factorisation workspace.
+size, so a walking run (whose size changes with the gait phase) reuses its workspace:
+the first problem of a size is set up with ``init`` (which computes proxsuite's Ruiz
+equilibration), later ones with ``update``, keeping that equilibration. Any scaling
+gives the same optimum; recomputing it cost 0.14 ms a solve, 40 % of the solver's time.
 """
 
 import time
@@ -19,17 +21,27 @@ class SolverSettings:
     """proxsuite settings that matter for the walking QPs.
 
     Attributes:
-        eps_abs: absolute tolerance on the KKT residuals.
+        eps_abs: absolute tolerance on the KKT residuals. 1e-8, not 1e-6: the walking QP
+            is flat along some jerk directions (smallest Hessian eigenvalue ~1e-5), and
+            1e-6 left LIPM plans up to 4 mm / 0.2 m/s³ from the exact optimum; 1e-8 is
+            within 1e-7 m for about one more iteration.
         eps_infeasible: primal/dual infeasibility tolerances. proxsuite's 1e-4 default
             reports warm-started walking QPs as "primal infeasible" when they are not.
         max_iter: iteration cap.
-        warm_start: start from the previous plan shifted by one sample.
+        warm_start: start from the previous plan shifted by one sample (primal only:
+            shifted multipliers saved an iteration but made each solve slower).
+        mu_in: initial proximal parameter of the inequalities. proxsuite's 1e-1 suits a
+            cold start; from a shifted previous solution 1e-4 needs about half the
+            iterations (LIPM walking runs: median 3-5 instead of 9-10).
+        reuse_preconditioner: keep the equilibration of the first problem of a size.
     """
 
-    eps_abs: float = 1e-6
+    eps_abs: float = 1e-8
     eps_infeasible: float = 1e-10
     max_iter: int = 200
     warm_start: bool = True
+    mu_in: float = 1e-4
+    reuse_preconditioner: bool = True
 
 
 @dataclass
@@ -60,23 +72,34 @@ class DenseQpSolver:
         self.settings = settings or SolverSettings()
         self._solvers: dict[tuple[int, int], proxsuite.proxqp.dense.QP] = {}
 
-    def _solver(self, n: int, n_in: int) -> proxsuite.proxqp.dense.QP:
-        qp = self._solvers.get((n, n_in))
+    def _new_solver(self, n: int, n_in: int) -> proxsuite.proxqp.dense.QP:
+        qp = proxsuite.proxqp.dense.QP(n, 0, n_in)
+        s = qp.settings
+        s.eps_abs = self.settings.eps_abs
+        s.eps_rel = 0.0
+        s.eps_primal_inf = self.settings.eps_infeasible
+        s.eps_dual_inf = self.settings.eps_infeasible
+        s.max_iter = self.settings.max_iter
+        s.default_mu_in = self.settings.mu_in
+        s.verbose = False
+        s.initial_guess = (
+            proxsuite.proxqp.InitialGuess.WARM_START
+            if self.settings.warm_start
+            else proxsuite.proxqp.InitialGuess.NO_INITIAL_GUESS
+        )
+        return qp
+
+    def _set_up(self, h, g, c, lower, upper) -> proxsuite.proxqp.dense.QP:
+        """The solver for this size, holding this problem."""
+        key = (h.shape[0], c.shape[0])
+        qp = self._solvers.get(key)
         if qp is None:
-            qp = proxsuite.proxqp.dense.QP(n, 0, n_in)
-            s = qp.settings
-            s.eps_abs = self.settings.eps_abs
-            s.eps_rel = 0.0
-            s.eps_primal_inf = self.settings.eps_infeasible
-            s.eps_dual_inf = self.settings.eps_infeasible
-            s.max_iter = self.settings.max_iter
-            s.verbose = False
-            s.initial_guess = (
-                proxsuite.proxqp.InitialGuess.WARM_START
-                if self.settings.warm_start
-                else proxsuite.proxqp.InitialGuess.NO_INITIAL_GUESS
-            )
-            self._solvers[(n, n_in)] = qp
+            qp = self._solvers[key] = self._new_solver(*key)
+            qp.init(h, g, None, None, c, lower, upper)
+        elif self.settings.reuse_preconditioner:
+            qp.update(h, g, None, None, c, lower, upper, update_preconditioner=False)
+        else:
+            qp.init(h, g, None, None, c, lower, upper)
         return qp
 
     def solve(
@@ -89,25 +112,34 @@ class DenseQpSolver:
         x0: np.ndarray | None = None,
         z0: np.ndarray | None = None,
     ) -> QpResult:
-        """Solve one QP; never raises on an infeasible or failed problem."""
-        n, n_in = h.shape[0], c.shape[0]
-        qp = self._solver(n, n_in)
+        """Solve one QP; never raises on an infeasible or failed problem.
+
+        Args:
+            h: Hessian H (n x n).
+            g: gradient g (n,).
+            c: inequality rows C (n_in x n).
+            lower: l (n_in,).
+            upper: u (n_in,).
+            x0: primal warm start (used if ``settings.warm_start``).
+            z0: inequality multipliers to start from; zeros if None.
+        """
         start = time.perf_counter()
-        qp.init(h, g, None, None, c, lower, upper)
+        qp = self._set_up(h, g, c, lower, upper)
         if self.settings.warm_start and x0 is not None:
-            qp.solve(x0, None, z0 if z0 is not None else np.zeros(n_in))
+            qp.solve(x0, None, z0 if z0 is not None else np.zeros(c.shape[0]))
         else:
             qp.solve()
         solve_ms = (time.perf_counter() - start) * 1e3
-        info = qp.results.info
+        results = qp.results
+        info = results.info
         solved = info.status == _SOLVED
-        x = qp.results.x.copy()
-        if not (solved and np.all(np.isfinite(x))):
+        x = results.x.copy()
+        if not (solved and np.isfinite(x).all()):
             solved = False
-            x = x0.copy() if x0 is not None else np.zeros(n)
+            x = x0.copy() if x0 is not None else np.zeros(h.shape[0])
         return QpResult(
             x=x,
-            z=qp.results.z.copy(),
+            z=results.z.copy(),
             solved=solved,
             status=info.status.name,
             iterations=int(info.iter),
