@@ -1,0 +1,13 @@
+"""The rerun recording of a run: what is logged where, and reading it back.
+
+``sim.record`` is the entry point (``write_recording``, ``replay``); the modules here
+each log one part of a :class:`~sim.results.RunResult` onto any ``rr.RecordingStream``
+(a file sink today, a live viewer tomorrow):
+
+- :mod:`~sim.recording.paths`: timeline names and entity paths, shared by all.
+- :mod:`~sim.recording.geometry`: sole rectangles, support polygons, quaternions (numpy).
+- :mod:`~sim.recording.scene`: the 3D world (CoM, ZMP, feet, support polygon, robot).
+- :mod:`~sim.recording.series`: time series of the 1 kHz trajectory and the 10 Hz solves.
+- :mod:`~sim.recording.layout`: the blueprint the viewer opens on.
+- :mod:`~sim.recording.readback`: an ``.rrd`` file read back and summarised.
+"""

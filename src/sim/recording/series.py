@@ -1,0 +1,196 @@
+"""Time series of a run, and its static facts as text.
+
+The 1 kHz trajectory goes on ``sim_time``, the MPC solves on ``mpc_time``, the scenario
+and the bases into text documents. An entity holds the series plotted together, one
+Scalars column each (float64, so a series reads back bit-exact), sent in one
+``send_columns`` call. Arrays the trajectory lacks (the robot's
+in LIPM mode) are skipped.
+"""
+
+import re
+
+import numpy as np
+import rerun as rr
+
+from sim.recording import geometry
+from sim.recording import paths as p
+from sim.results import RunResult, heading_velocity
+
+#: Trajectory keys logged elsewhere or not as series.
+HANDLED = {
+    "t", "com", "com_ref", "com_vel", "zmp", "zmp_ref", "waist_yaw", "contact",
+    "base_pos", "base_quat", "left_sole", "right_sole", "footsteps", "footstep_side",
+    "q", "link_poses", "link_names",
+}  # fmt: skip
+FORCE_KEY = re.compile(r"(force|wrench)", re.IGNORECASE)
+#: Wider arrays (joint vectors, say) are not plotted as separate series.
+MAX_COLUMNS = 12
+# colours shared by the plots and the 3D scene
+MEASURED_RGB = (255, 140, 0)
+REFERENCE_RGB = (0, 120, 255)
+ZMP_RGB = (220, 40, 40)
+ZMP_REF_RGB = (40, 170, 80)
+AXES = ("x", "y")
+
+
+def sim_times(t_s: np.ndarray) -> rr.TimeColumn:
+    """The ``sim_time`` column for times ``t_s`` [s]."""
+    return rr.TimeColumn(p.SIM_TIME, duration=np.asarray(t_s, dtype=float))
+
+
+def period_s(result: RunResult) -> float:
+    """The MPC sampling period T [s]."""
+    config = getattr(result.scenario, "config", None)
+    return 0.1 if config is None else float(config.period_s)
+
+
+def mpc_times(result: RunResult) -> rr.TimeColumn:
+    """The ``mpc_time`` column of the run's solves, t = k T [s]."""
+    k = np.array([plan.k for plan in result.plans], dtype=float)
+    return rr.TimeColumn(p.MPC_TIME, duration=k * period_s(result))
+
+
+def _scalars(
+    rec, entity: str, index: rr.TimeColumn, columns: dict[str, np.ndarray], colours=None
+) -> None:
+    """One entity, one series per named column, in one send_columns call."""
+    names = list(columns)
+    values = np.column_stack([np.asarray(v, dtype=float) for v in columns.values()])
+    rec.log(entity, rr.SeriesLines(names=names, colors=colours), static=True)
+    rec.send_columns(entity, indexes=[index], columns=rr.Scalars.columns(scalars=values))
+
+
+def log_trajectory_series(rec: rr.RecordingStream, result: RunResult) -> None:
+    """Log the per-tick series of the trajectory on sim_time.
+
+    CoM / ZMP reference vs measured, velocity command vs measured, waist yaw, contacts,
+    base height and tilt, and any force or other per-tick array the trajectory has.
+    """
+    traj = result.trajectory
+    sim = sim_times(traj["t"])
+    for key, root in (("com", p.COM_SERIES), ("zmp", p.ZMP_SERIES)):
+        present = [
+            (which, key + suffix) for which, suffix in (("measured", ""), ("reference", "_ref"))
+        ]
+        present = [(which, k) for which, k in present if k in traj]
+        if not present:
+            continue
+        rgb = {"com": (MEASURED_RGB, REFERENCE_RGB), "zmp": (ZMP_RGB, ZMP_REF_RGB)}[key]
+        colours = [rgb[0] if which == "measured" else rgb[1] for which, _ in present]
+        for a, axis in enumerate(AXES):
+            columns = {f"{key} {axis} {which}": traj[k][:, a] for which, k in present}
+            _scalars(rec, f"{root}/{axis}", sim, columns, colours)
+    _log_velocity(rec, result, sim)
+    yaw = _yaw(traj)
+    if yaw is not None:
+        _scalars(rec, p.WAIST_YAW, sim, {"waist yaw [rad]": yaw})
+    if "contact" in traj:
+        contact = traj["contact"]
+        _scalars(
+            rec, p.CONTACT, sim, {"left contact": contact[:, 0], "right contact": contact[:, 1]}
+        )
+    if "base_pos" in traj:
+        _scalars(rec, p.BASE_HEIGHT, sim, {"base height [m]": traj["base_pos"][:, 2]})
+    if "base_quat" in traj:
+        tilt = np.degrees(geometry.tilt_rad(traj["base_quat"]))
+        _scalars(rec, p.BASE_TILT, sim, {"base tilt [deg]": tilt})
+    _log_other_arrays(rec, traj, sim)
+
+
+def _yaw(traj: dict) -> np.ndarray | None:
+    if "waist_yaw" in traj:
+        return traj["waist_yaw"]
+    if "base_quat" in traj:
+        return geometry.yaw_rad(traj["base_quat"])
+    return None
+
+
+def _log_velocity(rec, result: RunResult, sim) -> None:
+    """Velocity command vs measured, in the heading frame (results.heading_velocity)."""
+    traj = result.trajectory
+    yaw = _yaw(traj)
+    if yaw is None or "com" not in traj or len(traj["t"]) < 2:
+        return
+    measured = heading_velocity({**traj, "waist_yaw": yaw})
+    command_at = getattr(result.scenario, "command_at", None)
+    command = None if command_at is None else np.asarray(command_at(traj["t"]), dtype=float)
+    for i, name in enumerate(("forward", "lateral", "yaw_rate")):
+        unit = "rad/s" if name == "yaw_rate" else "m/s"
+        columns = {f"{name} measured [{unit}]": measured[:, i]}
+        if command is not None:
+            columns[f"{name} command [{unit}]"] = command[:, i]
+        _scalars(
+            rec, f"{p.VELOCITY}/{name}", sim, columns, [MEASURED_RGB, REFERENCE_RGB][: len(columns)]
+        )
+
+
+def _log_other_arrays(rec, traj: dict, sim) -> None:
+    """Per-tick numeric arrays not handled above, one entity per key.
+
+    Forces and wrenches go under plots/forces, the rest under plots/other; one series
+    per column.
+    """
+    n = len(traj["t"])
+    for key, values in traj.items():
+        values = np.asarray(values)
+        if (
+            key in HANDLED
+            or values.ndim == 0
+            or values.shape[0] != n
+            or values.dtype.kind not in "biuf"
+        ):
+            continue
+        flat = values.reshape(n, -1)
+        if flat.shape[1] > MAX_COLUMNS:
+            continue
+        root = p.FORCES if FORCE_KEY.search(key) else p.OTHER
+        names = [key] if flat.shape[1] == 1 else [f"{key}[{c}]" for c in range(flat.shape[1])]
+        _scalars(
+            rec,
+            f"{root}/{rr.escape_entity_path_part(key)}",
+            sim,
+            dict(zip(names, flat.T, strict=True)),
+        )
+
+
+def log_solves(rec: rr.RecordingStream, result: RunResult) -> None:
+    """Per MPC solve (mpc_time): times, iterations, QP sizes, feasibility and status."""
+    stats = [plan.stats for plan in result.plans]
+    if not stats:
+        return
+    mpc = mpc_times(result)
+    for entity, names in p.MPC_SERIES.items():
+        _scalars(rec, entity, mpc, {name: [getattr(s, name) for s in stats] for name in names})
+    _scalars(rec, p.FEASIBLE, mpc, {"feasible": [float(s.feasible) for s in stats]})
+    rec.send_columns(
+        p.STATUS,
+        indexes=[mpc],
+        columns=rr.TextLog.columns(
+            text=[f"k={plan.k}: {plan.stats.status}" for plan in result.plans],
+            level=["INFO" if s.feasible else "WARN" for s in stats],
+        ),
+    )
+
+
+def log_run_info(rec: rr.RecordingStream, result: RunResult) -> None:
+    """Static text: the run (scenario, model, end) and the bases on each input channel."""
+    scenario = result.scenario
+    name = getattr(scenario, "name", str(scenario))
+    lines = [
+        f"# {name} [{result.model}, {result.basis}]",
+        "",
+        f"- end: {result.end}",
+        f"- simulated: {result.sim_time_s:.3f} s, wall time {result.wall_time_s:.3f} s",
+    ]
+    description = getattr(scenario, "description", "")
+    if description:
+        lines.append(f"- {description}")
+    rec.log(p.RUN_INFO, rr.TextDocument("\n".join(lines), media_type="text/markdown"), static=True)
+    bases = result.bases
+    if bases is not None:
+        rows = [
+            f"- {axis}: {b.name} ({b.n_inputs} of {b.horizon})"
+            for axis, b in (("x", bases.x), ("y", bases.y), ("yaw", bases.yaw))
+        ]
+        text = "# bases (inputs of N_c)\n\n" + "\n".join(rows)
+        rec.log(p.BASES, rr.TextDocument(text, media_type="text/markdown"), static=True)

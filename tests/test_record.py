@@ -1,0 +1,197 @@
+"""Tests of sim.record and sim.recording: a run's .rrd, read back, and replay."""
+
+import dataclasses
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sim import record
+from sim import scenario as scenarios
+from sim.__main__ import main
+from sim.errors import BadInput
+from sim.lipm_loop import simulate_lipm
+from sim.mpc.basis_choice import BasisChoice
+from sim.recording import geometry
+from sim.recording import paths as p
+from sim.recording.readback import read_recording
+
+RERUN = Path(sys.executable).parent / "rerun"
+
+
+@pytest.fixture(scope="module")
+def lipm_run(tmp_path_factory):
+    """A 2 s LIPM forward walk, its recording, and the recording read back."""
+    scenario = dataclasses.replace(scenarios.load("forward"), duration_s=2.0)
+    result = simulate_lipm(scenario, BasisChoice("pulse").build(scenario.config.horizon), "pulse")
+    path = tmp_path_factory.mktemp("rec") / "forward-pulse.rrd"
+    record.write_recording(result, path)
+    return result, path, read_recording(path)
+
+
+def test_recording_passes_rerun_verify(lipm_run):
+    _, path, _ = lipm_run
+    if not RERUN.is_file():
+        pytest.skip("no rerun executable beside the interpreter")
+    done = subprocess.run(
+        [str(RERUN), "rrd", "verify", str(path)], capture_output=True, text=True, timeout=60
+    )
+    assert done.returncode == 0, done.stderr
+
+
+def test_com_series_reads_back_exactly(lipm_run):
+    result, _, contents = lipm_run
+    traj = result.trajectory
+    for a, axis in enumerate("xy"):
+        entity = f"{p.COM_SERIES}/{axis}"
+        measured = contents.scalars(entity, f"com {axis} measured")
+        reference = contents.scalars(entity, f"com {axis} reference")
+        assert measured.shape == traj["t"].shape
+        np.testing.assert_allclose(measured, traj["com"][:, a], rtol=0, atol=1e-9)
+        np.testing.assert_allclose(reference, traj["com_ref"][:, a], rtol=0, atol=1e-9)
+        np.testing.assert_allclose(contents.times_s(entity), traj["t"], rtol=0, atol=1e-9)
+    zmp = contents.scalars(f"{p.ZMP_SERIES}/y", "zmp y measured")
+    np.testing.assert_allclose(zmp, traj["zmp"][:, 1], rtol=0, atol=1e-9)
+
+
+def test_one_solve_entry_per_mpc_solve(lipm_run):
+    result, _, contents = lipm_run
+    stats = [plan.stats for plan in result.plans]
+    cycle = contents.scalars(p.SOLVE_MS, "cycle_ms")
+    assert len(cycle) == len(result.plans) == 20
+    np.testing.assert_allclose(cycle, [s.cycle_ms for s in stats], rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(
+        contents.scalars(p.QP_SIZE, "n_variables"), [s.n_variables for s in stats]
+    )
+    period = result.scenario.config.period_s
+    np.testing.assert_allclose(
+        contents.times_s(p.SOLVE_MS), [pl.k * period for pl in result.plans], atol=1e-9
+    )
+    assert contents.time_ranges_s[p.MPC_TIME] == pytest.approx((0.0, 1.9))
+    assert contents.time_ranges_s[p.SIM_TIME] == pytest.approx((0.0, 1.999))
+
+
+def test_lipm_recording_has_its_subset_and_no_robot(lipm_run):
+    _, _, contents = lipm_run
+    entities = set(contents.entity_paths)
+    expected = {
+        p.COM,
+        p.COM_REF,
+        p.ZMP,
+        p.ZMP_REF,
+        p.SUPPORT_POLYGON,
+        p.FOOTSTEPS,
+        p.PLAN_FOOTHOLDS,
+        p.FLOOR,
+        p.BASES,
+    }
+    assert {"/" + e for e in expected} <= entities
+    assert not any(e.startswith("/" + p.ROBOT) for e in entities)
+    assert "pulse" in contents.texts["/" + p.BASES]
+
+
+def test_replay_headless_prints_the_summary(lipm_run, monkeypatch, capsys):
+    _, path, _ = lipm_run
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    assert record.replay(path) == 0
+    out = capsys.readouterr().out
+    assert "MPC: 20 solves, 0 infeasible" in out
+    assert "timeline sim_time: 0.000 .. 1.999 s" in out
+    assert "median" in out and "p90" in out
+    assert "/" + p.COM in out
+
+
+@pytest.mark.parametrize("content", [b"", b"not a recording at all\n", None])
+def test_replay_of_a_bad_file_raises_bad_input(lipm_run, tmp_path, content):
+    bad = tmp_path / "bad.rrd"
+    if content is None:  # a real recording cut short
+        content = lipm_run[1].read_bytes()[:3000]
+    bad.write_bytes(content)
+    with pytest.raises(BadInput, match="bad.rrd"):
+        record.replay(bad)
+
+
+def test_replay_of_a_missing_or_foreign_file_is_bad_input(tmp_path, capsys):
+    with pytest.raises(BadInput, match="not found"):
+        record.replay(tmp_path / "missing.rrd")
+    other = tmp_path / "run.json"
+    other.write_text("{}")
+    with pytest.raises(BadInput, match=r"\.rrd"):
+        record.replay(other)
+    assert main(["replay", str(tmp_path / "missing.rrd")]) == 2
+    assert "error:" in capsys.readouterr().err
+
+
+def test_robot_arrays_are_recorded_when_present(lipm_run, tmp_path):
+    """Full-model keys (base, soles, links, forces) become entities; tilt is right."""
+    result, _, _ = lipm_run
+    traj = dict(result.trajectory)
+    n = len(traj["t"])
+    tilt = np.radians(5.0)
+    quat = np.tile([np.cos(tilt / 2), np.sin(tilt / 2), 0.0, 0.0], (n, 1))  # 5° about x
+    traj.update(
+        base_pos=traj["com"] + [0.0, 0.0, 0.1],
+        base_quat=quat,
+        left_sole=np.zeros((n, 3)),
+        right_sole=np.zeros((n, 3)),
+        link_poses=np.concatenate([np.zeros((n, 2, 3)), np.tile(quat[:, None], (1, 2, 1))], axis=2),
+        link_names=np.array(["torso", "head"]),
+        left_force=np.ones((n, 3)),
+    )
+    del traj["waist_yaw"]  # the heading then comes from the base quaternion
+    path = tmp_path / "robot.rrd"
+    record.write_recording(dataclasses.replace(result, trajectory=traj, model="full"), path)
+    contents = read_recording(path)
+    entities = set(contents.entity_paths)
+    for entity in (
+        p.BASE,
+        p.SOLES["left"],
+        f"{p.LINKS}/torso",
+        f"{p.LINKS}/head",
+        f"{p.FORCES}/left_force",
+    ):
+        assert "/" + entity in entities
+    np.testing.assert_allclose(contents.scalars(p.BASE_TILT), 5.0, atol=1e-9)
+    np.testing.assert_allclose(contents.scalars(p.BASE_HEIGHT), traj["base_pos"][:, 2], atol=1e-9)
+    assert len(contents.scalars(f"{p.FORCES}/left_force", 2)) == n
+
+
+def test_support_polygon_is_one_box_or_the_hull_of_two():
+    half = (0.08, 0.04)
+    one = geometry.support_polygon(np.array([[1.0, 0.5, np.pi / 2]]), half)
+    assert len(one) == 5 and np.allclose(one[0], one[-1])
+    np.testing.assert_allclose(np.ptp(one[:, 0]), 0.08, atol=1e-12)  # yawed 90°: width along x
+    np.testing.assert_allclose(np.ptp(one[:, 1]), 0.16, atol=1e-12)
+    two = geometry.support_polygon(np.array([[0.0, 0.1, 0.0], [0.2, -0.1, 0.0]]), half)
+    xy = two[:-1, :2]
+    # a hexagon: the two outer corners of each box drop out
+    assert len(xy) == 6
+    assert xy[:, 0].min() == pytest.approx(-0.08) and xy[:, 0].max() == pytest.approx(0.28)
+    area = 0.5 * abs(
+        np.dot(xy[:, 0], np.roll(xy[:, 1], 1)) - np.dot(xy[:, 1], np.roll(xy[:, 0], 1))
+    )
+    assert area > 2 * 0.16 * 0.08  # more than the two boxes: the hull spans the gap
+
+
+def test_feet_over_time_follows_the_landings():
+    steps = np.array([[0.0, 0.0, -0.1, 0.0], [0.0, 0.0, 0.1, 0.0], [1.5, 0.2, -0.1, 0.0]])
+    sides = np.array([1, 0, 1])
+    feet = geometry.feet_over_time(np.array([0.0, 1.0, 1.5, 2.0]), steps, sides)
+    np.testing.assert_array_equal(feet, [[1, 0], [1, 0], [1, 2], [1, 2]])
+
+
+def test_write_recording_opens_no_viewer_and_no_port(lipm_run, tmp_path, monkeypatch):
+    """The writer only writes a file: spawning or serving would fail here."""
+    import rerun as rr
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("write_recording must not spawn, serve or connect")
+
+    for name in ("spawn", "serve_grpc", "connect_grpc", "serve_web_viewer"):
+        monkeypatch.setattr(rr.RecordingStream, name, refuse, raising=False)
+    monkeypatch.setattr(subprocess, "Popen", refuse)
+    record.write_recording(lipm_run[0], tmp_path / "again.rrd")
+    assert (tmp_path / "again.rrd").stat().st_size > 0
