@@ -1,0 +1,179 @@
+"""Whole-body IK: Jacobians, convergence, limits, and Talos standing on its output in MuJoCo."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from sim.errors import BadInput
+from sim.physics import Physics
+from sim.robot import load_robot
+from sim.wbc.bench_ik import measure_ik_us
+from sim.wbc.ik import WholeBodyIk
+
+DT_S = 0.001
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return load_robot()
+
+
+@pytest.fixture()
+def ik(robot):
+    return WholeBodyIk(robot)
+
+
+def smooth(s):
+    """0 to 1 with zero slope at both ends (s clipped to [0, 1])."""
+    s = np.clip(s, 0.0, 1.0)
+    return 0.5 - 0.5 * np.cos(np.pi * s)
+
+
+def rotation_error_rad(target, rotation):
+    return float(np.linalg.norm(pin.log3(target @ rotation.T)))
+
+
+def yaw(angle_rad):
+    return pin.utils.rpyToMatrix(0.0, 0.0, angle_rad)
+
+
+def test_task_jacobians_match_finite_differences(robot, ik):
+    model, model_data = ik.model, ik.model.createData()
+    rng = np.random.default_rng(0)
+    q = pin.neutral(model)
+    q[:] = robot.q_half_sitting[ik.full_q_index]
+    q[7:] += rng.uniform(-0.2, 0.2, model.nq - 7)
+    q[:3] += rng.uniform(-0.1, 0.1, 3)
+    q[3:7] = pin.Quaternion(pin.utils.rpyToMatrix(0.1, -0.05, 0.3)).coeffs()
+    full = robot.q_half_sitting.copy()
+    full[ik.full_q_index] = q
+    ik.reset(full)
+    ik.solve(ik.current_targets())  # the Jacobian is built at the start-of-tick q
+    jacobian = ik.jacobian
+    frames = (robot.left_sole_frame, robot.right_sole_frame, ik.config.torso_frame)
+    frame_ids = [model.getFrameId(name) for name in frames]
+
+    def tasks(qk):
+        pin.framesForwardKinematics(model, model_data, qk)
+        com = pin.centerOfMass(model, model_data, qk)
+        return com.copy(), [model_data.oMf[f].copy() for f in frame_ids]
+
+    eps = 1e-6
+    numeric = np.zeros_like(jacobian)
+    for k in range(model.nv):
+        dv = np.zeros(model.nv)
+        dv[k] = eps
+        com_p, frames_p = tasks(pin.integrate(model, q, dv))
+        com_m, frames_m = tasks(pin.integrate(model, q, -dv))
+        numeric[0:3, k] = (com_p - com_m) / (2 * eps)
+        for i, (plus, minus) in enumerate(zip(frames_p, frames_m, strict=True)):
+            linear = (plus.translation - minus.translation) / (2 * eps)
+            angular = pin.log3(plus.rotation @ minus.rotation.T) / (2 * eps)
+            if i < 2:
+                numeric[3 + 6 * i : 6 + 6 * i, k] = linear
+                numeric[6 + 6 * i : 9 + 6 * i, k] = angular
+            else:
+                numeric[15:18, k] = angular
+    np.testing.assert_allclose(jacobian, numeric, atol=1e-6)
+    assert np.abs(jacobian).max() > 0.1  # not trivially zero
+
+
+def test_converges_to_moved_targets_and_keeps_the_stance_foot(robot, ik):
+    targets = ik.current_targets()
+    com0, left0 = targets.com_m.copy(), targets.left_sole_m.copy()
+    right0 = targets.right_sole_m.copy()
+    ramp, hold = 500, 100
+    left_drift = 0.0
+    for i in range(ramp + hold):
+        a = smooth((i + 1) / ramp)
+        targets.com_m[:] = com0 + a * np.array([0.0, 0.05, -0.03])
+        targets.right_sole_m[:] = right0 + a * np.array([0.15, 0.0, 0.05])
+        targets.right_sole_yaw_rad = 0.2 * a
+        q = ik.solve(targets)
+        left, _ = robot.sole_placements(q)
+        left_drift = max(left_drift, np.linalg.norm(left.translation - left0))
+    left, right = robot.sole_placements(q)
+    assert np.linalg.norm(robot.com(q) - targets.com_m) < 1e-3
+    assert np.linalg.norm(right.translation - targets.right_sole_m) < 1e-3
+    assert rotation_error_rad(yaw(0.2), right.rotation) < 0.01
+    assert rotation_error_rad(yaw(0.0), left.rotation) < 0.01
+    assert left_drift < 0.5e-3
+    assert np.linalg.norm(ik.com_error_m) < 1e-3  # the IK's own errors agree
+    # the locked joints (arms, grippers, head) stay at half-sitting
+    locked = np.setdiff1d(np.arange(7, robot.model.nq), ik.full_q_index)
+    np.testing.assert_array_equal(q[locked], robot.q_half_sitting[locked])
+
+
+def test_tilted_sole_target_is_reached(robot, ik):
+    targets = ik.current_targets()
+    tilt = pin.utils.rpyToMatrix(0.03, -0.04, 0.1)
+    targets.left_sole_rotation = tilt
+    for _ in range(100):
+        q = ik.solve(targets)
+    left, _ = robot.sole_placements(q)
+    assert rotation_error_rad(tilt, left.rotation) < 1e-3
+
+
+def test_holding_current_targets_keeps_still(robot, ik):
+    targets = ik.current_targets()
+    targets.left_sole_rotation = robot.sole_placements(robot.q_half_sitting)[0].rotation
+    targets.right_sole_rotation = robot.sole_placements(robot.q_half_sitting)[1].rotation
+    for _ in range(200):
+        q = ik.solve(targets)
+    assert np.abs(q - robot.q_half_sitting).max() < 1e-3
+
+
+def test_unreachable_target_respects_joint_limits(robot, ik):
+    model = ik.model
+    q_min, q_max = model.lowerPositionLimit[7:], model.upperPositionLimit[7:]
+    v_max = model.velocityLimit[6:]
+    targets = ik.current_targets()
+    targets.com_m[0] += 1.0
+    left0, right0 = targets.left_sole_m.copy(), targets.right_sole_m.copy()
+    previous = ik.q[ik.full_q_index].copy()
+    limited = 0
+    for _ in range(1000):
+        q = ik.solve(targets)[ik.full_q_index]
+        assert np.all(np.isfinite(q))
+        assert np.all(q[7:] >= q_min - 1e-9) and np.all(q[7:] <= q_max + 1e-9)
+        assert np.all(np.abs(q[7:] - previous[7:]) <= v_max * DT_S + 1e-9)
+        previous[:] = q
+        limited += ik.limits_active
+    assert limited > 0  # the bounds were active: the test tested them
+    left, right = robot.sole_placements(ik.q)
+    assert np.linalg.norm(left.translation - left0) < 0.01  # the feet barely slide
+    assert np.linalg.norm(right.translation - right0) < 0.01
+
+
+def test_reset_rejects_a_wrong_configuration(ik):
+    with pytest.raises(BadInput):
+        ik.reset(np.zeros(7))
+
+
+def test_talos_shifts_its_weight_onto_the_left_foot_in_mujoco(robot, ik):
+    physics = Physics(robot)
+    physics.reset()
+    targets = ik.current_targets()
+    com0 = targets.com_m.copy()
+    shift_s, hold_s = 1.0, 0.5
+    n = round((shift_s + hold_s) / DT_S)
+    worst = 0.0
+    for i in range(n):
+        t = (i + 1) * DT_S
+        targets.com_m[1] = com0[1] + 0.07 * smooth(t / shift_s)
+        rate = 0.07 * np.pi / (2 * shift_s) * np.sin(np.pi * t / shift_s)
+        targets.com_vel_m_s[1] = rate if t < shift_s else 0.0
+        q = ik.solve(targets)
+        physics.step(q[7:])
+        assert not physics.has_fallen()
+        worst = max(worst, np.linalg.norm(physics.com_position()[:2] - targets.com_m[:2]))
+    assert worst < 0.02
+    assert abs(physics.com_position()[1] - (com0[1] + 0.07)) < 0.01
+    assert physics.contacts()[0]  # standing on the left foot
+
+
+def test_bench_reports_a_fast_tick():
+    result = measure_ik_us(repeats=1)
+    assert 0 < result["tick_us"]["median"] < 1000  # generous: CI machines vary
+    assert result["max_com_error_mm"] < 1.0
+    assert result["max_sole_position_error_mm"] < 1.0
