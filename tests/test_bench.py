@@ -1,0 +1,172 @@
+"""`python -m sim bench`: the structure of its rows and outputs (not its timings)."""
+
+import json
+
+import pytest
+
+from sim import bench
+from sim.__main__ import main as cli
+from sim.benchmark.cases import BASES, QUICK_HORIZONS, TABLES, Case
+from sim.benchmark.measure import Pool, measure, run_case_bounded
+from sim.benchmark.rows import build_rows
+from sim.errors import NotAvailable
+
+DESIGN_KEYS = {
+    "scenario",
+    "controller",
+    "basis",
+    "inputs",
+    "error_pct",
+    "solve_ms_median",
+    "time_saving_pct",
+}
+SCALING_KEYS = {"scenario", "horizon", "basis", "inputs", "solve_ms_median", "cycle_ms_median"}
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    out = tmp_path_factory.mktemp("bench")
+    code = bench.main(
+        model="lipm", json_path=out / "bench.json", markdown_path=out / "bench.md", quick=True
+    )
+    rows = json.loads((out / "bench.json").read_text())
+    return code, rows, out
+
+
+def _rows(rows, table, controller="position"):
+    return {r["basis"]: r for r in rows if r["table"] == table and r["controller"] == controller}
+
+
+def test_quick_run_succeeds_and_writes_markdown(quick):
+    code, _, out = quick
+    assert code == 0
+    text = (out / "bench.md").read_text()
+    for table in TABLES:
+        assert f"### Table {table}" in text
+    assert "### Scaling" in text
+
+
+def test_every_table_has_a_row_per_basis(quick):
+    _, rows, _ = quick
+    for table in TABLES:
+        assert set(_rows(rows, table)) == set(BASES), table
+    assert set(_rows(rows, "4", "orientation")) == set(BASES)
+    scaling = [r for r in rows if r["table"] == "scaling"]
+    assert {(r["horizon"], r["basis"]) for r in scaling} == {
+        (n, b) for n in QUICK_HORIZONS for b in BASES
+    }
+
+
+def test_table_1_input_dimensions_are_the_papers(quick):
+    _, rows, _ = quick
+    table = _rows(rows, "1")
+    assert {b: r["inputs"] for b, r in table.items()} == {"pulse": 16, "haar": 13, "laguerre": 10}
+    assert {b: r["inputs"] for b, r in _rows(rows, "4", "orientation").items()} == {
+        "pulse": 16,
+        "haar": 14,
+        "laguerre": 10,
+    }
+
+
+def test_rows_have_the_design_keys(quick):
+    _, rows, _ = quick
+    for row in rows:
+        assert DESIGN_KEYS <= set(row), row
+        assert row["controller"] in ("position", "orientation")
+        if row["table"] == "scaling":
+            assert SCALING_KEYS <= set(row)
+            assert row["scenario"] == "scaling"
+    json.dumps(rows)  # plain JSON types only
+
+
+def test_time_saving_is_computed_from_the_measured_medians(quick):
+    _, rows, _ = quick
+    groups = {}
+    for row in rows:
+        groups.setdefault((row["table"], row["controller"], row.get("horizon")), {})[
+            row["basis"]
+        ] = row
+    for group in groups.values():
+        pulse = group["pulse"]
+        assert pulse["time_saving_pct"] is None
+        for basis in ("haar", "laguerre"):
+            row = group[basis]
+            if row["solve_ms_median"] is None or pulse["solve_ms_median"] is None:  # timed out
+                assert row["time_saving_pct"] is None
+                continue
+            expected = (
+                (row["solve_ms_median"] - pulse["solve_ms_median"]) / pulse["solve_ms_median"] * 100
+            )
+            assert row["time_saving_pct"] == pytest.approx(expected, rel=1e-9, abs=1e-9)
+            expected = (
+                (row["cycle_ms_median"] - pulse["cycle_ms_median"]) / pulse["cycle_ms_median"] * 100
+            )
+            assert row["cycle_saving_pct"] == pytest.approx(expected, rel=1e-9, abs=1e-9)
+
+
+def test_solve_statistics_are_consistent(quick):
+    _, rows, _ = quick
+    for row in rows:
+        if row["status"].startswith("timed out"):  # a long-horizon run over its limit: kept
+            assert row["table"] == "scaling" and row["solves"] == 0
+            continue
+        assert row["solves"] > 0
+        assert 0 <= row["infeasible"] <= row["solves"]
+        assert (row["status"] == "feasible") == (row["infeasible"] == 0)
+        assert 0 < row["solve_ms_median"] <= row["solve_ms_p90"]
+        assert row["cycle_ms_median"] > 0
+    for row in _rows(rows, "4", "orientation").values():
+        assert 0 <= row["closed_form_solves"] <= row["solves"]
+        assert row["resolve_max_coefficient_gap"] < 1e-2
+
+
+def test_plots_are_written_next_to_the_markdown(quick):
+    pytest.importorskip("matplotlib")
+    _, _, out = quick
+    for name in ("solve_times.png", "scaling.png", *(f"trajectories_table{t}.png" for t in TABLES)):
+        assert (out / name).stat().st_size > 0, name
+
+
+def test_an_infeasible_case_keeps_its_row():
+    case = Case("2", "forward", "laguerre", ("x", "y"))
+    failed = Pool(case, repeats=1, solve_ms=[1.0, 2.0], cycle_ms=[2.0, 3.0], iterations=[200, 200])
+    failed.feasible = [False, False]
+    failed.qp_variables = [22, 22]
+    failed.summary = {
+        "velocity_error_pct": [-100.0, None, None],
+        "velocity_error_pct_whole": [None] * 3,
+    }
+    pulse = Pool(
+        Case("2", "forward", "pulse", ("x", "y")), repeats=1, solve_ms=[1.0], cycle_ms=[2.0]
+    )
+    pulse.iterations, pulse.feasible, pulse.qp_variables = [3], [True], [34]
+    pulse.summary = failed.summary
+    rows = build_rows([pulse, failed])
+    row = _rows(rows, "2")["laguerre"]
+    assert row["infeasible"] == 2 and row["status"].startswith("infeasible")
+    assert row["time_saving_pct"] == pytest.approx(50.0)
+
+
+def test_repeats_alternate_the_bases():
+    lines = []
+    cases = [Case("1", "forward", b, ("x",)) for b in BASES]
+    pools = measure(cases, repeats=2, keep_trajectories=False, progress=lines.append)
+    order = [line.split()[4] for line in lines]
+    assert order == ["pulse", "haar", "laguerre", "haar", "laguerre", "pulse"]
+    for pool in pools.values():
+        assert pool.repeats == 2 and len(pool.solve_ms) == len(pool.cycle_ms) > 0
+        assert len(pool.wall_s) == 2
+
+
+def test_full_model_is_not_available():
+    with pytest.raises(NotAvailable, match="full robot"):
+        bench.main(model="full")
+    assert cli(["bench", "--model", "full"]) == 2
+
+
+def test_a_run_over_its_time_limit_is_abandoned_and_reported():
+    case = Case("scaling", "forward", "pulse", ("x", "y"), horizon=32)
+    assert run_case_bounded(case, timeout_s=0.01) is None
+    pools = measure([case], repeats=2, timeout_s=0.01, progress=None)
+    (row,) = build_rows(list(pools.values()))
+    assert row["status"].startswith("timed out") and row["solve_ms_median"] is None
