@@ -62,7 +62,6 @@ def test_lipm_run_writes_the_summary_and_trajectory_of_design_md(tmp_path):
         (("run", "forward", "--basis", "laguerre", "--laguerre-n", "40"), "Laguerre N"),
         (("run", "forward", "--basis-axes", "z"), "basis-axes"),
         (("run", "forward", "--model", "quantum"), "unknown model"),
-        (("run", "forward", "--model", "full"), "not built yet"),
         (("run", "forward", "--summary", "/proc/forbidden/s.json"), "cannot write"),
     ],
 )

@@ -45,9 +45,9 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument(
         "--model",
         default=None,
-        help="lipm (the LIPM itself) or full (the humanoid in MuJoCo); default: full where the "
-        "robot can run the scenario (stand), lipm for walking until full-body walking lands",
+        help="full (Talos in MuJoCo, the default) or lipm (the LIPM itself, as in the paper)",
     )
+    run.add_argument("--no-stabiliser", action="store_true", help="full model: no balance feedback")
     run.add_argument(
         "--out",
         type=Path,
@@ -109,6 +109,8 @@ def _run(args: argparse.Namespace) -> int:
         trajectory=args.trajectory,
         record=not args.no_record,
         seed=args.seed,
+        stabiliser=not args.no_stabiliser,
+        progress=sys.stderr.isatty(),
     )
     result, summary = execute(options)
     print_summary(summary)

@@ -236,6 +236,12 @@ class Physics:
         """Whole-body centre of mass in the world frame (m)."""
         return self.data.subtree_com[self._base_body]
 
+    def com_velocity(self) -> np.ndarray:
+        """Whole-body CoM velocity in the world frame (m/s), as of the tick's last substep."""
+        mujoco.mj_comVel(self.model, self.data)
+        mujoco.mj_subtreeVel(self.model, self.data)
+        return self.data.subtree_linvel[self._base_body]
+
     def sole_position(self, side: str) -> np.ndarray:
         """World position of a sole frame (``left`` or ``right``), as Pinocchio's (m)."""
         return self.data.site_xpos[self._sole_sites[SIDES.index(side)]]

@@ -162,8 +162,13 @@ def write_summary(summary: dict, path: str | Path) -> None:
     path.write_text(json.dumps(summary, indent=2) + "\n")
 
 
+#: Arrays kept for the recording only: too large for the trajectory file.
+RECORDING_ONLY = ("link_poses", "link_names")
+
+
 def write_trajectory(result: RunResult, path: str | Path) -> None:
     """Write the trajectory arrays as an NPZ file."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    np.savez_compressed(path, **result.trajectory)
+    arrays = {k: v for k, v in result.trajectory.items() if k not in RECORDING_ONLY}
+    np.savez_compressed(path, **arrays)

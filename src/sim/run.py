@@ -5,7 +5,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from sim import scenario as scenarios
-from sim.errors import BadInput, NotAvailable
+from sim.errors import BadInput
 from sim.lipm_loop import simulate_lipm
 from sim.mpc.basis_choice import BasisChoice
 from sim.results import RunResult, summarise, write_summary, write_trajectory
@@ -15,11 +15,8 @@ MODELS = ("lipm", "full")
 
 
 def default_model(scenario: scenarios.Scenario) -> str:
-    """The full robot where it can run the scenario, the LIPM otherwise.
-
-    Full-body walking is not built yet, so a walking scenario runs on the LIPM by default.
-    """
-    return "lipm" if scenario.walking_until_s > 0.0 else "full"
+    """The model a run uses unless told otherwise: the full robot."""
+    return "full"
 
 
 @dataclass(frozen=True)
@@ -36,6 +33,8 @@ class RunOptions:
         trajectory: where to write the trajectory NPZ, if anywhere.
         record: write a rerun recording at all.
         seed: random seed (noise, pushes); runs are deterministic for a seed.
+        stabiliser: close the balance loop (full model).
+        progress: print progress lines on long runs.
     """
 
     scenario: str
@@ -46,6 +45,8 @@ class RunOptions:
     trajectory: Path | None = None
     record: bool = True
     seed: int = 0
+    stabiliser: bool = True
+    progress: bool = False
 
 
 def check_writable(path: Path) -> None:
@@ -96,9 +97,15 @@ def execute(options: RunOptions) -> tuple[RunResult, dict]:
 
 def _run_full(scenario, bases, options: RunOptions) -> RunResult:
     if scenario.walking_until_s > 0.0:
-        raise NotAvailable(
-            f"scenario {scenario.name!r} walks, and full-body walking in MuJoCo is not built "
-            "yet; run it on the LIPM with --model lipm"
+        from sim.robot_loop import simulate_full
+        from sim.wbc.stabiliser import StabiliserConfig
+
+        return simulate_full(
+            scenario,
+            bases,
+            options.basis.label,
+            StabiliserConfig(enabled=options.stabiliser),
+            progress=options.progress,
         )
     from sim.stand import run_stand
 
@@ -149,7 +156,15 @@ def print_summary(summary: dict, stream=sys.stdout) -> None:
             f"{mpc['inputs']}, cycle {solve['median']:.2f} ms median / {solve['p90']:.2f} p90",
             file=stream,
         )
-    if "max_tilt_deg" in summary:
+    if "max_stance_slip_m" in summary:
+        print(
+            f"  robot: max tilt {summary['max_tilt_deg']:.1f} deg, worst ZMP margin "
+            f"{summary['worst_zmp_margin_m'] * 1e3:+.1f} mm, max stance slip "
+            f"{summary['max_stance_slip_m'] * 1e3:.1f} mm, IK tick "
+            f"{summary['ik']['tick_us']['median']:.0f} us median",
+            file=stream,
+        )
+    elif "max_tilt_deg" in summary:
         print(
             f"  standing: max tilt {summary['max_tilt_deg']:.2f} deg, contact forces vs m g "
             f"{summary['force_sum_error_pct']:.3f} %, ZMP {summary['zmp_margin_m'] * 1e3:.0f} mm "

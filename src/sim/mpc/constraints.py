@@ -64,8 +64,8 @@ class FootHull:
 
     forward_min_m: float = -0.15
     forward_max_m: float = 0.22
-    width_min_m: float = 0.16
-    width_max_m: float = 0.54
+    width_min_m: float = 0.15
+    width_max_m: float = 0.48
     max_step_yaw_rad: float = 0.4
     stance_width_m: float = 0.17
     closing_tolerance_m: float = 0.02

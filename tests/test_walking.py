@@ -1,0 +1,67 @@
+"""Full-body walking in MuJoCo: the robot must walk, not only the LIPM."""
+
+import dataclasses
+from functools import cache
+
+import numpy as np
+import pytest
+
+from sim import scenario as scenarios
+from sim.mpc.basis_choice import BasisChoice
+from sim.results import summarise
+from sim.robot_loop import simulate_full
+from sim.wbc.stabiliser import StabiliserConfig
+
+
+@cache
+def walk(name: str, family: str = "pulse", stabilised: bool = True):
+    result = simulate_full(
+        scenarios.load(name),
+        BasisChoice(family).build(16),
+        family,
+        StabiliserConfig(enabled=stabilised),
+    )
+    return result, summarise(result)
+
+
+@pytest.mark.parametrize("name", ["forward", "sidewalk"])
+def test_talos_walks_the_scenario_without_falling(name):
+    result, summary = walk(name)
+    assert not summary["fell"] and summary["sim_time_s"] == pytest.approx(6.0)
+    for error in summary["velocity_error_pct"]:
+        if error is not None:
+            assert abs(error) < 15.0, summary["velocity_error_pct"]
+    low, high = summary["base_height_m"]
+    assert 0.95 < low and high < 1.10
+    assert summary["max_tilt_deg"] < 5.0
+    assert summary["max_stance_slip_m"] < 0.01
+    # the measured ZMP stays in the support polygon (1 mm of numerical slack)
+    assert summary["worst_zmp_margin_m"] > -0.001
+    assert summary["mpc"]["infeasible"] == 0
+
+
+def test_the_feet_land_where_the_plan_put_them():
+    result, _ = walk("forward")
+    traj = result.trajectory
+    for (t_land, x, y, _), side in zip(
+        traj["footsteps"][2:], traj["footstep_side"][2:], strict=True
+    ):
+        i = int(round((t_land + 0.2) * 1000))  # settled, 0.2 s after touchdown
+        sole = traj["left_sole" if side == 0 else "right_sole"][i, :2]
+        assert np.linalg.norm(sole - (x, y)) < 0.03, (t_land, sole, (x, y))
+
+
+def test_without_the_stabiliser_the_same_walk_does_worse():
+    _, on = walk("forward")
+    off_result, off = walk("forward", stabilised=False)
+    worse = off["fell"] or off["max_stance_slip_m"] > 2 * on["max_stance_slip_m"]
+    assert worse, (on, off)
+
+
+def test_a_short_walk_is_deterministic():
+    scenario = dataclasses.replace(scenarios.load("turn"), duration_s=1.5)
+    bases = BasisChoice("laguerre").build(16)
+    a = simulate_full(scenario, bases, "laguerre")
+    b = simulate_full(scenario, bases, "laguerre")
+    for key in ("com", "base_quat", "zmp", "left_sole"):
+        assert np.array_equal(a.trajectory[key], b.trajectory[key], equal_nan=True), key
