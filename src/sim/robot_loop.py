@@ -14,6 +14,7 @@ import time
 import numpy as np
 
 from sim import sensors
+from sim.errors import BadInput
 from sim.lipm_loop import command_over_horizon
 from sim.mpc.generator import Bases, PatternGenerator
 from sim.mpc.lipm import integrate
@@ -22,7 +23,6 @@ from sim.physics import Physics
 from sim.results import RunResult, base_yaw
 from sim.robot import load_robot
 from sim.scenario import Scenario
-from sim.errors import BadInput
 from sim.wbc.estimator import ComEstimator
 from sim.wbc.ik import IkTargets, WholeBodyIk
 from sim.wbc.references import ReferenceInterpolator
