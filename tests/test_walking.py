@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from sim import scenario as scenarios
+from sim.control import ControlConfig
 from sim.mpc.basis_choice import BasisChoice
 from sim.results import summarise
 from sim.robot_loop import simulate_full
@@ -58,10 +59,11 @@ def test_without_the_stabiliser_the_same_walk_does_worse():
     assert worse, (on, off)
 
 
-def test_a_short_walk_is_deterministic():
-    scenario = dataclasses.replace(scenarios.load("turn"), duration_s=1.5)
-    bases = BasisChoice("laguerre").build(16)
-    a = simulate_full(scenario, bases, "laguerre")
-    b = simulate_full(scenario, bases, "laguerre")
-    for key in ("com", "base_quat", "zmp", "left_sole"):
-        assert np.array_equal(a.trajectory[key], b.trajectory[key], equal_nan=True), key
+def test_ground_truth_and_odometry_estimation_walk_alike():
+    scenario = dataclasses.replace(
+        scenarios.load("forward"), control=ControlConfig(estimation="ground_truth")
+    )
+    truth = summarise(simulate_full(scenario, BasisChoice("pulse").build(16)))
+    _, odometry = walk("forward")
+    assert not truth["fell"]
+    assert abs(truth["velocity_error_pct"][0] - odometry["velocity_error_pct"][0]) < 2.0

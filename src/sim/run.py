@@ -106,6 +106,7 @@ def _run_full(scenario, bases, options: RunOptions) -> RunResult:
             options.basis.label,
             StabiliserConfig(enabled=options.stabiliser),
             progress=options.progress,
+            seed=options.seed,
         )
     from sim.stand import run_stand
 

@@ -16,6 +16,14 @@ A scenario file looks like::
     [weights]              # optional: any field of MpcWeights
     [command_limits]       # optional: any field of CommandLimits
 
+    [[push]]               # optional: external forces on the base
+    time_s = 2.35
+    duration_s = 0.1
+    force_n = [0.0, 150.0, 0.0]   # world frame [N]
+
+    [model]                # optional: any field of ModelErrors (the simulated robot differs)
+    [control]              # optional: any field of ControlConfig
+
 Everything is validated before anything runs; every problem is a ScenarioError that
 says what to change.
 """
@@ -28,10 +36,12 @@ from pathlib import Path
 
 import numpy as np
 
+from sim.control import ControlConfig
 from sim.errors import ScenarioError
 from sim.mpc.constraints import FootHull, SupportPolygon
 from sim.mpc.generator import GeneratorConfig, MpcWeights
 from sim.mpc.steps import GaitTiming
+from sim.perturbations import ModelErrors, Push
 
 SCENARIO_DIR = Path(__file__).resolve().parents[2] / "scenarios"
 
@@ -58,8 +68,10 @@ _TABLES = {
     "polygon": SupportPolygon,
     "weights": MpcWeights,
     "command_limits": CommandLimits,
+    "model": ModelErrors,
+    "control": ControlConfig,
 }
-_TOP_KEYS = {"description", "duration_s", "command", *_TABLES}
+_TOP_KEYS = {"description", "duration_s", "command", "push", *_TABLES}
 
 
 @dataclass(frozen=True)
@@ -88,6 +100,9 @@ class Scenario:
         commands: the velocity command's segments, in time order.
         config: the pattern generator's parameters, defaults overridden by the file.
         limits: rate limits on the command the generator is given.
+        pushes: external forces on the base, in time order.
+        model_errors: how the simulated robot and its sensors differ from the nominal.
+        control: loop-level choices (re-planning, estimation).
     """
 
     name: str
@@ -96,6 +111,9 @@ class Scenario:
     commands: tuple[CommandSegment, ...]
     config: GeneratorConfig
     limits: CommandLimits = CommandLimits()
+    pushes: tuple[Push, ...] = ()
+    model_errors: ModelErrors = ModelErrors()
+    control: ControlConfig = ControlConfig()
 
     @property
     def walking_until_s(self) -> float:
@@ -182,7 +200,21 @@ def parse(data: dict, name: str, source: str = "<scenario>") -> Scenario:
         polygon=overrides["polygon"],
         weights=overrides["weights"],
     )
-    scenario = Scenario(name, description, duration, commands, config, overrides["command_limits"])
+    pushes = tuple(
+        _push(push, f"{source}: push[{i}]")
+        for i, push in enumerate(_list_of_tables(data.get("push", []), f"{source}: push"))
+    )
+    scenario = Scenario(
+        name,
+        description,
+        duration,
+        commands,
+        config,
+        overrides["command_limits"],
+        tuple(sorted(pushes, key=lambda p: p.time_s)),
+        overrides["model"],
+        overrides["control"],
+    )
     _check_feasible(scenario, source)
     return scenario
 
@@ -210,6 +242,16 @@ def _check_feasible(scenario: Scenario, source: str) -> None:
                     f"(|{label}| <= {limit:.3f} {unit} with {scenario.config.timing.step_s:g} s "
                     "steps and this foot hull); lower it or widen [hull]"
                 )
+    errors = scenario.model_errors
+    if errors.torso_mass_scale <= 0 or (errors.friction is not None and errors.friction <= 0):
+        raise ScenarioError(f"{source}: [model] torso_mass_scale and friction must be positive")
+    if min(errors.imu_noise_rad, errors.force_noise_n, errors.encoder_noise_rad) < 0:
+        raise ScenarioError(f"{source}: [model] noise levels must not be negative")
+    if scenario.control.estimation not in ("odometry", "ground_truth"):
+        raise ScenarioError(
+            f"{source}: [control] estimation must be 'odometry' or 'ground_truth', "
+            f"got {scenario.control.estimation!r}"
+        )
     if scenario.config.timing.first_swing not in ("left", "right"):
         raise ScenarioError(f"{source}: [gait] first_swing must be 'left' or 'right'")
     timing = scenario.config.timing
@@ -255,6 +297,26 @@ def _segment(seg: dict, label: str) -> CommandSegment:
     return CommandSegment(start, end, tuple(_finite(v, f"{label}.velocity") for v in vel))
 
 
+def _push(push: dict, label: str) -> Push:
+    allowed = {"time_s", "duration_s", "force_n"}
+    if set(push) - allowed:
+        raise ScenarioError(f"{label}: unknown key(s) {sorted(set(push) - allowed)}")
+    missing = allowed - set(push)
+    if missing:
+        raise ScenarioError(f"{label}: missing key(s) {sorted(missing)}")
+    time_s = _finite(push["time_s"], f"{label}.time_s")
+    if time_s < 0:
+        raise ScenarioError(f"{label}.time_s must not be negative, got {time_s}")
+    force = push["force_n"]
+    if not (isinstance(force, list) and len(force) == 3):
+        raise ScenarioError(f"{label}.force_n must be [f_x, f_y, f_z], got {force!r}")
+    return Push(
+        time_s,
+        _positive(push["duration_s"], f"{label}.duration_s"),
+        tuple(_finite(f, f"{label}.force_n") for f in force),
+    )
+
+
 def _finite(value, label: str) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise ScenarioError(f"{label} must be a number, got {value!r}")
@@ -276,6 +338,12 @@ def _dataclass_from(cls, table, label: str):
         if isinstance(default, str):
             if not isinstance(value, str):
                 raise ScenarioError(f"{label}.{key} must be a string, got {value!r}")
+            values[key] = value
+        elif isinstance(default, int) and not isinstance(default, bool):
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise ScenarioError(f"{label}.{key} must be a non-negative integer, got {value!r}")
+            values[key] = value
+        elif key == "replan_dcm_threshold_m" and value == math.inf:
             values[key] = value
         else:
             number = _finite(value, f"{label}.{key}")

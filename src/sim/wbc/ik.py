@@ -35,6 +35,7 @@ import numpy as np
 import pinocchio as pin
 from proxsuite import proxqp
 
+from sim.aligned import aligned_zeros
 from sim.errors import BadInput
 from sim.robot import Robot
 
@@ -222,7 +223,7 @@ class WholeBodyIk:
         self._regulariser[6:] += c.posture_weight
         self._error = np.zeros(18)
         self._weighted_jacobian = np.zeros((18, nv))
-        self._hessian = np.zeros((nv, nv))
+        self._hessian = aligned_zeros((nv, nv))  # aligned: proxsuite reads it
         self._gradient = np.zeros(nv)
         self._v = np.zeros(nv)
         self._rotation_target = np.zeros((3, 3, 3))  # left, right, torso
@@ -233,9 +234,11 @@ class WholeBodyIk:
         self._qp.settings.eps_abs = c.qp_eps_abs
         self._qp.settings.initial_guess = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
         self._qp_initialised = False
-        self._qp_gradient = np.zeros(nv)
-        self._box_lo = np.full(nv, -_UNBOUNDED)  # the base's velocity is not bounded
-        self._box_hi = np.full(nv, _UNBOUNDED)
+        self._qp_gradient = aligned_zeros(nv)
+        self._box_lo = aligned_zeros(nv)
+        self._box_hi = aligned_zeros(nv)
+        self._box_lo[:] = -_UNBOUNDED  # the base's velocity is not bounded
+        self._box_hi[:] = _UNBOUNDED
         self.limits_active = False
         self.reset(robot.q_half_sitting)
 

@@ -1,0 +1,208 @@
+"""The walking controller: what runs on the robot, from sensor readings to joint targets.
+
+Every 0.1 s the pattern generator re-plans, from its own reference state unless the
+estimated DCM has strayed further than ``ControlConfig.replan_dcm_threshold_m`` (then
+from the estimated CoM, so the footholds can adapt). Every 1 ms: interpolate the
+references, estimate the CoM, stabilise, solve the whole-body IK.
+"""
+
+import dataclasses
+import time
+
+import numpy as np
+
+from sim.control import ControlConfig
+from sim.lipm_loop import command_over_horizon
+from sim.mpc.generator import Bases, PatternGenerator, Plan
+from sim.mpc.lipm import integrate
+from sim.mpc.steps import LEFT, RIGHT, SupportSchedule, count_steps
+from sim.robot import Robot
+from sim.scenario import Scenario
+from sim.wbc.estimator import ComEstimator
+from sim.wbc.ik import IkTargets, WholeBodyIk
+from sim.wbc.references import ReferenceInterpolator, WalkReference
+from sim.wbc.stabiliser import Stabiliser, StabiliserConfig, StabiliserOutput
+
+
+def sole_rotation(yaw: float, roll: float, pitch: float, out: np.ndarray) -> np.ndarray:
+    """World-from-sole rotation Rz(yaw) Ry(pitch) Rx(roll), written into ``out``."""
+    cy, sy = np.cos(yaw), np.sin(yaw)
+    cp, sp = np.cos(pitch), np.sin(pitch)
+    cr, sr = np.cos(roll), np.sin(roll)
+    out[:] = (
+        (cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr),
+        (sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr),
+        (-sp, cp * sr, cp * cr),
+    )
+    return out
+
+
+def initial_state(robot: Robot, schedule: SupportSchedule) -> tuple[np.ndarray, np.ndarray]:
+    """Footholds (x, y, yaw) from the soles at half-sitting, and the CoM there at rest."""
+    q = robot.q_half_sitting
+    left, right = robot.sole_placements(q)
+    feet = {LEFT: left, RIGHT: right}
+    footholds = np.zeros((schedule.n_footholds, 3))
+    for i, side in enumerate(schedule.sides):
+        placement = feet[int(side)]
+        rotation = placement.rotation
+        footholds[i] = (
+            placement.translation[0],
+            placement.translation[1],
+            np.arctan2(rotation[1, 0], rotation[0, 0]),
+        )
+    com_state = np.zeros((3, 2))
+    com_state[0] = robot.com(q)[:2]
+    return footholds, com_state
+
+
+class WalkingController:
+    """The pattern generator, references, estimator, stabiliser and IK of one walk.
+
+    Args:
+        robot: the controller's (nominal) model of the robot.
+        scenario: the command and parameters.
+        bases: Φ for the x, y and yaw jerks.
+        dt_s: control period [s].
+        stabiliser: feedback gains.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        scenario: Scenario,
+        bases: Bases,
+        dt_s: float,
+        stabiliser: StabiliserConfig | None = None,
+    ):
+        self.robot = robot
+        self.scenario = scenario
+        self.control: ControlConfig = scenario.control
+        self.dt_s = dt_s
+        self.config = dataclasses.replace(scenario.config, com_height_m=robot.com_height_m)
+        timing = self.config.timing
+        n_steps = count_steps(timing, scenario.walking_until_s)
+        self.schedule = SupportSchedule(timing, n_steps, self.config.period_s, self.config.horizon)
+        self.generator = PatternGenerator(self.config, bases, self.schedule)
+        self.footholds, self.com_state = initial_state(robot, self.schedule)
+        self.yaw_state = np.zeros(3)
+        self.interpolator = ReferenceInterpolator(self.schedule, robot.com_height_m, self.footholds)
+        polygon = self.config.polygon
+        self.stabiliser = Stabiliser(
+            stabiliser or StabiliserConfig(),
+            dt_s,
+            robot.mass_kg,
+            robot.com_height_m,
+            (polygon.sole_length_m / 2.0, polygon.sole_width_m / 2.0),
+        )
+        self.estimator = ComEstimator(robot, dt_s)
+        self.ik = WholeBodyIk(robot)
+        self.ik.reset(robot.q_half_sitting)
+        self.targets = IkTargets()
+        self._sole_rotations = np.zeros((2, 3, 3))
+        self.plans: list[Plan] = []
+        self.replans_from_measured = 0
+        self.ik_us = 0.0
+        self.reference: WalkReference = self.interpolator.reference
+        self.correction: StabiliserOutput = self.stabiliser.out
+        self.com_estimate = np.zeros(3)
+        self.com_velocity_estimate = np.zeros(3)
+
+    def start(self, left_sole_world: np.ndarray, joints: np.ndarray, quat_wxyz: np.ndarray) -> None:
+        """Anchor the estimator on the left foot where the robot stands."""
+        self.estimator.reset(LEFT, left_sole_world, joints, quat_wxyz)
+
+    def plan(self, k: int) -> Plan:
+        """The MPC solve at sample k (t = k T)."""
+        period = self.config.period_s
+        if self._dcm_error_norm() > self.control.replan_dcm_threshold_m:
+            # re-plan from where the robot is, so the footholds can catch it
+            self.com_state[0] = self.com_estimate[:2]
+            self.com_state[1] = self.com_velocity_estimate[:2]
+            self.replans_from_measured += 1
+        velocity_ref = command_over_horizon(self.scenario, k, self.config.horizon)
+        plan = self.generator.solve(k, self.com_state, self.yaw_state, self.footholds, velocity_ref)
+        self.plans.append(plan)
+        self.footholds = plan.footholds
+        self.interpolator.on_plan(k * period, plan, self.com_state, self.yaw_state)
+        self.com_state = integrate(self.com_state, plan.com_jerk[0], [period])[0]
+        self.yaw_state = integrate(self.yaw_state, plan.yaw.jerk[0], [period])[0]
+        return plan
+
+    def tick(
+        self,
+        t: float,
+        joints: np.ndarray,
+        quat_wxyz: np.ndarray,
+        wrenches: np.ndarray,
+        ground_truth: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> np.ndarray:
+        """One 1 ms tick from the sensor readings to the joint targets.
+
+        Args:
+            t: time at the start of the tick [s].
+            joints: encoder angles, Pinocchio order [rad].
+            quat_wxyz: base orientation from the IMU.
+            wrenches: (2, 6) ground wrench per foot from the F/T sensors (world frame).
+            ground_truth: (CoM, CoM velocity) from the simulator, used instead of the
+                estimate when ``ControlConfig.estimation`` is ``ground_truth``.
+
+        Returns:
+            The full configuration q the IK reached (joint targets: ``q[7:]``).
+        """
+        period = self.config.period_s
+        k, phase = divmod(round(t / self.dt_s), round(period / self.dt_s))
+        self.estimator.update(joints, quat_wxyz, wrenches[:, 2])
+        if self.control.estimation == "ground_truth" and ground_truth is not None:
+            self.com_estimate[:] = ground_truth[0]
+            self.com_velocity_estimate[:] = ground_truth[1]
+        else:
+            self.com_estimate[:] = self.estimator.com
+            self.com_velocity_estimate[:] = self.estimator.com_velocity
+        if phase == 0:
+            self.plan(int(k))
+        ref = self.interpolator.at(t + self.dt_s)
+        correction = self.stabiliser.update(
+            ref.com[0, :2],
+            ref.com[1, :2],
+            ref.zmp,
+            self.com_estimate[:2],
+            self.com_velocity_estimate[:2],
+            ref.sole_pose,
+            ref.in_contact,
+            wrenches,
+            np.full(2, np.nan),
+        )
+        self._set_targets(ref, correction)
+        start = time.perf_counter()
+        q = self.ik.solve(self.targets)
+        self.ik_us = (time.perf_counter() - start) * 1e6
+        return q
+
+    def _set_targets(self, ref: WalkReference, correction: StabiliserOutput) -> None:
+        targets = self.targets
+        targets.com_m[:] = ref.com[0]
+        targets.com_m[:2] += correction.com_offset
+        targets.com_vel_m_s[:] = ref.com[1]
+        for side, position, twist in (
+            (LEFT, targets.left_sole_m, targets.left_sole_twist),
+            (RIGHT, targets.right_sole_m, targets.right_sole_twist),
+        ):
+            position[:] = ref.sole_pose[side, :3]
+            position[2] += correction.foot_height[side]
+            twist[:3] = ref.sole_velocity[side, :3]
+            twist[5] = ref.sole_velocity[side, 3]
+            roll, pitch = correction.foot_tilt[side]
+            sole_rotation(ref.sole_pose[side, 3], roll, pitch, self._sole_rotations[side])
+        targets.left_sole_rotation = self._sole_rotations[LEFT]
+        targets.right_sole_rotation = self._sole_rotations[RIGHT]
+        targets.torso_yaw_rad = ref.waist_yaw
+
+    def _dcm_error_norm(self) -> float:
+        """|ξ_estimated - ξ_reference| at this sample [m] (0 before the first plan)."""
+        if not self.plans:
+            return 0.0
+        omega = self.generator.lipm.omega
+        xi = self.com_estimate[:2] + self.com_velocity_estimate[:2] / omega
+        xi_ref = self.com_state[0] + self.com_state[1] / omega
+        return float(np.linalg.norm(xi - xi_ref))

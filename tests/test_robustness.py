@@ -1,0 +1,176 @@
+"""What goes wrong: interrupted and failing runs, pushes, model errors, noise, infeasible QPs."""
+
+import dataclasses
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sim import scenario as scenarios
+from sim.mpc.basis_choice import BasisChoice
+from sim.mpc.qp import DenseQpSolver
+from sim.perturbations import ModelErrors, Push, perturb_model
+from sim.physics import Physics
+from sim.results import summarise
+from sim.robot_loop import simulate_full
+from sim.run import RunOptions, execute
+from sim.wbc.ik import WholeBodyIk
+
+RERUN = Path(sys.executable).parent / "rerun"
+PULSE = BasisChoice("pulse")
+
+
+def short(name="forward", duration_s=2.0, **changes):
+    return dataclasses.replace(scenarios.load(name), duration_s=duration_s, **changes)
+
+
+def verify(path: Path) -> None:
+    if not RERUN.exists():
+        pytest.skip("no rerun executable beside the interpreter")
+    done = subprocess.run([str(RERUN), "rrd", "verify", str(path)], capture_output=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+
+
+def test_an_interrupted_run_keeps_a_valid_recording_and_says_how_it_ended(tmp_path, monkeypatch):
+    step = Physics.step
+    calls = {"n": 0}
+
+    def interrupt_at_one_second(self, q_joints=None):
+        calls["n"] += 1
+        if calls["n"] > 1000:
+            raise KeyboardInterrupt
+        step(self, q_joints)
+
+    monkeypatch.setattr(Physics, "step", interrupt_at_one_second)
+    options = RunOptions(
+        "forward",
+        PULSE,
+        out=tmp_path / "r.rrd",
+        summary=tmp_path / "s.json",
+        trajectory=tmp_path / "t.npz",
+    )
+    result, summary = execute(options)
+    assert result.end == "interrupted" and summary["end"] == "interrupted"
+    assert json.loads((tmp_path / "s.json").read_text())["sim_time_s"] == pytest.approx(1.0)
+    assert np.load(tmp_path / "t.npz")["t"].shape == (1000,)
+    verify(tmp_path / "r.rrd")
+
+
+def test_an_exception_inside_the_loop_is_reported_and_the_data_kept(monkeypatch):
+    solve = WholeBodyIk.solve
+    calls = {"n": 0}
+
+    def fail_after_500_ticks(self, targets):
+        calls["n"] += 1
+        if calls["n"] > 500:
+            raise RuntimeError("IK exploded")
+        return solve(self, targets)
+
+    monkeypatch.setattr(WholeBodyIk, "solve", fail_after_500_ticks)
+    result = simulate_full(short(duration_s=1.0), PULSE.build(16))
+    assert result.end == "error: RuntimeError: IK exploded"
+    assert result.trajectory["t"].shape == (500,)
+
+
+def test_an_injected_infeasible_qp_is_counted_and_walking_goes_on(monkeypatch):
+    solve = DenseQpSolver.solve
+    calls = {"n": 0}
+
+    def fail_one(self, *args, **kwargs):
+        calls["n"] += 1
+        result = solve(self, *args, **kwargs)
+        if calls["n"] == 12:
+            result.solved = False
+        return result
+
+    monkeypatch.setattr(DenseQpSolver, "solve", fail_one)
+    result = simulate_full(short(duration_s=2.5), PULSE.build(16))
+    summary = summarise(result)
+    assert summary["mpc"]["infeasible"] == 1
+    assert not result.fell and result.end == "completed"
+
+
+def test_a_lateral_push_at_mid_single_support_is_survived_and_a_big_one_is_not():
+    push = Push(time_s=2.75, duration_s=0.1, force_n=(0.0, 100.0, 0.0))
+    survived = simulate_full(short(duration_s=4.5, pushes=(push,)), PULSE.build(16))
+    assert survived.end == "completed"
+    peak = np.abs(survived.trajectory["push_force"][:, 1]).max()
+    assert peak == pytest.approx(100.0)
+    big = dataclasses.replace(push, force_n=(0.0, 1500.0, 0.0))
+    fell = simulate_full(short(duration_s=4.5, pushes=(big,)), PULSE.build(16))
+    assert fell.fell and 2.75 < summarise(fell)["fell_at_s"] < 4.5
+
+
+def test_model_errors_change_the_simulated_robot_only():
+    physics = Physics()
+    mass = physics.model.body_mass.sum()
+    perturb_model(physics.model, ModelErrors(torso_mass_scale=1.1, friction=0.5))
+    assert physics.model.body_mass.sum() > mass + 1.0
+    assert physics.model.geom_friction[physics.model.geom("floor").id, 0] == 0.5
+    assert physics.robot.mass_kg == pytest.approx(mass, abs=1e-3)  # the controller's model
+
+
+def test_a_noisy_run_repeats_bit_for_bit_with_its_seed_and_not_with_another(tmp_path):
+    scenario = tmp_path / "noisy.toml"
+    scenario.write_text(
+        "duration_s = 1.5\n[[command]]\nstart_s = 0.0\nend_s = 1.5\nvelocity = [0.2, 0.0, 0.0]\n"
+        "[model]\nimu_noise_rad = 0.002\nforce_noise_n = 5.0\n"
+    )
+
+    def run(seed: int, name: str) -> dict:
+        out = tmp_path / f"{name}.npz"
+        done = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "sim",
+                "run",
+                str(scenario),
+                "--no-record",
+                "--seed",
+                str(seed),
+                "--trajectory",
+                str(out),
+            ],
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
+        assert done.returncode == 0, done.stderr
+        return dict(np.load(out))
+
+    a, b, c = run(1, "a"), run(1, "b"), run(2, "c")
+    for key in a:
+        assert np.array_equal(a[key], b[key], equal_nan=True), key
+    assert not np.array_equal(a["com"], c["com"])
+
+
+def test_the_cli_exits_1_and_says_so_when_the_robot_falls(tmp_path):
+    scenario = tmp_path / "shove.toml"
+    scenario.write_text(
+        scenarios.SCENARIO_DIR.joinpath("forward.toml").read_text()
+        + "\n[[push]]\ntime_s = 1.0\nduration_s = 0.2\nforce_n = [0.0, 1500.0, 0.0]\n"
+    )
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "sim",
+            "run",
+            str(scenario),
+            "--out",
+            str(tmp_path / "f.rrd"),
+            "--summary",
+            str(tmp_path / "s.json"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 1, done.stdout + done.stderr
+    summary = json.loads((tmp_path / "s.json").read_text())
+    assert summary["fell"] is True and summary["end"] == "fell"
+    verify(tmp_path / "f.rrd")
