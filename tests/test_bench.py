@@ -8,8 +8,9 @@ from sim import bench
 from sim.__main__ import main as cli
 from sim.benchmark.cases import BASES, QUICK_HORIZONS, TABLES, Case
 from sim.benchmark.measure import Pool, measure, run_case_bounded
+from sim.benchmark.report import table_markdown
 from sim.benchmark.rows import build_rows
-from sim.errors import NotAvailable
+from sim.errors import BadInput
 
 DESIGN_KEYS = {
     "scenario",
@@ -158,10 +159,87 @@ def test_repeats_alternate_the_bases():
         assert len(pool.wall_s) == 2
 
 
-def test_full_model_is_not_available():
-    with pytest.raises(NotAvailable, match="full robot"):
-        bench.main(model="full")
-    assert cli(["bench", "--model", "full"]) == 2
+def test_an_unknown_model_is_bad_input():
+    with pytest.raises(BadInput, match="unknown model"):
+        bench.main(model="pendulum")
+    assert cli(["bench", "--model", "pendulum"]) == 2
+
+
+def test_a_total_budget_stops_the_repeats_for_every_case_alike():
+    lines = []
+    cases = [Case("1", "forward", b, ("x",), duration_s=2.0) for b in BASES]
+    pools = measure(cases, repeats=3, total_budget_s=0.0, progress=lines.append)
+    assert [p.repeats for p in pools.values()] == [1, 1, 1]
+    assert lines[-1].startswith("stopping after 1 of 3 repeats")
+
+
+@pytest.fixture(scope="module")
+def quick_full(tmp_path_factory):
+    out = tmp_path_factory.mktemp("bench_full")
+    code = bench.main(
+        model="full", json_path=out / "bench.json", markdown_path=out / "bench.md", quick=True
+    )
+    rows = json.loads((out / "bench.json").read_text())
+    return code, rows, out
+
+
+def test_full_quick_run_has_table_4_with_the_robots_columns(quick_full):
+    code, rows, out = quick_full
+    assert code == 0
+    text = (out / "bench.md").read_text()
+    assert "### Table 4" in text and "### Table 1" not in text
+    for column in ("fell", "realtime ×", "IK tick µs", "worst ZMP margin mm", "max tilt °"):
+        assert column in text
+    assert "horizon scaling is a property of the QP" in text
+    assert set(_rows(rows, "4")) == set(_rows(rows, "4", "orientation")) == set(BASES)
+    assert {b: r["inputs"] for b, r in _rows(rows, "4", "orientation").items()} == {
+        "pulse": 16,
+        "haar": 14,
+        "laguerre": 10,
+    }
+
+
+def test_full_rows_report_the_robot(quick_full):
+    _, rows, _ = quick_full
+    for row in rows:
+        assert DESIGN_KEYS <= set(row) and row["model"] == "full"
+        assert row["fell"] is False and row["fell_at_s"] is None and row["falls"] == 0
+        assert row["runs_agree"] and row["error_spread_pct"] == 0.0  # one run
+        assert row["solves"] == 20 and row["infeasible"] == 0  # 2 s at 10 Hz
+        assert row["realtime_factor_median"] > 0 and row["ik_tick_us_median"] > 0
+        assert row["worst_zmp_margin_mm"] > 0  # the measured ZMP stayed inside the soles
+        assert 0 <= row["max_stance_slip_mm"] < 20 and 0 <= row["max_tilt_deg"] < 10
+    for row in _rows(rows, "4", "orientation").values():
+        assert row["resolve_max_coefficient_gap"] < 1e-2  # the replayed yaw QPs are the loop's
+
+
+def test_full_plots_are_prefixed(quick_full):
+    pytest.importorskip("matplotlib")
+    _, _, out = quick_full
+    for name in ("full_solve_times.png", "full_trajectories_table4.png"):
+        assert (out / name).stat().st_size > 0, name
+
+
+def test_a_fall_is_reported_with_its_time():
+    case = Case("1", "forward", "haar", ("x",), model="full")
+    summary = {
+        "velocity_error_pct": [-60.0, None, None],
+        "velocity_error_pct_whole": [None] * 3,
+        "fell": True,
+        "sim_time_s": 3.2,
+        "worst_zmp_margin_m": -0.01,
+        "max_stance_slip_m": 0.05,
+        "max_tilt_deg": 40.0,
+    }
+    pool = Pool(case, repeats=2, solve_ms=[1.0], cycle_ms=[2.0], iterations=[3])
+    pool.feasible, pool.qp_variables, pool.summary = [True], [29], summary
+    pool.fell, pool.realtime_factor, pool.ik_tick_us = [True, True], [2.0, 2.2], [80.0, 90.0]
+    pool.velocity_error_pct = [summary["velocity_error_pct"]] * 2
+    (row,) = build_rows([pool])
+    assert row["fell"] and row["fell_at_s"] == 3.2 and row["falls"] == 2
+    assert row["worst_zmp_margin_mm"] == pytest.approx(-10.0)
+    assert row["realtime_factor_median"] == pytest.approx(2.1)
+    assert "**yes, at 3.20 s**" in table_markdown("1", [row])
 
 
 def test_a_run_over_its_time_limit_is_abandoned_and_reported():

@@ -1,6 +1,8 @@
 """What the benchmark runs: one :class:`Case` per table row (a scenario and a basis).
 
-Tables 1-4 follow the paper's section 6 at N_p = 16, T = 0.1 s. The scaling table runs
+Tables 1-4 follow the paper's section 6 at N_p = 16, T = 0.1 s, on the LIPM (the
+paper's simulation) or on the full robot (Talos in MuJoCo); the scaling table is LIPM
+only. The scaling table runs
 forward walking with the basis on both the x and y jerks at N_p = 16 ... 128, keeping
 
 - Laguerre at N = 10 functions whatever the horizon, its pole a = 1 - 0.7 · 16 / N_p
@@ -32,7 +34,7 @@ TABLES: dict[str, tuple[str, tuple[str, ...], str]] = {
 
 @dataclass(frozen=True)
 class Case:
-    """One closed-loop LIPM configuration.
+    """One closed-loop configuration.
 
     Attributes:
         table: ``"1"`` ... ``"4"`` or ``"scaling"``.
@@ -43,6 +45,8 @@ class Case:
         laguerre_pole: a.
         laguerre_functions: N.
         haar_keep: Haar coefficients kept on the x and y channels.
+        model: ``lipm`` (the LIPM itself) or ``full`` (Talos in MuJoCo).
+        duration_s: shorten the scenario to this [s] (None: its own duration).
     """
 
     table: str
@@ -53,6 +57,8 @@ class Case:
     laguerre_pole: float = 0.3
     laguerre_functions: int = 10
     haar_keep: int = 13
+    model: str = "lipm"
+    duration_s: float | None = None
 
     @property
     def label(self) -> str:
@@ -74,11 +80,20 @@ class Case:
         )
 
 
-def table_cases() -> list[Case]:
-    """Tables 1-4, the bases alternating within each table."""
+def table_cases(
+    model: str = "lipm", tables: tuple[str, ...] | None = None, duration_s: float | None = None
+) -> list[Case]:
+    """Tables 1-4 (or ``tables``), the bases alternating within each table.
+
+    Args:
+        model: ``lipm`` or ``full``.
+        tables: table ids to run (None: all four).
+        duration_s: shorten every scenario to this [s] (None: the scenarios' own).
+    """
     return [
-        Case(table, scenario, family, axes)
+        Case(table, scenario, family, axes, model=model, duration_s=duration_s)
         for table, (scenario, axes, _) in TABLES.items()
+        if tables is None or table in tables
         for family in BASES
     ]
 

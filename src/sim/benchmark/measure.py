@@ -3,7 +3,9 @@
 The machine is shared and noisy, so the repeats are the outer loop: each repeat runs
 every case once, the bases of one table one after the other (their order rotated from
 repeat to repeat), and a slow drift of the machine hits all bases alike. Per-solve
-times are pooled over the repeats before taking medians.
+times are pooled over the repeats before taking medians. A run is the LIPM loop
+(``sim.lipm_loop``) or the full robot in MuJoCo (``sim.robot_loop``), as the case says;
+for the full robot the IK tick times, the realtime factor and the falls are kept too.
 
 The yaw QP (eq. 9) is solved in closed form in the loop whenever its limits are
 inactive (iterations 0, no proxsuite call), so its loop time says nothing about a QP
@@ -14,6 +16,7 @@ started as the generator would, to time the orientation controller as a QP.
 import dataclasses
 import multiprocessing
 import sys
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cache
@@ -50,6 +53,12 @@ class Pool:
         yaw_resolve_solved: the re-solve reported SOLVED.
         yaw_resolve_gap: largest |c_resolve - c_loop| over the solves of each run.
         qp_variables: size of the position QP, per solve.
+        fell: the robot fell, per run.
+        sim_time_s: simulated time, per run (the time of the fall if it fell) [s].
+        realtime_factor: simulated / wall time of the loop, per run.
+        velocity_error_pct: the summary's velocity errors, per run (runs are
+            deterministic: they should agree).
+        ik_tick_us: whole-body IK time per 1 kHz tick, pooled (full model only) [µs].
         first: the first run (trajectory, plans), for errors and plots.
         summary: its summary (``sim.results.summarise``).
         timed_out: a run did not finish within the time limit.
@@ -70,6 +79,11 @@ class Pool:
     yaw_resolve_solved: list[bool] = field(default_factory=list)
     yaw_resolve_gap: list[float] = field(default_factory=list)
     qp_variables: list[int] = field(default_factory=list)
+    fell: list[bool] = field(default_factory=list)
+    sim_time_s: list[float] = field(default_factory=list)
+    realtime_factor: list[float] = field(default_factory=list)
+    velocity_error_pct: list[list] = field(default_factory=list)
+    ik_tick_us: list[float] = field(default_factory=list)
     first: RunResult | None = None
     summary: dict | None = None
 
@@ -81,6 +95,11 @@ class Pool:
         self.wall_s.append(stats.wall_s)
         for name in RunStats.PER_SOLVE:
             getattr(self, name).extend(getattr(stats, name))
+        self.ik_tick_us.extend(stats.ik_tick_us)
+        self.fell.append(bool(stats.summary.get("fell", False)))
+        self.sim_time_s.append(stats.summary.get("sim_time_s"))
+        self.realtime_factor.append(stats.summary.get("realtime_factor"))
+        self.velocity_error_pct.append(stats.summary.get("velocity_error_pct"))
         if stats.yaw_resolve_gap is not None:
             self.yaw_resolve_gap.append(stats.yaw_resolve_gap)
         if self.summary is None:
@@ -120,6 +139,7 @@ class RunStats:
     yaw_resolve_iterations: list[int] = field(default_factory=list)
     yaw_resolve_solved: list[bool] = field(default_factory=list)
     yaw_resolve_gap: float | None = None
+    ik_tick_us: list[float] = field(default_factory=list)
 
 
 def run_stats(case: Case, result: RunResult) -> RunStats:
@@ -139,6 +159,8 @@ def run_stats(case: Case, result: RunResult) -> RunStats:
         ms, iterations, solved, gap = resolve_yaw_qps(result)
         stats.yaw_resolve_ms, stats.yaw_resolve_iterations = ms, iterations
         stats.yaw_resolve_solved, stats.yaw_resolve_gap = solved, gap
+    if result.ik_tick_us is not None:
+        stats.ik_tick_us = result.ik_tick_us.tolist()
     return stats
 
 
@@ -167,19 +189,26 @@ def run_case_bounded(case: Case, timeout_s: float) -> RunStats | None:
 
 
 @cache
-def scenario_for(name: str, horizon: int) -> Scenario:
-    """The named scenario with its generator's horizon set to N_p = ``horizon``."""
+def scenario_for(name: str, horizon: int, duration_s: float | None = None) -> Scenario:
+    """The named scenario at N_p = ``horizon``, shortened to ``duration_s`` if given."""
     scenario = scenarios.load(name)
-    if scenario.config.horizon == horizon:
-        return scenario
-    config = dataclasses.replace(scenario.config, horizon=horizon)
-    return dataclasses.replace(scenario, config=config)
+    if scenario.config.horizon != horizon:
+        config = dataclasses.replace(scenario.config, horizon=horizon)
+        scenario = dataclasses.replace(scenario, config=config)
+    if duration_s is not None:
+        scenario = dataclasses.replace(scenario, duration_s=duration_s)
+    return scenario
 
 
 def run_case(case: Case) -> RunResult:
-    """One closed-loop LIPM run of a case."""
-    scenario = scenario_for(case.scenario, case.horizon)
-    return simulate_lipm(scenario, case.choice().build(case.horizon), case.family)
+    """One closed-loop run of a case: the LIPM, or Talos in MuJoCo (default stabiliser)."""
+    scenario = scenario_for(case.scenario, case.horizon, case.duration_s)
+    bases = case.choice().build(case.horizon)
+    if case.model == "full":
+        from sim.robot_loop import simulate_full  # MuJoCo and the robot model: only here
+
+        return simulate_full(scenario, bases, case.family)
+    return simulate_lipm(scenario, bases, case.family)
 
 
 def _groups(cases: list[Case]) -> list[list[Case]]:
@@ -200,6 +229,7 @@ def measure(
     keep_trajectories: bool = True,
     timeout_s: float | None = None,
     progress: Callable[[str], None] | None = None,
+    total_budget_s: float = float("inf"),
 ) -> dict[Case, Pool]:
     """Run every case ``repeats`` times, interleaved, and pool the solves.
 
@@ -213,12 +243,25 @@ def measure(
         timeout_s: run each case in a child process and give up on a run after this long;
             the case is not run again and its row says it timed out.
         progress: called with one line per run.
+        total_budget_s: no repeat is started that would end after this much wall time in
+            all, judged by the longest repeat so far (every case then has the same
+            number of repeats, fewer than ``repeats``; the rows say how many).
     """
     pools = {case: Pool(case) for case in cases}
     groups = _groups(cases)
     total = repeats * len(cases)
     done = 0
+    start = time.perf_counter()
+    longest = 0.0
     for r in range(repeats):
+        elapsed = time.perf_counter() - start
+        if r and elapsed + longest > total_budget_s:
+            if progress:
+                progress(
+                    f"stopping after {r} of {repeats} repeats: another would end past the "
+                    f"{total_budget_s:g} s budget ({elapsed:.0f} s so far)"
+                )
+            break
         for group in groups:
             shift = r % len(group)
             for case in group[shift:] + group[:shift]:
@@ -238,6 +281,7 @@ def measure(
                     progress(line)
                 if timeout_s is None:
                     result = run_case(case)
+                    result.trajectory.pop("link_poses", None)  # the 3D view's; large
                     pool.add(run_stats(case, result), result if keep_trajectories else None)
                     continue
                 stats = run_case_bounded(case, timeout_s)
@@ -248,6 +292,7 @@ def measure(
                         progress(f"{line}: timed out after {timeout_s:g} s")
                 else:
                     pool.add(stats)
+        longest = max(longest, time.perf_counter() - start - elapsed)
     return pools
 
 

@@ -5,6 +5,9 @@
 - ``trajectories_table<k>.png``: CoM and ZMP paths and the footsteps per basis, as the
   paper's Figures 10-13 (forward, forward with the y jerk on the basis, sidewalk, turn).
 - ``scaling.png``: solve and cycle medians against the horizon.
+
+The full model's figures get the prefix ``full_`` (``full_solve_times.png`` ...), so
+they can sit beside the LIPM's.
 """
 
 from pathlib import Path
@@ -39,7 +42,9 @@ def solve_times(pools: list[Pool], path: Path) -> None:
     """Box plots of the pooled solve times, per table and basis."""
     plt = _pyplot()
     panels = [(t, "position") for t in TABLES] + [("4", "orientation")]
+    panels = [(t, c) for t, c in panels if any(p.case.table == t and p.repeats for p in pools)]
     fig, axes = plt.subplots(1, len(panels), figsize=(3.2 * len(panels), 3.6), sharey=False)
+    axes = np.atleast_1d(axes)
     for ax, (table, controller) in zip(axes, panels, strict=True):
         selected = [p for p in pools if p.case.table == table and p.repeats]
         if controller == "orientation":
@@ -109,7 +114,8 @@ def trajectories(pools: list[Pool], table: str, path: Path) -> None:
     axes[0].set_ylabel("y [m]")
     axes[0].legend(fontsize=7)
     scenario, _, title = TABLES[table]
-    fig.suptitle(f"Table {table}: {title} ({scenario})", fontsize=10)
+    model = "Talos in MuJoCo" if selected[0].case.model == "full" else "LIPM"
+    fig.suptitle(f"Table {table}: {title} ({scenario}, {model})", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -145,21 +151,21 @@ def scaling(rows: list[dict], path: Path) -> None:
     plt.close(fig)
 
 
-def write_all(pools: list[Pool], rows: list[dict], directory: Path) -> list[Path]:
-    """Every figure into ``directory``; returns the files written."""
+def write_all(pools: list[Pool], rows: list[dict], directory: Path, prefix: str = "") -> list[Path]:
+    """Every figure into ``directory``, each name prefixed by ``prefix``; returns the files."""
     directory.mkdir(parents=True, exist_ok=True)
     written = []
     table_pools = [p for p in pools if p.case.table != "scaling"]
-    if table_pools:
-        solve_times(table_pools, directory / "solve_times.png")
-        written.append(directory / "solve_times.png")
+    if any(p.repeats for p in table_pools):
+        solve_times(table_pools, directory / f"{prefix}solve_times.png")
+        written.append(directory / f"{prefix}solve_times.png")
     for table in TABLES:
-        path = directory / f"trajectories_table{table}.png"
+        path = directory / f"{prefix}trajectories_table{table}.png"
         if any(p.case.table == table and p.first is not None for p in pools):
             trajectories(pools, table, path)
             written.append(path)
     scaling_rows = [r for r in rows if r["table"] == "scaling"]
     if scaling_rows:
-        scaling(scaling_rows, directory / "scaling.png")
-        written.append(directory / "scaling.png")
+        scaling(scaling_rows, directory / f"{prefix}scaling.png")
+        written.append(directory / f"{prefix}scaling.png")
     return written

@@ -1,4 +1,8 @@
-"""The rows as markdown: Tables 1-4 beside the paper's numbers, and the scaling table."""
+"""The rows as markdown: Tables 1-4 beside the paper's numbers, and the scaling table.
+
+Full-model rows get the robot's own columns after the solver's: fell, realtime factor,
+IK tick, worst ZMP margin, stance slip, tilt.
+"""
 
 from sim.benchmark.cases import TABLES
 
@@ -48,16 +52,38 @@ def _feasibility(row: dict) -> str:
     return "all" if row["infeasible"] == 0 else f"**{row['infeasible']} failed** of {row['solves']}"
 
 
+def _fell(row: dict) -> str:
+    text = f"**yes, at {row['fell_at_s']:.2f} s**" if row["fell"] else "no"
+    if row["falls"] not in (0, row["repeats"]):
+        text += f" ({row['falls']} of {row['repeats']} runs fell)"
+    return text
+
+
+#: full model: (header, alignment, cell) of the robot's columns
+ROBOT_COLUMNS = (
+    ("fell", "---", _fell),
+    ("realtime ×", "---:", lambda r: _num(r["realtime_factor_median"], ".2f")),
+    ("IK tick µs median", "---:", lambda r: _num(r["ik_tick_us_median"], ".0f")),
+    ("worst ZMP margin mm", "---:", lambda r: _num(r["worst_zmp_margin_mm"], ".1f")),
+    ("max stance slip mm", "---:", lambda r: _num(r["max_stance_slip_mm"], ".1f")),
+    ("max tilt °", "---:", lambda r: _num(r["max_tilt_deg"], ".2f")),
+)
+
+
 def table_markdown(table: str, rows: list[dict]) -> str:
     """One of Tables 1-4."""
     scenario, axes, title = TABLES[table]
+    robot = ROBOT_COLUMNS if all(r.get("model") == "full" for r in rows) else ()
     lines = [
         f"### Table {table}: {title} ({scenario})",
         "",
         "| controller | basis | inputs | error % | solve ms median | p90 | time saving % "
         "| cycle ms median | cycle saving % | iterations | solved "
-        "| paper: inputs / error / time / saving |",
-        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---|",
+        + "".join(f"| {name} " for name, _, _ in robot)
+        + "| paper: inputs / error / time / saving |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|"
+        + "".join(f"{align}|" for _, align, _ in robot)
+        + "---|",
     ]
     for r in rows:
         lines.append(
@@ -66,8 +92,17 @@ def table_markdown(table: str, rows: list[dict]) -> str:
             f"| {_num(r['solve_ms_median'])} | {_num(r['solve_ms_p90'])} "
             f"| {_num(r['time_saving_pct'], '.1f', True)} | {_num(r['cycle_ms_median'])} "
             f"| {_num(r['cycle_saving_pct'], '.1f', True)} | {_num(r['iterations_median'], '.1f')} "
-            f"| {_feasibility(r)} | {_paper(r)} |"
+            f"| {_feasibility(r)} "
+            + "".join(f"| {cell(r)} " for _, _, cell in robot)
+            + f"| {_paper(r)} |"
         )
+    spreads = [r["error_spread_pct"] for r in rows if r.get("error_spread_pct") is not None]
+    if robot and spreads:
+        lines += [
+            "",
+            f"The errors of a row's {rows[0]['repeats']} runs agree to {max(spreads):.1e} "
+            "percentage points (the robot's columns come from its first run).",
+        ]
     orientation = [r for r in rows if r["controller"] == "orientation"]
     if orientation:
         closed = sum(r["closed_form_solves"] for r in orientation)
@@ -110,8 +145,8 @@ def scaling_markdown(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def markdown(rows: list[dict], header: str) -> str:
-    """All tables, Tables 1-4 then the scaling table."""
+def markdown(rows: list[dict], header: str, scaling_note: str | None = None) -> str:
+    """All tables, Tables 1-4 then the scaling table (or ``scaling_note`` if not run)."""
     parts = [header]
     for table in TABLES:
         selected = [r for r in rows if r["table"] == table]
@@ -120,4 +155,6 @@ def markdown(rows: list[dict], header: str) -> str:
     scaling = [r for r in rows if r["table"] == "scaling"]
     if scaling:
         parts.append(scaling_markdown(scaling))
+    elif scaling_note:
+        parts.append(f"### Scaling\n\n{scaling_note}")
     return "\n\n".join(parts) + "\n"

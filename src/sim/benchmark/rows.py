@@ -3,8 +3,16 @@
 Every row has ``scenario, controller, basis, inputs, error_pct, solve_ms_median,
 time_saving_pct``; scaling rows add ``horizon`` and ``cycle_ms_median``. More keys:
 ``table``, ``solve_ms_p90``, ``cycle_ms_p90``, ``cycle_saving_pct``, ``iterations_median``,
-``infeasible`` (solves that failed), ``solves``, ``repeats``, ``status``. A row whose
-solves failed, or whose runs timed out, is kept and says so in ``status``.
+``infeasible`` (solves that failed), ``solves``, ``repeats``, ``status``, ``model``. A row
+whose solves failed, or whose runs timed out, is kept and says so in ``status``.
+
+Full-model rows add what only the robot has (from the first run; runs are deterministic
+up to floating-point summation order: ``error_spread_pct`` is the largest difference of
+the row's error between runs, ``runs_agree`` says it is below the table's 0.05 precision):
+``fell``, ``fell_at_s``, ``falls`` (runs that fell),
+``worst_zmp_margin_mm`` (least distance of the measured ZMP inside the support polygon;
+negative: outside), ``max_stance_slip_mm``, ``max_tilt_deg`` (base), and, pooled over the
+runs, ``realtime_factor_median`` (simulated / wall time) and ``ik_tick_us_median`` / ``_p90``.
 
 ``time_saving_pct`` = (solve_ms_median - pulse's) / pulse's x 100 within a table and
 controller (and horizon): negative is faster, as in the paper; None on the pulse row.
@@ -54,6 +62,42 @@ def _basis_names(pool: Pool) -> dict[str, str]:
     return {a: getattr(bases, a).name for a in ("x", "y", "yaw")}
 
 
+def _mm(value: float | None) -> float | None:
+    return None if value is None else 1000.0 * value
+
+
+def _spread(pool: Pool, axis: int) -> float | None:
+    """Largest difference of one velocity error between the runs [percentage points]."""
+    values = [e[axis] for e in pool.velocity_error_pct if e is not None]
+    if not values or all(v is None for v in values):
+        return None
+    if any(v is None for v in values):
+        return float("inf")
+    return float(max(values) - min(values))
+
+
+def robot_keys(pool: Pool, axis: int) -> dict:
+    """The full model's own columns (empty for the LIPM); ``axis``: the row's error."""
+    if pool.case.model != "full":
+        return {}
+    summary = pool.summary or {}
+    spread = _spread(pool, axis)
+    fell = bool(summary.get("fell", False))
+    return {
+        "fell": fell,
+        "fell_at_s": summary.get("sim_time_s") if fell else None,
+        "falls": int(sum(pool.fell)),
+        "realtime_factor_median": _median([f for f in pool.realtime_factor if f is not None]),
+        "ik_tick_us_median": _median(pool.ik_tick_us),
+        "ik_tick_us_p90": _p90(pool.ik_tick_us),
+        "worst_zmp_margin_mm": _mm(summary.get("worst_zmp_margin_m")),
+        "max_stance_slip_mm": _mm(summary.get("max_stance_slip_m")),
+        "max_tilt_deg": summary.get("max_tilt_deg"),
+        "error_spread_pct": spread,
+        "runs_agree": spread is None or spread < 0.05,
+    }
+
+
 def position_row(pool: Pool) -> dict:
     """The position controller's row (eq. 7-11)."""
     case = pool.case
@@ -84,6 +128,8 @@ def position_row(pool: Pool) -> dict:
         "bases": _basis_names(pool),
         "velocity_error_pct": errors,
         "velocity_error_pct_whole": errors_whole,
+        "model": case.model,
+        **robot_keys(pool, ERROR_AXIS.get(case.scenario, 0)),
     }
     if case.table == "scaling":
         row["horizon"] = case.horizon
@@ -131,6 +177,8 @@ def orientation_row(pool: Pool) -> dict:
         "bases": _basis_names(pool),
         "velocity_error_pct": errors,
         "velocity_error_pct_whole": errors_whole,
+        "model": case.model,
+        **robot_keys(pool, YAW_AXIS),
     }
 
 
