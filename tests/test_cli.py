@@ -63,10 +63,12 @@ def test_lipm_run_writes_the_summary_and_trajectory_of_design_md(tmp_path):
         (("run", "forward", "--basis-axes", "z"), "basis-axes"),
         (("run", "forward", "--model", "quantum"), "unknown model"),
         (("run", "forward", "--summary", "/proc/forbidden/s.json"), "cannot write"),
+        (("run", "forward", "--out", "/proc/forbidden/r.rrd"), "cannot write"),
     ],
 )
 def test_bad_input_exits_2_with_one_line_and_no_traceback(args, message):
-    done = sim(*args, "--no-record") if "--summary" not in args else sim(*args, "--no-record")
+    # --no-record keeps the runs that would start from writing a recording; not with --out
+    done = sim(*args) if "--out" in args else sim(*args, "--no-record")
     assert done.returncode == 2, (done.stdout, done.stderr)
     assert message in done.stderr
     assert "Traceback" not in done.stderr
@@ -90,6 +92,9 @@ def test_a_user_basis_from_a_file(tmp_path):
     np.save(tmp_path / "bad.npy", np.ones((16, 3)))
     done = sim("run", "forward", "--basis", str(tmp_path / "bad.npy"), "--no-record")
     assert done.returncode == 2 and "rank" in done.stderr
+    np.save(tmp_path / "short.npy", np.eye(12)[:, :5])
+    done = sim("run", "forward", "--basis", str(tmp_path / "short.npy"), "--no-record")
+    assert done.returncode == 2 and "12 rows" in done.stderr
 
 
 def test_help_lists_the_commands():

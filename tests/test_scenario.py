@@ -44,6 +44,14 @@ GOOD = "duration_s = 2.0\n[[command]]\nstart_s = 0.0\nend_s = 1.0\nvelocity = [0
         (GOOD + "[gait]\nswing = 1\n", "unknown key"),
         (GOOD + "[gait]\nfirst_swing = 'middle'\n", "first_swing"),
         (GOOD + "[weights]\ncop = 'high'\n", "must be a number"),
+        (
+            GOOD + "[[push]]\ntime_s = 1.0\nduration_s = 0.0\nforce_n = [0, 9, 0]\n",
+            "positive finite",
+        ),
+        (GOOD + "[[push]]\ntime_s = 1.0\nduration_s = 0.1\nforce_n = [0, 9]\n", "force_n must be"),
+        (GOOD + "[model]\nfriction = -0.5\n", "must be positive"),
+        (GOOD + "[model]\nsensing_delay_ms = 1.5\n", "non-negative integer"),
+        (GOOD + "[control]\nestimation = 'psychic'\n", "estimation must be"),
     ],
 )
 def test_bad_scenarios_say_what_is_wrong(tmp_path, text, message):
