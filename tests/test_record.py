@@ -14,7 +14,7 @@ from sim.__main__ import main
 from sim.errors import BadInput
 from sim.lipm_loop import simulate_lipm
 from sim.mpc.basis_choice import BasisChoice
-from sim.recording import geometry
+from sim.recording import geometry, layout, scene, skeleton
 from sim.recording import paths as p
 from sim.recording.readback import read_recording
 
@@ -71,6 +71,16 @@ def test_one_solve_entry_per_mpc_solve(lipm_run):
     )
     assert contents.time_ranges_s[p.MPC_TIME] == pytest.approx((0.0, 1.9))
     assert contents.time_ranges_s[p.SIM_TIME] == pytest.approx((0.0, 1.999))
+
+
+def test_solves_and_plans_are_on_both_timelines(lipm_run):
+    """The layout opens on sim_time: the per-solve entities must be on it too."""
+    result, _, contents = lipm_run
+    both = (p.MPC_TIME, p.SIM_TIME)
+    for entity in (p.SOLVE_MS, p.ITERATIONS, p.FEASIBLE, p.STATUS, p.PLAN_COM, p.PLAN_ZMP):
+        assert contents.timelines["/" + entity] == both, entity
+        assert contents.rows["/" + entity] == len(result.plans), entity
+    assert len(contents.scalars(p.SOLVE_MS, "solver_ms")) == len(result.plans)
 
 
 def test_lipm_recording_has_its_subset_and_no_robot(lipm_run):
@@ -195,3 +205,82 @@ def test_write_recording_opens_no_viewer_and_no_port(lipm_run, tmp_path, monkeyp
     monkeypatch.setattr(subprocess, "Popen", refuse)
     record.write_recording(lipm_run[0], tmp_path / "again.rrd")
     assert (tmp_path / "again.rrd").stat().st_size > 0
+
+
+TALOS_LINKS = [
+    "base_link", "torso_1_link", "torso_2_link", "head_1_link", "head_2_link",
+    *[f"arm_left_{i}_link" for i in range(1, 8)], "gripper_left_motor_double_link",
+    *[f"arm_right_{i}_link" for i in range(1, 8)], "gripper_right_motor_double_link",
+    *[f"leg_left_{i}_link" for i in range(1, 7)], "left_sole_link",
+    *[f"leg_right_{i}_link" for i in range(1, 7)], "right_sole_link",
+]  # fmt: skip
+
+
+def test_skeleton_chains_follow_the_talos_body_names():
+    chains = {TALOS_LINKS[c[-1]]: [TALOS_LINKS[j] for j in c] for c in skeleton.chains(TALOS_LINKS)}
+    assert set(chains) == {
+        "left_sole_link", "right_sole_link", "torso_2_link", "head_2_link",
+        "gripper_left_motor_double_link", "gripper_right_motor_double_link",
+    }  # fmt: skip
+    leg = chains["left_sole_link"]
+    assert leg == ["base_link", *[f"leg_left_{i}_link" for i in range(1, 7)], "left_sole_link"]
+    assert chains["gripper_right_motor_double_link"][:2] == ["torso_2_link", "arm_right_1_link"]
+    assert chains["head_2_link"] == ["torso_2_link", "head_1_link", "head_2_link"]
+    assert skeleton.chains(["pelvis", "thigh", "shin"]) == []  # no numbered family: no lines
+    assert skeleton.chains(["spine_2", "spine_1"]) == [[1, 0]]  # any family is a chain
+
+
+def test_trails_end_at_the_point_and_reach_back():
+    xyz = np.column_stack([np.arange(300) * 0.01, np.zeros(300), np.zeros(300)])  # 1 m/s
+    trails = scene.trails(xyz)
+    assert trails.shape[0] == 300
+    np.testing.assert_array_equal(trails[:, -1], xyz)
+    np.testing.assert_allclose(trails[-1, -1, 0] - trails[-1, 0, 0], scene.TRAIL_S)
+    np.testing.assert_array_equal(trails[0], np.repeat(xyz[:1], trails.shape[1], axis=0))
+
+
+def test_layout_is_built_for_a_lipm_run_and_with_tracking(lipm_run):
+    assert layout.for_trajectory(lipm_run[0].trajectory) is not None  # LIPM: on the CoM
+    assert layout.blueprint((1.0, 2.0), track=p.BASE) is not None
+
+
+@pytest.fixture(scope="module")
+def full_run(tmp_path_factory):
+    """A 0.5 s Talos forward walk in MuJoCo, its recording, and the recording read back."""
+    from sim.robot_loop import simulate_full
+
+    scenario = dataclasses.replace(scenarios.load("forward"), duration_s=0.5)
+    result = simulate_full(scenario, BasisChoice("pulse").build(16))
+    path = tmp_path_factory.mktemp("rec") / "forward-full.rrd"
+    record.write_recording(result, path)
+    return result, path, read_recording(path)
+
+
+def test_full_run_draws_the_skeleton_every_scene_tick(full_run):
+    from rerun.chunk import RrdReader
+
+    result, path, contents = full_run
+    traj = result.trajectory
+    ticks = len(scene.decimated(traj, scene.SCENE_PERIOD_S)["t"])
+    assert ticks == 50  # 0.5 s at 100 Hz
+    assert contents.rows["/" + p.SKELETON] == ticks
+    assert contents.timelines["/" + p.SKELETON] == (p.SIM_TIME,)
+    reader = RrdReader(path)
+    strips_per_row = np.concatenate(
+        [
+            pa_lengths(chunk.to_record_batch().column("LineStrips3D:strips"))
+            for chunk in reader.stream(store=reader.recordings()[0])
+            if chunk.entity_path == "/" + p.SKELETON and not chunk.is_static
+        ]
+    )
+    np.testing.assert_array_equal(strips_per_row, len(skeleton.chains(traj["link_names"])))
+    assert len(skeleton.chains(traj["link_names"])) == 6  # 2 legs, 2 arms, torso, head
+    for entity in (p.BASE, p.SOLES["left"], p.ZMP_MARGIN, p.DCM_ERROR, p.COM_TRAIL):
+        assert "/" + entity in contents.entity_paths, entity
+
+
+def pa_lengths(column):
+    """Lengths of an arrow list column's rows."""
+    import pyarrow.compute as pc
+
+    return pc.list_value_length(column).to_numpy(zero_copy_only=False)

@@ -53,7 +53,7 @@ def write_recording(result: RunResult, path: Path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     rec = rr.RecordingStream(paths.APPLICATION_ID, send_properties=True)
     try:
-        rec.save(path, default_blueprint=layout.blueprint())
+        rec.save(path, default_blueprint=layout.for_trajectory(result.trajectory))
         rec.send_recording_name(recording_name(result))
         log_run(rec, result)
         rec.flush()

@@ -7,6 +7,7 @@ each log one part of a :class:`~sim.results.RunResult` onto any ``rr.RecordingSt
 - :mod:`~sim.recording.paths`: timeline names and entity paths, shared by all.
 - :mod:`~sim.recording.geometry`: sole rectangles, support polygons, quaternions (numpy).
 - :mod:`~sim.recording.scene`: the 3D world (CoM, ZMP, feet, support polygon, robot).
+- :mod:`~sim.recording.skeleton`: the robot's kinematic chains, from its link names.
 - :mod:`~sim.recording.series`: time series of the 1 kHz trajectory and the 10 Hz solves.
 - :mod:`~sim.recording.layout`: the blueprint the viewer opens on.
 - :mod:`~sim.recording.readback`: an ``.rrd`` file read back and summarised.

@@ -15,13 +15,13 @@ TIMELINES = (SIM_TIME, MPC_TIME)
 WORLD = "world"
 FLOOR = "world/floor"
 COM = "world/com/measured"
-COM_PATH = "world/com/measured_path"
+COM_TRAIL = "world/com/measured_trail"
 COM_REF = "world/com/reference"
-COM_REF_PATH = "world/com/reference_path"
+COM_REF_TRAIL = "world/com/reference_trail"
 ZMP = "world/zmp/measured"
-ZMP_PATH = "world/zmp/measured_path"
+ZMP_TRAIL = "world/zmp/measured_trail"
 ZMP_REF = "world/zmp/reference"
-ZMP_REF_PATH = "world/zmp/reference_path"
+ZMP_REF_TRAIL = "world/zmp/reference_trail"
 SUPPORT_POLYGON = "world/support_polygon"
 FOOTSTEPS = "world/footsteps"
 PLAN_FOOTHOLDS = "world/plan/footholds"
@@ -31,6 +31,7 @@ ROBOT = "world/robot"
 BASE = "world/robot/base"
 SOLES = {"left": "world/robot/left_sole", "right": "world/robot/right_sole"}
 LINKS = "world/robot/links"
+SKELETON = "world/robot/skeleton"  # LineStrips3D: one strip per kinematic chain
 
 # time series; an entity holds the series plotted together, one column each
 # (names in its static SeriesLines), e.g. plots/com/x = [measured, reference]
@@ -44,8 +45,10 @@ BASE_HEIGHT = "plots/base/height"
 BASE_TILT = "plots/base/tilt_deg"
 FORCES = "plots/forces"  # plots/forces/<trajectory key>: one column per array column
 OTHER = "plots/other"  # plots/other/<trajectory key>: the same
+ZMP_MARGIN = "plots/other/zmp_margin"  # full model: ZMP distance inside the polygon [m]
+DCM_ERROR = "plots/other/dcm_error"  # full model: [x, y] of ξ - ξ_ref [m]
 
-# per MPC solve (mpc_time)
+# per MPC solve: on mpc_time, and on sim_time at the solve's t = k T
 MPC = "mpc"
 SOLVE_MS = "mpc/solve_ms"  # [cycle_ms, solver_ms]
 ITERATIONS = "mpc/iterations"  # [iterations, yaw_iterations]

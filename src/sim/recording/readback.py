@@ -21,6 +21,8 @@ from sim.recording import paths as p
 SCALARS = "Scalars:scalars"
 SERIES_NAMES = "SeriesLines:names"
 TEXT = "TextDocument:text"
+#: The timeline a series on several is read on: the per-solve entities are on both.
+PREFERRED = (p.MPC_TIME, p.SIM_TIME)
 
 
 @dataclass
@@ -31,7 +33,10 @@ class RecordingContents:
         application_id: the rerun application id.
         entity_paths: every entity with data, sorted.
         time_ranges_s: per timeline, (first, last) time [s].
-        series: per Scalars entity, (times [s], values (n, m)) on its timeline, time-sorted.
+        series: per Scalars entity, (times [s], values (n, m)) on its timeline, time-sorted;
+            an entity on several timelines is read on the first of :data:`PREFERRED`.
+        timelines: per entity with temporal data, the timelines its rows are on, sorted.
+        rows: per entity with temporal data, its number of rows (ticks, solves).
         series_names: per Scalars entity, the names of its m columns (its SeriesLines).
         texts: per static TextDocument entity, its text.
     """
@@ -42,6 +47,8 @@ class RecordingContents:
     series: dict[str, tuple[np.ndarray, np.ndarray]] = field(repr=False)
     series_names: dict[str, list[str]] = field(repr=False)
     texts: dict[str, str] = field(repr=False)
+    timelines: dict[str, tuple[str, ...]] = field(repr=False, default_factory=dict)
+    rows: dict[str, int] = field(repr=False, default_factory=dict)
 
     def scalars(self, entity: str, column: int | str = 0) -> np.ndarray:
         """One column of the Scalars at ``entity``, by index or by series name.
@@ -58,7 +65,7 @@ class RecordingContents:
         return self.series[key][1][:, column]
 
     def times_s(self, entity: str) -> np.ndarray:
-        """Times of the Scalars at ``entity`` on its timeline [s]."""
+        """Times of the Scalars at ``entity`` on its (preferred) timeline [s]."""
         return self.series["/" + entity.lstrip("/")][0]
 
 
@@ -96,6 +103,8 @@ def _contents(application_id: str, chunks) -> RecordingContents:
     parts: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {}
     texts: dict[str, str] = {}
     names: dict[str, list[str]] = {}
+    on_timelines: dict[str, set[str]] = {}
+    rows: dict[str, int] = {}
     for chunk in chunks:
         entity = chunk.entity_path
         if entity.startswith("/__") or chunk.is_empty:
@@ -109,10 +118,14 @@ def _contents(application_id: str, chunks) -> RecordingContents:
             times[timeline] = seconds
             lo, hi = ranges.setdefault(timeline, [np.inf, -np.inf])
             ranges[timeline] = [min(lo, float(seconds.min())), max(hi, float(seconds.max()))]
-        if SCALARS in columns and len(times) == 1:
+        timeline = _series_timeline(times)
+        if SCALARS in columns and timeline is not None:
             values = _rows(batch.column(SCALARS))
             if values is not None:
-                parts.setdefault(entity, []).append((next(iter(times.values())), values))
+                parts.setdefault(entity, []).append((times[timeline], values))
+        if times:
+            on_timelines.setdefault(entity, set()).update(times)
+            rows[entity] = rows.get(entity, 0) + batch.num_rows
         if SERIES_NAMES in columns and chunk.is_static:
             names[entity] = batch.column(SERIES_NAMES)[-1].as_py()
         if TEXT in columns and chunk.is_static:
@@ -130,7 +143,16 @@ def _contents(application_id: str, chunks) -> RecordingContents:
         series=series,
         series_names=names,
         texts=texts,
+        timelines={k: tuple(sorted(v)) for k, v in on_timelines.items()},
+        rows=rows,
     )
+
+
+def _series_timeline(times: dict[str, np.ndarray]) -> str | None:
+    """The timeline a chunk's series is read on: its only one, else the preferred one."""
+    if len(times) == 1:
+        return next(iter(times))
+    return next((name for name in PREFERRED if name in times), None)
 
 
 def _seconds(column: pa.Array) -> np.ndarray:

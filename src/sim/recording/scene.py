@@ -1,8 +1,9 @@
 """The 3D world of a run.
 
-CoM and ZMP (measured and reference), the support polygon, the landed footsteps, each
-MPC solve's planned footholds and CoM/ZMP, the floor, and the robot's base, soles and
-links when the trajectory has them. The moving drawings are logged at SCENE_PERIOD_S.
+CoM and ZMP (measured and reference, each with a trail of its last TRAIL_S), the support
+polygon, the landed footsteps, each MPC solve's planned footholds and CoM/ZMP, the floor,
+and the robot (skeleton, base, soles, links) when the trajectory has it. The moving
+drawings are logged at SCENE_PERIOD_S.
 
 Every function logs whole columns with ``send_columns``: one call per entity, never one
 per tick. Styles (colours, radii) are logged once, static.
@@ -11,16 +12,16 @@ per tick. Styles (colours, radii) are logged once, static.
 import numpy as np
 import rerun as rr
 
-from sim.recording import geometry
+from sim.recording import geometry, skeleton
 from sim.recording import paths as p
 from sim.recording.series import (
     MEASURED_RGB,
     REFERENCE_RGB,
     ZMP_REF_RGB,
     ZMP_RGB,
-    mpc_times,
     period_s,
     sim_times,
+    solve_times,
 )
 from sim.results import RunResult
 
@@ -33,24 +34,30 @@ POLYGON_RGB = (250, 200, 0)
 PLAN_RGB = (170, 80, 220)
 FLOOR_RGBA = (200, 200, 200, 255)
 FLOOR_MARGIN_M = 0.5
-LINK_AXIS_M = 0.05
+SKELETON_RGB = ((60, 110, 220), (220, 90, 60), (90, 90, 90))  # left, right, centre
+SKELETON_RADIUS_M = 0.02
+LINK_AXIS_M = 0.03
 BASE_AXIS_M = 0.2
+#: Length of the CoM and ZMP trails [s], and the time between their points [s].
+TRAIL_S = 1.0
+TRAIL_STEP_S = 0.02
 
 
 def log_scene(rec: rr.RecordingStream, result: RunResult) -> None:
     """Log the 3D world of ``result`` onto ``rec``."""
     traj = decimated(result.trajectory, SCENE_PERIOD_S)
     sim = sim_times(traj["t"])
+    rec.log(p.WORLD, rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
     _log_floor(rec, traj)
     ground = geometry.GROUND_LIFT_M
-    for key, point, path, rgb, radius, z in (
-        ("com", p.COM, p.COM_PATH, MEASURED_RGB, 0.02, None),
-        ("com_ref", p.COM_REF, p.COM_REF_PATH, REFERENCE_RGB, 0.015, None),
-        ("zmp", p.ZMP, p.ZMP_PATH, ZMP_RGB, 0.012, ground),
-        ("zmp_ref", p.ZMP_REF, p.ZMP_REF_PATH, ZMP_REF_RGB, 0.01, ground),
+    for key, point, trail, rgb, radius, z in (
+        ("com", p.COM, p.COM_TRAIL, MEASURED_RGB, 0.02, None),
+        ("com_ref", p.COM_REF, p.COM_REF_TRAIL, REFERENCE_RGB, 0.015, None),
+        ("zmp", p.ZMP, p.ZMP_TRAIL, ZMP_RGB, 0.012, ground),
+        ("zmp_ref", p.ZMP_REF, p.ZMP_REF_TRAIL, ZMP_REF_RGB, 0.01, ground),
     ):
         if key in traj:
-            _log_point_and_path(rec, sim, point, path, _xyz(traj[key], z), rgb, radius)
+            _log_point_and_trail(rec, sim, point, trail, _xyz(traj[key], z), rgb, radius)
     _log_support_polygon(rec, result)
     _log_footsteps(rec, result)
     _log_plans(rec, result)
@@ -74,12 +81,29 @@ def _xyz(values: np.ndarray, z: float | None) -> np.ndarray:
     return np.column_stack([values[:, :2], np.full(len(values), 0.0 if z is None else z)])
 
 
-def _log_point_and_path(
-    rec, sim, point: str, path: str, xyz: np.ndarray, rgb, radius: float
+def _log_point_and_trail(
+    rec, sim, point: str, trail: str, xyz: np.ndarray, rgb, radius: float
 ) -> None:
     rec.log(point, rr.Points3D.from_fields(colors=[rgb], radii=[radius]), static=True)
     rec.send_columns(point, indexes=[sim], columns=rr.Points3D.columns(positions=xyz))
-    rec.log(path, rr.LineStrips3D([xyz], colors=[rgb], radii=[radius / 4.0]), static=True)
+    rec.log(trail, rr.LineStrips3D.from_fields(colors=[rgb], radii=[radius / 4.0]), static=True)
+    rec.send_columns(trail, indexes=[sim], columns=rr.LineStrips3D.columns(strips=trails(xyz)))
+
+
+def trails(xyz: np.ndarray, dt_s: float = SCENE_PERIOD_S) -> np.ndarray:
+    """Per row, the last TRAIL_S of ``xyz`` every TRAIL_STEP_S, ending at the row.
+
+    Args:
+        xyz: (n, 3) positions every ``dt_s`` [m].
+        dt_s: their period [s].
+
+    Returns:
+        (n, m, 3) strips; the first rows repeat the first point where there is no past.
+    """
+    stride = max(1, int(round(TRAIL_STEP_S / dt_s)))
+    steps = int(round(TRAIL_S / dt_s)) // stride
+    back = np.arange(-steps * stride, 1, stride)
+    return xyz[np.clip(np.arange(len(xyz))[:, None] + back, 0, None)]
 
 
 def _log_floor(rec, traj: dict) -> None:
@@ -191,11 +215,11 @@ def _log_footsteps(rec, result: RunResult) -> None:
 
 
 def _log_plans(rec, result: RunResult) -> None:
-    """Per MPC solve (mpc_time): footholds to land within the horizon, planned CoM and ZMP."""
+    """Per MPC solve (mpc_time, sim_time): footholds landing within the horizon, CoM, ZMP."""
     plans, schedule = result.plans, result.schedule
     if not plans:
         return
-    mpc = mpc_times(result)
+    mpc = solve_times(result)
     config = getattr(result.scenario, "config", None)
     height = config.com_height_m if config is not None else float(result.trajectory["com"][0, 2])
     com = np.stack([plan.com[:, 0, :] for plan in plans])  # (n_solves, N_p, 2)
@@ -204,7 +228,7 @@ def _log_plans(rec, result: RunResult) -> None:
     zmp = np.concatenate([zmp, np.full((*zmp.shape[:2], 1), geometry.GROUND_LIFT_M)], axis=2)
     for entity, strips, rgb in ((p.PLAN_COM, com, REFERENCE_RGB), (p.PLAN_ZMP, zmp, ZMP_REF_RGB)):
         rec.log(entity, rr.LineStrips3D.from_fields(colors=[rgb], radii=[0.003]), static=True)
-        rec.send_columns(entity, indexes=[mpc], columns=rr.LineStrips3D.columns(strips=strips))
+        rec.send_columns(entity, indexes=mpc, columns=rr.LineStrips3D.columns(strips=strips))
     if schedule is None:
         return
     period = period_s(result)
@@ -223,11 +247,11 @@ def _log_plans(rec, result: RunResult) -> None:
         outlines = geometry.rectangles(held[:, :2], held[:, 2], _sole_half_extents(result))
         colours = np.array(SIDE_RGB, dtype=np.uint8)[np.concatenate(sides)]
         columns = rr.LineStrips3D.columns(strips=outlines, colors=colours)
-        rec.send_columns(p.PLAN_FOOTHOLDS, indexes=[mpc], columns=columns.partition(lengths))
+        rec.send_columns(p.PLAN_FOOTHOLDS, indexes=mpc, columns=columns.partition(lengths))
 
 
 def _log_robot(rec, traj: dict, sim) -> None:
-    """Base frame, soles and links, for the arrays the trajectory has."""
+    """Skeleton, base frame, soles and links, for the arrays the trajectory has."""
     if "base_pos" in traj and "base_quat" in traj:
         rec.log(p.BASE, rr.TransformAxes3D(BASE_AXIS_M), static=True)
         rec.send_columns(
@@ -246,6 +270,31 @@ def _log_robot(rec, traj: dict, sim) -> None:
                 entity, indexes=[sim], columns=rr.Points3D.columns(positions=traj[key][:, :3])
             )
     _log_links(rec, traj, sim)
+    _log_skeleton(rec, traj, sim)
+
+
+def _log_skeleton(rec, traj: dict, sim) -> None:
+    """The kinematic chains through the link origins (:mod:`sim.recording.skeleton`)."""
+    poses, names = traj.get("link_poses"), traj.get("link_names")
+    if poses is None or names is None or poses.ndim != 3 or len(names) != poses.shape[1]:
+        return
+    chains = skeleton.chains(names)
+    if not chains:
+        return
+    index = skeleton.padded(chains)
+    sides = [skeleton.side_of(chain, names) for chain in chains]
+    colours = [SKELETON_RGB[2 if side is None else side] for side in sides]
+    rec.log(
+        p.SKELETON,
+        rr.LineStrips3D.from_fields(colors=colours, radii=[SKELETON_RADIUS_M]),
+        static=True,
+    )
+    strips = skeleton.strips(np.ascontiguousarray(poses[:, :, :3]), index)
+    rec.send_columns(
+        p.SKELETON,
+        indexes=[sim],
+        columns=rr.LineStrips3D.columns(strips=strips).partition([len(chains)] * len(poses)),
+    )
 
 
 def _log_links(rec, traj: dict, sim) -> None:

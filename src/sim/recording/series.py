@@ -25,11 +25,17 @@ HANDLED = {
 FORCE_KEY = re.compile(r"(force|wrench)", re.IGNORECASE)
 #: Wider arrays (joint vectors, say) are not plotted as separate series.
 MAX_COLUMNS = 12
-# colours shared by the plots and the 3D scene
+# colours shared by the plots and the 3D scene (the feet are blue and red: scene.SIDE_RGB)
 MEASURED_RGB = (255, 140, 0)
 REFERENCE_RGB = (0, 120, 255)
-ZMP_RGB = (220, 40, 40)
+ZMP_RGB = (200, 0, 200)
 ZMP_REF_RGB = (40, 170, 80)
+#: Velocity components: (measured, command) shades of one hue each.
+VELOCITY_RGB = {
+    "forward": ((230, 120, 0), (255, 200, 120)),
+    "lateral": ((0, 150, 150), (120, 220, 210)),
+    "yaw_rate": ((150, 60, 200), (205, 160, 240)),
+}
 AXES = ("x", "y")
 
 
@@ -44,20 +50,26 @@ def period_s(result: RunResult) -> float:
     return 0.1 if config is None else float(config.period_s)
 
 
-def mpc_times(result: RunResult) -> rr.TimeColumn:
-    """The ``mpc_time`` column of the run's solves, t = k T [s]."""
-    k = np.array([plan.k for plan in result.plans], dtype=float)
-    return rr.TimeColumn(p.MPC_TIME, duration=k * period_s(result))
+def solve_times(result: RunResult) -> list[rr.TimeColumn]:
+    """The index columns of the run's solves: t = k T [s] on ``mpc_time`` and ``sim_time``.
+
+    Both, so the per-solve entities show on either timeline (the layout opens on
+    ``sim_time``).
+    """
+    t_s = np.array([plan.k for plan in result.plans], dtype=float) * period_s(result)
+    return [rr.TimeColumn(p.MPC_TIME, duration=t_s), sim_times(t_s)]
 
 
-def _scalars(
-    rec, entity: str, index: rr.TimeColumn, columns: dict[str, np.ndarray], colours=None
-) -> None:
-    """One entity, one series per named column, in one send_columns call."""
+def _scalars(rec, entity: str, index, columns: dict[str, np.ndarray], colours=None) -> None:
+    """One entity, one series per named column, in one send_columns call.
+
+    ``index`` is one ``rr.TimeColumn`` or a list of them (one row each).
+    """
     names = list(columns)
     values = np.column_stack([np.asarray(v, dtype=float) for v in columns.values()])
+    indexes = index if isinstance(index, list) else [index]
     rec.log(entity, rr.SeriesLines(names=names, colors=colours), static=True)
-    rec.send_columns(entity, indexes=[index], columns=rr.Scalars.columns(scalars=values))
+    rec.send_columns(entity, indexes=indexes, columns=rr.Scalars.columns(scalars=values))
 
 
 def log_trajectory_series(rec: rr.RecordingStream, result: RunResult) -> None:
@@ -119,9 +131,7 @@ def _log_velocity(rec, result: RunResult, sim) -> None:
         columns = {f"{name} measured [{unit}]": measured[:, i]}
         if command is not None:
             columns[f"{name} command [{unit}]"] = command[:, i]
-        _scalars(
-            rec, f"{p.VELOCITY}/{name}", sim, columns, [MEASURED_RGB, REFERENCE_RGB][: len(columns)]
-        )
+        _scalars(rec, f"{p.VELOCITY}/{name}", sim, columns, VELOCITY_RGB[name][: len(columns)])
 
 
 def _log_other_arrays(rec, traj: dict, sim) -> None:
@@ -154,17 +164,17 @@ def _log_other_arrays(rec, traj: dict, sim) -> None:
 
 
 def log_solves(rec: rr.RecordingStream, result: RunResult) -> None:
-    """Per MPC solve (mpc_time): times, iterations, QP sizes, feasibility and status."""
+    """Per MPC solve (mpc_time and sim_time): times, iterations, QP sizes, feasibility, status."""
     stats = [plan.stats for plan in result.plans]
     if not stats:
         return
-    mpc = mpc_times(result)
+    mpc = solve_times(result)
     for entity, names in p.MPC_SERIES.items():
         _scalars(rec, entity, mpc, {name: [getattr(s, name) for s in stats] for name in names})
     _scalars(rec, p.FEASIBLE, mpc, {"feasible": [float(s.feasible) for s in stats]})
     rec.send_columns(
         p.STATUS,
-        indexes=[mpc],
+        indexes=mpc,
         columns=rr.TextLog.columns(
             text=[f"k={plan.k}: {plan.stats.status}" for plan in result.plans],
             level=["INFO" if s.feasible else "WARN" for s in stats],
