@@ -2,10 +2,9 @@
 
 Eigen's vectorised kernels take different paths (and round differently, ~1e-16) on
 differently aligned input: the same QP solved from two numpy arrays that differ only in
-their address gave different answers, and a walk (a chaotic system) diverged from its
-own replay in the same process. Aligned buffers remove proxsuite's share of that.
-Separate processes allocate alike, so a run repeated from the command line with the
-same seed is reproducible bit for bit (tests/test_robustness.py checks it).
+their address gave different answers. Aligned buffers remove proxsuite's share of that.
+What is left (BLAS, Eigen temporaries on the stack) makes a repeated run differ from
+the first by ~1e-14 m now and then instead of not at all (tests/test_robustness.py).
 """
 
 import numpy as np

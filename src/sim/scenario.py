@@ -280,13 +280,16 @@ def _list_of_tables(value, label: str) -> list[dict]:
     return value
 
 
+def _require_exactly(table: dict, keys: set[str], label: str) -> None:
+    """The table has these keys, no more and no fewer."""
+    if set(table) - keys:
+        raise ScenarioError(f"{label}: unknown key(s) {sorted(set(table) - keys)}")
+    if keys - set(table):
+        raise ScenarioError(f"{label}: missing key(s) {sorted(keys - set(table))}")
+
+
 def _segment(seg: dict, label: str) -> CommandSegment:
-    allowed = {"start_s", "end_s", "velocity"}
-    if set(seg) - allowed:
-        raise ScenarioError(f"{label}: unknown key(s) {sorted(set(seg) - allowed)}")
-    missing = allowed - set(seg)
-    if missing:
-        raise ScenarioError(f"{label}: missing key(s) {sorted(missing)}")
+    _require_exactly(seg, {"start_s", "end_s", "velocity"}, label)
     start = _finite(seg["start_s"], f"{label}.start_s")
     end = _finite(seg["end_s"], f"{label}.end_s")
     if start < 0 or end <= start:
@@ -298,12 +301,7 @@ def _segment(seg: dict, label: str) -> CommandSegment:
 
 
 def _push(push: dict, label: str) -> Push:
-    allowed = {"time_s", "duration_s", "force_n"}
-    if set(push) - allowed:
-        raise ScenarioError(f"{label}: unknown key(s) {sorted(set(push) - allowed)}")
-    missing = allowed - set(push)
-    if missing:
-        raise ScenarioError(f"{label}: missing key(s) {sorted(missing)}")
+    _require_exactly(push, {"time_s", "duration_s", "force_n"}, label)
     time_s = _finite(push["time_s"], f"{label}.time_s")
     if time_s < 0:
         raise ScenarioError(f"{label}.time_s must not be negative, got {time_s}")
