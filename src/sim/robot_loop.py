@@ -85,6 +85,7 @@ def simulate_full(
     link_poses = np.zeros((n_ticks, len(bodies), 7))  # x y z qw qx qy qz, for the 3D view
     push_force = np.zeros(3)
     use_truth = scenario.control.estimation == "ground_truth"
+    polygons = _SupportPolygons(physics)
     end = "completed"
     n_logged = 0
     start = time.perf_counter()
@@ -103,7 +104,7 @@ def simulate_full(
                     push_force += push.force_n
             physics.apply_base_force(push_force)
             physics.step(q[7:])
-            _log_tick(log, n, t + dt, physics, controller, push_force)
+            _log_tick(log, n, t + dt, physics, controller, push_force, polygons)
             link_poses[n, :, :3] = physics.data.xpos[bodies]
             link_poses[n, :, 3:] = physics.data.xquat[bodies]
             n_logged = n + 1
@@ -145,7 +146,9 @@ def simulate_full(
     )
 
 
-def _log_tick(log, n, t, physics: Physics, controller: WalkingController, push_force) -> None:
+def _log_tick(
+    log, n, t, physics: Physics, controller: WalkingController, push_force, polygons
+) -> None:
     ref, correction = controller.reference, controller.correction
     wrenches = physics.foot_wrenches()
     log["t"][n] = t
@@ -172,10 +175,31 @@ def _log_tick(log, n, t, physics: Physics, controller: WalkingController, push_f
     log["foot_tilt"][n] = correction.foot_tilt.ravel()
     log["foot_height"][n] = correction.foot_height
     log["push_force"][n] = push_force
-    polygon = physics.support_polygon()
-    log["zmp_margin"][n] = (
-        sensors.polygon_margin_m(physics.zmp(), polygon) if len(polygon) else -np.inf
-    )
+    log["zmp_margin"][n] = polygons.zmp_margin(n)
+
+
+class _SupportPolygons:
+    """The measured ZMP's distance inside the support polygon, tick by tick.
+
+    The polygon (a convex hull, in Python) is rebuilt when the contacts change and every
+    10 ms otherwise: feet in contact do not move in that time.
+    """
+
+    def __init__(self, physics: Physics):
+        self.physics = physics
+        self._contacts = None
+        self._built_at = -10
+        self._polygon = np.zeros((0, 2))
+
+    def zmp_margin(self, n: int) -> float:
+        """[m], negative outside, -inf with no foot on the ground."""
+        contacts = tuple(self.physics.contacts())
+        if contacts != self._contacts or n - self._built_at >= 10:
+            self._polygon = self.physics.support_polygon().copy()
+            self._contacts, self._built_at = contacts, n
+        if not len(self._polygon):
+            return -np.inf
+        return sensors.polygon_margin_m(self.physics.zmp(), self._polygon)
 
 
 def _trajectory(log, n_logged: int, schedule: SupportSchedule, footholds, dt: float) -> dict:

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from sim.mpc.generator import Plan
-from sim.mpc.lipm import GRAVITY_M_S2, integrate
+from sim.mpc.lipm import GRAVITY_M_S2
 from sim.mpc.steps import LEFT, SupportSchedule
 from sim.wbc.swing import SwingConfig, SwingFoot
 
@@ -67,6 +67,9 @@ class ReferenceInterpolator:
         self._yaw_jerk = 0.0
         self._swing: SwingFoot | None = None
         self._swing_foothold = -1
+        # each side's footholds in landing order, and which of them the foot is on
+        self._side_footholds = {side: np.flatnonzero(schedule.sides == side) for side in (0, 1)}
+        self._stance = {0: 0, 1: 0}
 
     def on_plan(self, t: float, plan: Plan, com_state: np.ndarray, yaw_state: np.ndarray) -> None:
         """Take a new plan made at time t from the given reference state."""
@@ -83,10 +86,18 @@ class ReferenceInterpolator:
         """The references at time t (the returned object is reused: copy what you keep)."""
         ref = self.reference
         tau = t - self._plan_t
-        com = integrate(self._com_state, self._jerk, [tau])[0]
-        ref.com[:, :2] = com
-        ref.zmp[:] = com[0] - self.com_height_m / GRAVITY_M_S2 * com[2]
-        ref.waist_yaw = float(integrate(self._yaw_state, self._yaw_jerk, [tau])[0, 0])
+        # the cubic under a constant jerk (lipm.integrate), written out: this runs at 1 kHz
+        c, v, a = self._com_state
+        j = self._jerk
+        com = ref.com
+        com[0, :2] = c + tau * (v + tau * (a / 2.0 + tau * j / 6.0))
+        com[1, :2] = v + tau * (a + tau * j / 2.0)
+        com[2, :2] = a + tau * j
+        ref.zmp[:] = com[0, :2] - self.com_height_m / GRAVITY_M_S2 * com[2, :2]
+        yaw, yaw_rate, yaw_acc = self._yaw_state
+        ref.waist_yaw = float(
+            yaw + tau * (yaw_rate + tau * (yaw_acc / 2.0 + tau * self._yaw_jerk / 6.0))
+        )
         self._update_feet(t)
         return ref
 
@@ -121,8 +132,10 @@ class ReferenceInterpolator:
                 ref.in_contact[side] = True
 
     def _stance_foothold(self, t: float, side: int) -> int:
-        """The last foothold of ``side`` that has landed by time t."""
-        landed = np.flatnonzero(
-            (self.schedule.sides == side) & (self.schedule.land_times_s <= t + 1e-9)
-        )
-        return int(landed[-1])
+        """The last foothold of ``side`` that has landed by time t (time only moves on)."""
+        order = self._side_footholds[side]
+        k = self._stance[side]
+        while k + 1 < len(order) and self.schedule.land_times_s[order[k + 1]] <= t + 1e-9:
+            k += 1
+        self._stance[side] = k
+        return int(order[k])

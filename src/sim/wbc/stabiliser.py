@@ -86,10 +86,6 @@ class StabiliserOutput:
     left_load_ratio: float = 0.5
 
 
-def _rotation_2d(yaw: float) -> np.ndarray:
-    return np.array([[np.cos(yaw), -np.sin(yaw)], [np.sin(yaw), np.cos(yaw)]])
-
-
 class Stabiliser:
     """The stabiliser's state: DCM integral, ankle tilts, foot heights, CoM offset.
 
@@ -154,70 +150,71 @@ class Stabiliser:
         out.dcm_error[:] = xi_error
         if not cfg.enabled:
             return out
-        # 1. DCM feedback -> desired ZMP
-        self.dcm_integral += dt * (xi_error - self.dcm_integral / cfg.dcm_integral_leak_s)
-        np.clip(
-            self.dcm_integral,
-            -cfg.dcm_integral_max_m,
-            cfg.dcm_integral_max_m,
-            out=self.dcm_integral,
-        )
+        # 1. DCM feedback -> desired ZMP (scalars: this runs every millisecond)
+        integral = self.dcm_integral
+        limit = cfg.dcm_integral_max_m
+        for axis in (0, 1):
+            value = integral[axis] + dt * (
+                xi_error[axis] - integral[axis] / cfg.dcm_integral_leak_s
+            )
+            integral[axis] = min(limit, max(-limit, value))
         zmp_desired = (
             zmp_ref
             + (1.0 + cfg.dcm_gain / self.omega) * xi_error
-            + cfg.dcm_integral_gain / self.omega * self.dcm_integral
+            + cfg.dcm_integral_gain / self.omega * integral
         )
         # 2. distribution: each foot's CoP target, and the load ratio
-        targets = np.empty((2, 2))
-        for side in (0, 1):
-            targets[side] = self._nearest_in_sole(zmp_desired, soles[side])
-        if planned_contact.all():
-            left, right = soles[0, :2], soles[1, :2]
-            axis = left - right
-            ratio = float(np.clip((zmp_desired - right) @ axis / (axis @ axis), 0.0, 1.0))
+        targets = [self._nearest_in_sole(zmp_desired, soles[side]) for side in (0, 1)]
+        if planned_contact[0] and planned_contact[1]:
+            ax, ay = soles[0, 0] - soles[1, 0], soles[0, 1] - soles[1, 1]
+            along = (zmp_desired[0] - soles[1, 0]) * ax + (zmp_desired[1] - soles[1, 1]) * ay
+            ratio = min(1.0, max(0.0, along / (ax * ax + ay * ay)))
+            out.zmp_desired[:] = zmp_desired
         else:
             ratio = 1.0 if planned_contact[0] else 0.0
-            stance = 0 if planned_contact[0] else 1
-            zmp_desired = targets[stance]
-        out.zmp_desired[:] = zmp_desired
+            out.zmp_desired[:] = targets[0 if planned_contact[0] else 1]
         out.left_load_ratio = ratio
         # 3. foot damping: tilt each loaded ankle toward its CoP target
+        rate_max, tilt_max = cfg.foot_tilt_rate_max, cfg.foot_tilt_max_rad
         for side in (0, 1):
             tilt = out.foot_tilt[side]
             if loaded[side]:
                 fz = wrenches[side, 2]
-                origin = soles[side, :2]
-                measured_cop = origin + np.array([-wrenches[side, 4], wrenches[side, 3]]) / fz
-                # torque error in the world frame, then in the sole's (roll, pitch)
-                error_world = fz * np.array(
-                    [measured_cop[1] - targets[side, 1], -(measured_cop[0] - targets[side, 0])]
-                )
-                error_sole = _rotation_2d(soles[side, 3]).T @ error_world
-                rate = np.clip(
-                    cfg.foot_damping * error_sole, -cfg.foot_tilt_rate_max, cfg.foot_tilt_rate_max
-                )
-                tilt += dt * rate
-                np.clip(tilt, -cfg.foot_tilt_max_rad, cfg.foot_tilt_max_rad, out=tilt)
+                cop_x = soles[side, 0] - wrenches[side, 4] / fz
+                cop_y = soles[side, 1] + wrenches[side, 3] / fz
+                # torque error in the world frame (about x, about y), then in the sole's
+                tx = fz * (cop_y - targets[side][1])
+                ty = -fz * (cop_x - targets[side][0])
+                c, s = np.cos(soles[side, 3]), np.sin(soles[side, 3])
+                for i, error in enumerate((c * tx + s * ty, -s * tx + c * ty)):
+                    rate = min(rate_max, max(-rate_max, cfg.foot_damping * error))
+                    tilt[i] = min(tilt_max, max(-tilt_max, tilt[i] + dt * rate))
             else:
                 tilt -= dt / cfg.foot_tilt_leak_s * tilt
         # 4. foot force difference in double support
         heights = out.foot_height
-        if loaded.all():
+        dz = 0.0
+        if loaded[0] and loaded[1]:
             desired_difference = (2.0 * ratio - 1.0) * self.weight_n
             measured_difference = wrenches[0, 2] - wrenches[1, 2]
             dz = cfg.force_difference_gain * (desired_difference - measured_difference)
-            heights += dt * np.array([-0.5 * dz, 0.5 * dz])
-        heights -= dt / cfg.force_difference_leak_s * heights
-        np.clip(heights, -cfg.force_difference_max_m, cfg.force_difference_max_m, out=heights)
+        height_max, leak = cfg.force_difference_max_m, dt / cfg.force_difference_leak_s
+        for side, sign in ((0, -0.5), (1, 0.5)):
+            value = heights[side] + dt * sign * dz
+            value -= leak * value
+            heights[side] = min(height_max, max(-height_max, value))
         # 5. CoM admittance
         if cfg.com_admittance > 0.0 and np.all(np.isfinite(zmp_measured)):
-            out.com_offset -= dt * cfg.com_admittance * (zmp_desired - zmp_measured)
+            out.com_offset -= dt * cfg.com_admittance * (out.zmp_desired - zmp_measured)
             np.clip(out.com_offset, -cfg.com_offset_max_m, cfg.com_offset_max_m, out=out.com_offset)
         return out
 
-    def _nearest_in_sole(self, point: np.ndarray, sole: np.ndarray) -> np.ndarray:
+    def _nearest_in_sole(self, point: np.ndarray, sole: np.ndarray) -> tuple[float, float]:
         """The point of the sole (shrunk by the margin) nearest ``point``, world frame."""
-        rotation = _rotation_2d(sole[3])
-        local = rotation.T @ (point - sole[:2])
-        half = self.sole_half - self.config.zmp_margin_m
-        return sole[:2] + rotation @ np.clip(local, -half, half)
+        c, s = np.cos(sole[3]), np.sin(sole[3])
+        dx, dy = point[0] - sole[0], point[1] - sole[1]
+        hx = self.sole_half[0] - self.config.zmp_margin_m
+        hy = self.sole_half[1] - self.config.zmp_margin_m
+        lx = min(hx, max(-hx, c * dx + s * dy))
+        ly = min(hy, max(-hy, -s * dx + c * dy))
+        return (sole[0] + c * lx - s * ly, sole[1] + s * lx + c * ly)
