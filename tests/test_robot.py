@@ -3,6 +3,7 @@
 import importlib.metadata
 import importlib.util
 import sys
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -49,7 +50,12 @@ def mujoco_kinematics(robot, mj, q):
 def test_share_dir_found_from_the_installed_distribution():
     assert urdf_path().is_file()
     assert (share_dir() / "robots" / "talos_data" / "srdf" / "talos.srdf").is_file()
-    assert not str(share_dir()).startswith(str(REPO_ROOT))
+    # it comes from the installed package (a venv may live inside the checkout, as CI's does)
+    installed = Path(
+        importlib.metadata.distribution("example-robot-data").locate_file("")
+    ).resolve()
+    assert share_dir().resolve().is_relative_to(installed)
+    assert not share_dir().resolve().is_relative_to(REPO_ROOT / "robots")
 
 
 def test_missing_robot_data_raises_a_clear_error(monkeypatch):
