@@ -119,3 +119,14 @@ def test_an_impossible_support_polygon_is_counted_as_infeasible_not_a_crash():
     assert summary["mpc"]["solves"] == 60
     assert summary["mpc"]["infeasible"] > 0
     assert np.all(np.isfinite(result.trajectory["com"]))
+
+
+def test_a_long_horizon_walks_at_the_commanded_velocity():
+    # a mean over all 32 samples reached past the last step and walked 18 % too fast
+    scenario = scenarios.load("forward")
+    config = dataclasses.replace(scenario.config, horizon=32)
+    scenario = dataclasses.replace(scenario, config=config)
+    result = simulate_lipm(scenario, BasisChoice("pulse", ("x", "y")).build(32))
+    summary = summarise(result)
+    assert summary["mpc"]["infeasible"] == 0
+    assert abs(summary["velocity_error_pct"][0]) < 10.0, summary["velocity_error_pct"]

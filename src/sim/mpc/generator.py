@@ -48,6 +48,12 @@ class MpcWeights:
             per sample [1/(m/s)²]. The sample-by-sample term alone makes the optimum walk
             too slowly when the gait needs a large sway (sidewalking at 0.2 m/s came out
             57-83 % slow): the sway costs it more than the lost mean speed.
+        mean_velocity_window_s: the mean is taken over the horizon's first
+            min(N_p, window / T) samples [s]. 1.6 s: one gait cycle (two steps), over
+            which the sway averages out, and the paper's whole horizon. A mean over a
+            longer horizon reaches past the run's last step, where the CoM must stop,
+            and the optimum walks faster before it to keep the mean: over the whole
+            horizon, forward walking came out +18 % fast at N_p = 32 and +26 % at 64.
         cop: β, CoP centring on the footholds [1/m²].
         cop_at_rest: β when the command is zero over the horizon, so the robot comes to
             rest with its CoM between the feet (with 1e-2 it stopped 9 cm behind them; with
@@ -59,6 +65,7 @@ class MpcWeights:
 
     velocity: float = 2.0
     mean_velocity: float = 10.0
+    mean_velocity_window_s: float = 1.6
     cop: float = 10.0
     cop_at_rest: float = 100.0
     jerk: float = 1e-5
@@ -90,6 +97,12 @@ class GeneratorConfig:
     weights: MpcWeights = field(default_factory=MpcWeights)
     solver: SolverSettings = field(default_factory=SolverSettings)
     terminal_dcm: bool = True
+
+
+def mean_window_samples(config: GeneratorConfig) -> int:
+    """Samples of the horizon the mean-velocity term averages over (at least 1)."""
+    window = round(config.weights.mean_velocity_window_s / config.period_s)
+    return max(1, min(config.horizon, window))
 
 
 @dataclass(frozen=True)
@@ -211,10 +224,11 @@ class PatternGenerator:
         p_dcm_end = p_p[-1] + p_v[-1] / omega
         # the constrained CoP samples (and the terminal DCM): Z0 = S_con x̂
         self._s_con = np.vstack([s_z, s_dcm_end]) if config.terminal_dcm else s_z
-        # mean CoM velocity over the horizon: a row over the state and over U
-        self._s_mean = s_v.mean(axis=0)
-        p_mean = p_v.mean(axis=0)
+        # mean CoM velocity over the window's samples: a row over the state and over U
         n_p = config.horizon
+        self._n_mean = n_mean = mean_window_samples(config)
+        self._s_mean = s_v[:n_mean].mean(axis=0)
+        p_mean = p_v[:n_mean].mean(axis=0)
         self._axes = []
         for basis in (bases.x, bases.y):
             phi = basis.matrix
@@ -222,7 +236,7 @@ class PatternGenerator:
             mean_phi = p_mean @ phi
             h_no_cop = (
                 w.velocity * pv_phi.T @ pv_phi
-                + w.mean_velocity * n_p * np.outer(mean_phi, mean_phi)
+                + w.mean_velocity * n_mean * np.outer(mean_phi, mean_phi)
                 + w.jerk * phi.T @ phi
             )
             h_cc = {cop: h_no_cop + cop * pz_phi.T @ pz_phi for cop in (w.cop, w.cop_at_rest)}
@@ -321,7 +335,7 @@ class PatternGenerator:
 
     def _cost(self, layout: HorizonLayout, beta: float) -> tuple[np.ndarray, np.ndarray]:
         """Eq. (7)-(8) at one layout: the Hessian H and the gradient map K (g = K q)."""
-        wts, n_p = self.config.weights, self.config.horizon
+        wts, n_p, n_mean = self.config.weights, self.config.horizon, self._n_mean
         w_free = layout.weights[:, layout.free]
         w_fixed = layout.weights[:, ~layout.free]
         m, n_fixed = w_free.shape[1], w_fixed.shape[1]
@@ -339,13 +353,16 @@ class PatternGenerator:
             state = slice(a, 6, 2)  # x̂ of axis a in com.ravel()
             k_map[cs, state] = (
                 wts.velocity * pv_phi.T @ self._s_v
-                + wts.mean_velocity * n_p * np.outer(mean_phi, self._s_mean)
+                + wts.mean_velocity * n_mean * np.outer(mean_phi, self._s_mean)
                 + beta * pz_phi.T @ self._s_z
             )
             k_map[fs, state] = -beta * w_free.T @ self._s_z
-            # -α Vᵀ v_ref - α_mean N_p mean(v_ref) mean(V), and N_p mean = sum
+            # -α Vᵀ v_ref - α_mean n mean(v_ref) mean(V) over the window's n samples,
+            # and n mean = sum
             v_ref = slice(6 + a * n_p, 6 + (a + 1) * n_p)
-            k_map[cs, v_ref] = -wts.velocity * pv_phi.T - wts.mean_velocity * mean_phi[:, None]
+            k_map[cs, v_ref] = -wts.velocity * pv_phi.T
+            window = slice(6 + a * n_p, 6 + a * n_p + n_mean)
+            k_map[cs, window] -= wts.mean_velocity * mean_phi[:, None]
             fixed = slice(6 + 2 * n_p + a, None, 2)  # the fixed footholds' a, row-major
             k_map[cs, fixed] = -beta * pz_phi.T @ w_fixed
             k_map[fs, fixed] = beta * w_free.T @ w_fixed
