@@ -62,6 +62,7 @@ def test_lipm_run_writes_the_summary_and_trajectory_of_design_md(tmp_path):
         (("run", "forward", "--basis", "laguerre", "--laguerre-n", "40"), "Laguerre N"),
         (("run", "forward", "--basis-axes", "z"), "basis-axes"),
         (("run", "forward", "--model", "quantum"), "unknown model"),
+        (("run", "forward", "--spawn"), "--spawn"),
         (("run", "forward", "--summary", "/proc/forbidden/s.json"), "cannot write"),
         (("run", "forward", "--out", "/proc/forbidden/r.rrd"), "cannot write"),
     ],

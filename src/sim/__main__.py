@@ -55,6 +55,11 @@ def _parser() -> argparse.ArgumentParser:
         help="rerun recording (default recordings/<scenario>-<basis>.rrd)",
     )
     run.add_argument("--no-record", action="store_true", help="write no rerun recording")
+    run.add_argument(
+        "--spawn",
+        action="store_true",
+        help="open the viewer on the recording when the run ends (not streamed while it runs)",
+    )
     run.add_argument("--summary", type=Path, default=None, help="write the summary JSON here")
     run.add_argument("--trajectory", type=Path, default=None, help="write the trajectory NPZ here")
     run.add_argument("--seed", type=int, default=0, help="random seed")
@@ -112,8 +117,14 @@ def _run(args: argparse.Namespace) -> int:
         stabiliser=not args.no_stabiliser,
         progress=sys.stderr.isatty(),
     )
+    if args.spawn and args.no_record:
+        raise BadInput("--spawn shows the recording: it cannot go with --no-record")
     result, summary = execute(options)
     print_summary(summary)
+    if args.spawn:
+        from sim import record
+
+        record.replay(Path(summary["recording"]))
     return 1 if result.fell or result.end != "completed" else 0
 
 
