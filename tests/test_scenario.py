@@ -52,6 +52,11 @@ GOOD = "duration_s = 2.0\n[[command]]\nstart_s = 0.0\nend_s = 1.0\nvelocity = [0
         (GOOD + "[model]\nfriction = -0.5\n", "must be positive"),
         (GOOD + "[model]\nsensing_delay_ms = 1.5\n", "non-negative integer"),
         (GOOD + "[control]\nestimation = 'psychic'\n", "estimation must be"),
+        ("duration_s = 6.05\n", "multiple of the 0.1 s MPC period"),
+        (GOOD + "[[command]]\nstart_s = 0.5\nend_s = 1.5\nvelocity = [0.0, 0.1, 0.0]\n", "overlap"),
+        (GOOD + "[polygon]\nmargin_m = 0.07\n", "leaves no room"),
+        (GOOD + "[hull]\nwidth_min_m = 0.5\n", "below its"),
+        (GOOD + "[weights]\nvelocity = -1.0\n", "must not be negative"),
     ],
 )
 def test_bad_scenarios_say_what_is_wrong(tmp_path, text, message):
@@ -74,3 +79,33 @@ def test_overrides_reach_the_generator_config(tmp_path):
         write(tmp_path, GOOD + "[hull]\nwidth_max_m = 0.4\n[weights]\njerk = 1e-6\n")
     )
     assert s.config.hull.width_max_m == 0.4 and s.config.weights.jerk == 1e-6
+
+
+def test_a_reversed_command_is_ramped_like_any_speed_up(tmp_path):
+    s = scenarios.load(
+        write(
+            tmp_path,
+            (
+                "duration_s = 6.0\n[[command]]\nstart_s = 0.0\nend_s = 3.0\n"
+                "velocity = [0.2, 0.0, 0.0]\n"
+                "[[command]]\nstart_s = 3.0\nend_s = 6.0\nvelocity = [-0.1, 0.0, 0.0]\n"
+            ),
+        )
+    )
+    step = s.limits.linear_accel_m_s2 * s.config.period_s
+    commands = np.array([s.limited_command(k)[0] for k in range(60)])
+    assert np.max(np.abs(np.diff(commands[30:]))) <= step + 1e-12
+    assert commands[-1] == pytest.approx(-0.1)
+
+
+def test_the_steady_window_starts_two_steps_after_the_command(tmp_path):
+    s = scenarios.load(
+        write(
+            tmp_path,
+            (
+                "duration_s = 8.0\n[[command]]\nstart_s = 3.0\nend_s = 7.0\n"
+                "velocity = [0.2, 0.0, 0.0]\n"
+            ),
+        )
+    )
+    assert s.walking_from_s == 3.0 and s.walking_until_s == 7.0

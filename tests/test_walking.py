@@ -67,3 +67,17 @@ def test_ground_truth_and_odometry_estimation_walk_alike():
     _, odometry = walk("forward")
     assert not truth["fell"]
     assert abs(truth["velocity_error_pct"][0] - odometry["velocity_error_pct"][0]) < 2.0
+
+
+def test_a_long_turn_past_pi_keeps_walking_where_the_feet_really_land(tmp_path):
+    """12 s at 0.3 rad/s: the heading passes pi, and 15 landings' errors would add up."""
+    scenario = dataclasses.replace(
+        scenarios.load("turn"),
+        duration_s=12.0,
+        commands=(scenarios.CommandSegment(0.0, 12.0, (0.1, 0.0, 0.3)),),
+    )
+    result = simulate_full(scenario, BasisChoice("pulse").build(16))
+    summary = summarise(result)
+    assert not result.fell and result.trajectory["waist_yaw"][-1] > np.pi
+    assert summary["max_stance_slip_m"] < 0.01
+    assert abs(summary["velocity_error_pct"][2]) < 5.0

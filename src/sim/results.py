@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-STEADY_WINDOW_START_S = 1.6  # two steps in
+STEADY_WINDOW_S = 1.6  # two steps in: the steady window starts this long after the command
 
 
 @dataclass
@@ -76,11 +76,14 @@ def velocity_errors(result: RunResult, start_s: float, end_s: float) -> dict:
     window = (t >= start_s - 1e-9) & (t < end_s - 1e-9)
     if not np.any(window):
         return {"ref": [0.0, 0.0, 0.0], "mean": [0.0, 0.0, 0.0], "error_pct": [None] * 3}
-    ref = result.scenario.command_at(t[window]).mean(axis=0)
+    commands = result.scenario.command_at(t[window])
+    ref = commands.mean(axis=0)
+    peak = np.abs(commands).max(axis=0)
     mean = heading_velocity(result.trajectory)[window].mean(axis=0)
+    # no error where the axis is not commanded, or its commands cancel out over the window
     error = [
-        None if abs(r) < 1e-12 else float((m - r) / r * 100.0)
-        for m, r in zip(mean, ref, strict=True)
+        None if abs(r) < 1e-12 or abs(r) < 0.1 * p else float((m - r) / r * 100.0)
+        for m, r, p in zip(mean, ref, peak, strict=True)
     ]
     return {"ref": ref.tolist(), "mean": mean.tolist(), "error_pct": error}
 
@@ -98,9 +101,11 @@ def _stats_ms(values: np.ndarray) -> dict:
 def summarise(result: RunResult) -> dict:
     """The summary JSON object of DESIGN.md (plus a few more keys)."""
     scenario = result.scenario
+    command_start = scenario.walking_from_s
     command_end = scenario.walking_until_s or scenario.duration_s
-    steady = velocity_errors(result, STEADY_WINDOW_START_S, command_end)
-    whole = velocity_errors(result, 0.0, command_end)
+    steady_start = command_start + STEADY_WINDOW_S
+    steady = velocity_errors(result, steady_start, command_end)
+    whole = velocity_errors(result, command_start, command_end)
     stats = [p.stats for p in result.plans]
     cycle = np.array([s.cycle_ms for s in stats])
     solver = np.array([s.solver_ms for s in stats])
@@ -121,7 +126,7 @@ def summarise(result: RunResult) -> dict:
         "velocity_mean": steady["mean"],
         "velocity_error_pct": steady["error_pct"],
         "velocity_error_pct_whole": whole["error_pct"],
-        "velocity_window_s": [STEADY_WINDOW_START_S, command_end],
+        "velocity_window_s": [steady_start, command_end],
         "mpc": {
             "inputs": {
                 "x": bases.x.n_inputs,
@@ -150,7 +155,7 @@ def summarise(result: RunResult) -> dict:
             }
         }
     summary.update(result.extra)
-    if "com_vel" in traj:
+    if "com_vel" in traj and len(traj["com_vel"]):
         summary["final_com_speed_m_s"] = float(np.linalg.norm(traj["com_vel"][-1, :2]))
     return summary
 

@@ -96,7 +96,9 @@ def execute(options: RunOptions) -> tuple[RunResult, dict]:
 
 
 def _run_full(scenario, bases, options: RunOptions) -> RunResult:
-    if scenario.walking_until_s > 0.0:
+    perturbed = bool(scenario.pushes) or not scenario.model_errors.nominal
+    if scenario.walking_until_s > 0.0 or perturbed:
+        # walking, or standing while pushed or perturbed: the walking controller balances
         from sim.robot_loop import simulate_full
         from sim.wbc.stabiliser import StabiliserConfig
 

@@ -116,6 +116,12 @@ class Scenario:
     control: ControlConfig = ControlConfig()
 
     @property
+    def walking_from_s(self) -> float:
+        """Start of the first non-zero command segment (0 if it never walks) [s]."""
+        starts = [s.start_s for s in self.commands if any(v != 0.0 for v in s.velocity)]
+        return min(starts, default=0.0)
+
+    @property
     def walking_until_s(self) -> float:
         """End of the last non-zero command segment (0 if it never walks) [s]."""
         ends = [s.end_s for s in self.commands if any(v != 0.0 for v in s.velocity)]
@@ -134,8 +140,9 @@ class Scenario:
         raw = self.command_at(period * np.arange(sample + 1))
         command = np.zeros(3)
         for target in raw:
-            # speeding up is limited, slowing down is not: the steps end with the command
-            slowing = np.abs(target) < np.abs(command)
+            # speeding up is limited, slowing down is not: the steps end with the command;
+            # reversing (a sign change) is speeding up in the other direction
+            slowing = (np.abs(target) < np.abs(command)) & (target * command >= 0.0)
             command = np.where(slowing, target, command + np.clip(target - command, -step, step))
         return command
 
@@ -231,6 +238,32 @@ def velocity_limits(config: GeneratorConfig, backward: bool = False) -> tuple[fl
 
 
 def _check_feasible(scenario: Scenario, source: str) -> None:
+    config = scenario.config
+    steps = scenario.duration_s / config.period_s
+    if abs(steps - round(steps)) > 1e-9 or round(steps) < 1:
+        raise ScenarioError(
+            f"{source}: duration_s = {scenario.duration_s:g} must be a positive multiple of the "
+            f"{config.period_s:g} s MPC period"
+        )
+    ordered = sorted(scenario.commands, key=lambda seg: seg.start_s)
+    for first, second in zip(ordered, ordered[1:], strict=False):
+        if second.start_s < first.end_s - 1e-9:
+            raise ScenarioError(
+                f"{source}: command segments overlap ({first.start_s:g}-{first.end_s:g} s and "
+                f"{second.start_s:g}-{second.end_s:g} s)"
+            )
+    half_length, half_width = config.polygon.half_extents_m
+    if half_length <= 0 or half_width <= 0:
+        raise ScenarioError(
+            f"{source}: [polygon] margin_m = {config.polygon.margin_m:g} leaves no room for the "
+            f"CoP on a {config.polygon.sole_length_m:g} x {config.polygon.sole_width_m:g} m sole"
+        )
+    hull = config.hull
+    if hull.forward_min_m >= hull.forward_max_m or hull.width_min_m >= hull.width_max_m:
+        raise ScenarioError(f"{source}: [hull] each *_min_m must be below its *_max_m")
+    for name, value in dataclasses.asdict(config.weights).items():
+        if value < 0:
+            raise ScenarioError(f"{source}: [weights] {name} must not be negative, got {value:g}")
     names = ("v_x", "v_y", "ω_z")
     units = ("m/s", "m/s", "rad/s")
     for seg in scenario.commands:
@@ -255,7 +288,12 @@ def _check_feasible(scenario: Scenario, source: str) -> None:
     if scenario.config.timing.first_swing not in ("left", "right"):
         raise ScenarioError(f"{source}: [gait] first_swing must be 'left' or 'right'")
     timing = scenario.config.timing
-    for name in ("single_support_s", "double_support_s", "initial_double_support_s"):
+    for name in (
+        "single_support_s",
+        "double_support_s",
+        "initial_double_support_s",
+        "freeze_before_landing_s",
+    ):
         value = getattr(timing, name)
         steps = value / scenario.config.period_s
         if value <= 0 or abs(steps - round(steps)) > 1e-9:

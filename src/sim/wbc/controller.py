@@ -107,6 +107,8 @@ class WalkingController:
         self.correction: StabiliserOutput = self.stabiliser.out
         self.com_estimate = np.zeros(3)
         self.com_velocity_estimate = np.zeros(3)
+        self._loaded = np.zeros(2, dtype=bool)
+        self._corrected = {0, 1}  # footholds already set where the foot really is
 
     def start(self, left_sole_world: np.ndarray, joints: np.ndarray, quat_wxyz: np.ndarray) -> None:
         """Anchor the estimator on the left foot where the robot stands."""
@@ -120,6 +122,7 @@ class WalkingController:
             self.com_state[0] = self.com_estimate[:2]
             self.com_state[1] = self.com_velocity_estimate[:2]
             self.replans_from_measured += 1
+        self._correct_landed_footholds(k * period)
         velocity_ref = command_over_horizon(self.scenario, k, self.config.horizon)
         plan = self.generator.solve(k, self.com_state, self.yaw_state, self.footholds, velocity_ref)
         self.plans.append(plan)
@@ -153,6 +156,7 @@ class WalkingController:
         period = self.config.period_s
         k, phase = divmod(round(t / self.dt_s), round(period / self.dt_s))
         self.estimator.update(joints, quat_wxyz, wrenches[:, 2])
+        np.greater(wrenches[:, 2], self.stabiliser.config.contact_force_n, out=self._loaded)
         if self.control.estimation == "ground_truth" and ground_truth is not None:
             self.com_estimate[:] = ground_truth[0]
             self.com_velocity_estimate[:] = ground_truth[1]
@@ -178,6 +182,28 @@ class WalkingController:
         q = self.ik.solve(self.targets)
         self.ik_us = (time.perf_counter() - start) * 1e6
         return q
+
+    def _correct_landed_footholds(self, t: float) -> None:
+        """Put each foothold that has landed (and settled) where its foot really is.
+
+        Feet land a few mm off the plan (4.5 mm further forward per step, measured), and
+        the error adds up: without this the plan drifted 76 mm from the real feet in 14 s
+        of walking and long walks fell. The estimator's sole poses are in the frame the
+        CoM estimate is in, so the references and the estimate stay consistent.
+        """
+        schedule = self.schedule
+        for i in range(2, schedule.n_footholds):
+            landed_at = schedule.land_times_s[i]
+            if i in self._corrected or landed_at > t - 0.05:
+                continue
+            side = int(schedule.sides[i])
+            if self._loaded[side]:
+                x, y, _, yaw = self.estimator.soles[side]
+                planned_yaw = self.footholds[i, 2]
+                # the measured yaw is in (-pi, pi]; the plan's is continuous over a turn
+                yaw = planned_yaw + (yaw - planned_yaw + np.pi) % (2.0 * np.pi) - np.pi
+                self.footholds[i] = (x, y, yaw)
+                self._corrected.add(i)
 
     def _set_targets(self, ref: WalkReference, correction: StabiliserOutput) -> None:
         targets = self.targets

@@ -51,6 +51,7 @@ class ComEstimator:
         self._anchor_world = np.zeros(3)
         self.com = np.zeros(3)
         self.com_velocity = np.zeros(3)
+        self.soles = np.zeros((2, 4))  # left/right sole x, y, z, yaw in the world
         self._started = False
 
     def reset(
@@ -92,6 +93,10 @@ class ComEstimator:
             self._anchor_world = self._anchor_world - feet[self.anchor_side] + feet[stance]
             self.anchor_side = stance
         base = self._anchor_world - feet[self.anchor_side]
+        for side, frame in enumerate(self._frames):
+            rotation = self.data.oMf[frame].rotation
+            self.soles[side, :3] = feet[side] + base
+            self.soles[side, 3] = np.arctan2(rotation[1, 0], rotation[0, 0])
         com = pin.centerOfMass(self.model, self.data, q, False) + base
         if self._started:
             raw_velocity = (com - self.com) / self.dt_s
