@@ -30,16 +30,6 @@ def initial_footholds(schedule: SupportSchedule, stance_width_m: float) -> np.nd
     return footholds
 
 
-def command_over_horizon(scenario: Scenario, k: int, horizon: int) -> np.ndarray:
-    """The velocity reference the generator sees at sample k: today's command, held.
-
-    Like a joystick, the generator is not told the future command. Previewing the
-    scenario's stop made it slow down a step early (sidewalk: -12 % instead of +2 %).
-    The command is rate-limited (Scenario.limits).
-    """
-    return np.repeat(scenario.limited_command(k)[None, :], horizon, axis=0)
-
-
 def simulate_lipm(scenario: Scenario, bases: Bases, basis_label: str = "") -> RunResult:
     """Run a scenario on the LIPM.
 
@@ -66,7 +56,7 @@ def simulate_lipm(scenario: Scenario, bases: Bases, basis_label: str = "") -> Ru
     plans = []
     start = time.perf_counter()
     for k in range(n_samples):
-        velocity_ref = command_over_horizon(scenario, k, config.horizon)
+        velocity_ref = scenario.horizon_command(k, config.horizon)
         plan = generator.solve(k, com, yaw, footholds, velocity_ref)
         plans.append(plan)
         footholds = plan.footholds

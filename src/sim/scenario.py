@@ -127,6 +127,17 @@ class Scenario:
         ends = [s.end_s for s in self.commands if any(v != 0.0 for v in s.velocity)]
         return max(ends, default=0.0)
 
+    def horizon_command(self, sample: int, horizon: int) -> np.ndarray:
+        """The velocity reference the generator sees at sample k: today's command, held.
+
+        Like a joystick, the generator is not told the future command: previewing the
+        scenario's stop made it slow down a step early (sidewalk: -12 % instead of +2 %).
+
+        Returns:
+            (horizon, 3) the rate-limited command repeated.
+        """
+        return np.repeat(self.limited_command(sample)[None, :], horizon, axis=0)
+
     def limited_command(self, sample: int) -> np.ndarray:
         """The command at MPC sample k (t = k T), rate-limited by ``limits``, (3,)."""
         period = self.config.period_s

@@ -25,7 +25,7 @@ import numpy as np
 
 from sim import scenario as scenarios
 from sim.benchmark.cases import Case
-from sim.lipm_loop import command_over_horizon, initial_footholds, simulate_lipm
+from sim.lipm_loop import initial_footholds, simulate_lipm
 from sim.mpc.lipm import Lipm, integrate
 from sim.mpc.orientation import OrientationQp
 from sim.mpc.qp import DenseQpSolver
@@ -341,7 +341,7 @@ def resolve_yaw_qps(result: RunResult) -> tuple[list[float], list[int], list[boo
     gap = 0.0
     previous = None
     for k, plan in enumerate(result.plans):
-        rate_ref = command_over_horizon(scenario, k, horizon)[:, 2]
+        rate_ref = scenario.horizon_command(k, horizon)[:, 2]
         try:
             h, g, c, lower, upper = _yaw_qp(
                 qp, state, rate_ref, result.schedule.layout(k), footholds

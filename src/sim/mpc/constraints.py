@@ -11,7 +11,6 @@ A horizon layout repeats its structure every solve at that sample, so each kind 
 is a class built once per layout (``CopRows``, ``FootRows``) that writes its rows into
 slices of the caller's preallocated (C, l, u) per solve; only the yaw-dependent entries
 are rewritten, and only when the yaws changed (never, when walking straight).
-``cop_rows`` and ``foot_rows`` build them for a single solve.
 """
 
 from dataclasses import dataclass
@@ -243,64 +242,3 @@ class FootRows:
 
 def _empty_rows(n_rows: int, n: int):
     return np.zeros((n_rows, n)), np.empty(n_rows), np.empty(n_rows)
-
-
-def cop_rows(
-    layout: HorizonLayout,
-    yaw_involved: np.ndarray,
-    cop_x: tuple[np.ndarray, np.ndarray],
-    cop_y: tuple[np.ndarray, np.ndarray],
-    fixed_xy: np.ndarray,
-    polygon: SupportPolygon,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Eq. (10) for one solve: the CoP of every horizon sample inside its box.
-
-    Args:
-        layout: the horizon's footholds and weights (one row per constrained sample).
-        yaw_involved: yaw of each involved foothold [rad].
-        cop_x: (Z0_x, P_zΦ_x): free CoP response and its map from c_x.
-        cop_y: the same for y.
-        fixed_xy: (n_fixed, 2) world positions of the fixed involved footholds [m].
-        polygon: the CoP box.
-
-    Returns:
-        (C, l, u) with 2 N_p rows.
-    """
-    (z0_x, g_x), (z0_y, g_y) = cop_x, cop_y
-    n = g_x.shape[1] + g_y.shape[1] + 2 * len(layout.free_positions)
-    out = _empty_rows(2 * layout.weights.shape[0], n)
-    rows = CopRows(layout.weights, layout.free, g_x, g_y, polygon, out)
-    rows.update(yaw_involved, np.column_stack([z0_x, z0_y]), fixed_xy)
-    return out
-
-
-def foot_rows(
-    layout: HorizonLayout,
-    sides: np.ndarray,
-    yaw_by_foothold: dict[int, float],
-    fixed_xy: dict[int, np.ndarray],
-    n_coefficients: int,
-    hull: FootHull,
-    closing_foothold: int,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Eq. (11) for one solve: every free foothold inside the hull of its stance foot.
-
-    Args:
-        layout: the horizon's footholds.
-        sides: side (LEFT/RIGHT) of every foothold of the run.
-        yaw_by_foothold: yaw of each involved foothold [rad].
-        fixed_xy: world position of each fixed involved foothold [m].
-        n_coefficients: n_x + n_y, the jerk coefficients before the footholds in z.
-        hull: the kinematic hull.
-        closing_foothold: index of the last foothold (it lands beside the stance foot).
-
-    Returns:
-        (C, l, u) with 2 rows per free foothold.
-    """
-    m = len(layout.free_positions)
-    out = _empty_rows(2 * m, n_coefficients + 2 * m)
-    rows = FootRows(layout, sides, n_coefficients, hull, closing_foothold, out)
-    yaw = np.array([yaw_by_foothold[int(i)] for i in layout.footholds])
-    xy = np.array([fixed_xy[int(p)] for p in rows.fixed_predecessors]).reshape(-1, 2)
-    rows.update(yaw, xy)
-    return out

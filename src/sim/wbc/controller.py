@@ -12,7 +12,6 @@ import time
 import numpy as np
 
 from sim.control import ControlConfig
-from sim.lipm_loop import command_over_horizon
 from sim.mpc.generator import Bases, PatternGenerator, Plan
 from sim.mpc.lipm import integrate
 from sim.mpc.steps import LEFT, RIGHT, SupportSchedule, count_steps
@@ -123,7 +122,7 @@ class WalkingController:
             self.com_state[1] = self.com_velocity_estimate[:2]
             self.replans_from_measured += 1
         self._correct_landed_footholds(k * period)
-        velocity_ref = command_over_horizon(self.scenario, k, self.config.horizon)
+        velocity_ref = self.scenario.horizon_command(k, self.config.horizon)
         plan = self.generator.solve(k, self.com_state, self.yaw_state, self.footholds, velocity_ref)
         self.plans.append(plan)
         self.footholds = plan.footholds
