@@ -10,7 +10,7 @@ import time
 import numpy as np
 
 from sim.mpc.generator import Bases, PatternGenerator
-from sim.mpc.lipm import integrate
+from sim.mpc.lipm import GRAVITY_M_S2, integrate
 from sim.mpc.steps import LEFT, SupportSchedule, count_steps
 from sim.results import RunResult
 from sim.scenario import Scenario
@@ -64,7 +64,7 @@ def simulate_lipm(scenario: Scenario, bases: Bases, basis_label: str = "") -> Ru
         log_com[rows] = integrate(com, plan.com_jerk[0], taus)
         log_yaw[rows] = integrate(yaw, plan.yaw.jerk[0], taus)
         # the plan's CoP reference between samples: linear between its sampled CoPs
-        zmp_now = com[0] - config.com_height_m / 9.81 * com[2]
+        zmp_now = com[0] - config.com_height_m / GRAVITY_M_S2 * com[2]
         log_zmp_ref[rows] = zmp_now + np.outer(taus / period, plan.zmp[0] - zmp_now)
         com = integrate(com, plan.com_jerk[0], [period])[0]
         yaw = integrate(yaw, plan.yaw.jerk[0], [period])[0]
@@ -73,7 +73,7 @@ def simulate_lipm(scenario: Scenario, bases: Bases, basis_label: str = "") -> Ru
     t = np.arange(n_log) * LOG_PERIOD_S
     h = config.com_height_m
     com_pos = np.column_stack([log_com[:, 0, 0], log_com[:, 0, 1], np.full(n_log, h)])
-    zmp = log_com[:, 0, :] - h / 9.81 * log_com[:, 2, :]
+    zmp = log_com[:, 0, :] - h / GRAVITY_M_S2 * log_com[:, 2, :]
     contact = np.array([schedule.in_contact(ti) for ti in t])
     landed = schedule.land_times_s <= scenario.duration_s + 1e-9
     footsteps = np.column_stack([schedule.land_times_s, footholds])[landed]

@@ -10,6 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
+from sim.sensors import yaw_rad
+
 STEADY_WINDOW_S = 1.6  # two steps in: the steady window starts this long after the command
 
 
@@ -48,12 +50,6 @@ class RunResult:
     extra: dict = field(default_factory=dict)
 
 
-def base_yaw(quat_wxyz: np.ndarray) -> np.ndarray:
-    """Yaw [rad] of (n, 4) w-x-y-z quaternions."""
-    w, x, y, z = quat_wxyz.T
-    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-
-
 def heading_velocity(trajectory: dict[str, np.ndarray]) -> np.ndarray:
     """(n, 3) CoM velocity (v_x, v_y) in the heading frame and the yaw rate [m/s, rad/s]."""
     t = trajectory["t"]
@@ -61,9 +57,7 @@ def heading_velocity(trajectory: dict[str, np.ndarray]) -> np.ndarray:
         vel = trajectory["com_vel"][:, :2]
     else:
         vel = np.gradient(trajectory["com"][:, :2], t, axis=0)
-    yaw = (
-        trajectory["waist_yaw"] if "waist_yaw" in trajectory else base_yaw(trajectory["base_quat"])
-    )
+    yaw = trajectory["waist_yaw"] if "waist_yaw" in trajectory else yaw_rad(trajectory["base_quat"])
     cos, sin = np.cos(yaw), np.sin(yaw)
     forward = cos * vel[:, 0] + sin * vel[:, 1]
     lateral = -sin * vel[:, 0] + cos * vel[:, 1]

@@ -16,7 +16,7 @@ from sim.mpc.generator import Bases
 from sim.mpc.steps import LEFT, RIGHT, SupportSchedule
 from sim.perturbations import SensorChannel, perturb_model
 from sim.physics import Physics
-from sim.results import RunResult, base_yaw
+from sim.results import RunResult
 from sim.robot import load_robot
 from sim.scenario import Scenario
 from sim.wbc.controller import WalkingController
@@ -206,7 +206,7 @@ def _trajectory(log, n_logged: int, schedule: SupportSchedule, footholds, dt: fl
     trajectory = {key: values[:n_logged] for key, values in log.items()}
     # the heading is the measured base yaw (IMU), unwrapped
     trajectory["waist_yaw"] = (
-        np.unwrap(base_yaw(trajectory["base_quat"])) if n_logged else np.zeros(0)
+        np.unwrap(sensors.yaw_rad(trajectory["base_quat"])) if n_logged else np.zeros(0)
     )
     trajectory["contact"] = trajectory["contact"].astype(bool)
     trajectory["contact_ref"] = trajectory["contact_ref"].astype(bool)

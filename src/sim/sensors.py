@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-GRAVITY_M_S2 = 9.81
+from sim.mpc.lipm import GRAVITY_M_S2  # noqa: F401 - one value of g for the whole stack
 
 
 def ground_wrench_world(
@@ -98,6 +98,17 @@ def zmp_on_ground(
     out[0] = -torque_y / force_z
     out[1] = torque_x / force_z
     return out
+
+
+def yaw_rad(quat_wxyz: np.ndarray) -> np.ndarray:
+    """Heading (rotation about the world's z) of w-x-y-z quaternions, (..., 4) -> (...) [rad]."""
+    w, x, y, z = np.moveaxis(np.asarray(quat_wxyz), -1, 0)
+    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def yaw_of_rotation(rotation: np.ndarray) -> float:
+    """Heading of a rotation matrix [rad]."""
+    return float(np.arctan2(rotation[1, 0], rotation[0, 0]))
 
 
 def tilt_rad(quat_wxyz: np.ndarray) -> float:

@@ -6,6 +6,8 @@ trajectory NPZ (rerun wants x-y-z-w: :func:`xyzw`).
 
 import numpy as np
 
+from sim import sensors
+
 #: Lift of ground drawings above the floor, so they are not hidden in it [m].
 GROUND_LIFT_M = 1e-3
 
@@ -109,7 +111,4 @@ def tilt_rad(quat_wxyz: np.ndarray) -> np.ndarray:
     return np.arccos(np.clip(1.0 - 2.0 * (qx**2 + qy**2), -1.0, 1.0))
 
 
-def yaw_rad(quat_wxyz: np.ndarray) -> np.ndarray:
-    """Heading (rotation about world z) of w-x-y-z quaternions [rad]."""
-    w, x, y, z = np.moveaxis(quat_wxyz, -1, 0)
-    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y**2 + z**2))
+yaw_rad = sensors.yaw_rad  # the stack's one quaternion-to-heading

@@ -17,6 +17,7 @@ from sim.mpc.lipm import integrate
 from sim.mpc.steps import LEFT, RIGHT, SupportSchedule, count_steps
 from sim.robot import Robot
 from sim.scenario import Scenario
+from sim.sensors import yaw_of_rotation
 from sim.wbc.estimator import ComEstimator
 from sim.wbc.ik import IkTargets, WholeBodyIk
 from sim.wbc.references import ReferenceInterpolator, WalkReference
@@ -48,7 +49,7 @@ def initial_state(robot: Robot, schedule: SupportSchedule) -> tuple[np.ndarray, 
         footholds[i] = (
             placement.translation[0],
             placement.translation[1],
-            np.arctan2(rotation[1, 0], rotation[0, 0]),
+            yaw_of_rotation(rotation),
         )
     com_state = np.zeros((3, 2))
     com_state[0] = robot.com(q)[:2]

@@ -13,6 +13,7 @@ import numpy as np
 import pinocchio as pin
 
 from sim.robot import Robot
+from sim.sensors import yaw_of_rotation
 
 
 @dataclass(frozen=True)
@@ -96,7 +97,7 @@ class ComEstimator:
         for side, frame in enumerate(self._frames):
             rotation = self.data.oMf[frame].rotation
             self.soles[side, :3] = feet[side] + base
-            self.soles[side, 3] = np.arctan2(rotation[1, 0], rotation[0, 0])
+            self.soles[side, 3] = yaw_of_rotation(rotation)
         com = pin.centerOfMass(self.model, self.data, q, False) + base
         if self._started:
             raw_velocity = (com - self.com) / self.dt_s

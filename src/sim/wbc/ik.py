@@ -36,6 +36,7 @@ from proxsuite import proxqp
 from sim.aligned import aligned_zeros
 from sim.errors import BadInput
 from sim.robot import Robot
+from sim.sensors import yaw_of_rotation
 from sim.wbc.ik_targets import IkConfig, IkTargets
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -47,11 +48,6 @@ def _yaw_rotation(yaw_rad: float, out: np.ndarray) -> np.ndarray:
     c, s = np.cos(yaw_rad), np.sin(yaw_rad)
     out[0, 0], out[0, 1], out[1, 0], out[1, 1] = c, -s, s, c
     return out
-
-
-def _yaw_of(rotation: np.ndarray) -> float:
-    """Yaw of a rotation matrix (z-y-x Euler angles) [rad]."""
-    return float(np.arctan2(rotation[1, 0], rotation[0, 0]))
 
 
 def reduced_model(robot: Robot, joint_prefixes: tuple[str, ...]) -> tuple[pin.Model, np.ndarray]:
@@ -228,14 +224,14 @@ class WholeBodyIk:
         targets.com_vel_m_s[:] = 0.0
         left, right = data.oMf[self._left], data.oMf[self._right]
         targets.left_sole_m[:] = left.translation
-        targets.left_sole_yaw_rad = _yaw_of(left.rotation)
+        targets.left_sole_yaw_rad = yaw_of_rotation(left.rotation)
         targets.left_sole_rotation = None
         targets.left_sole_twist[:] = 0.0
         targets.right_sole_m[:] = right.translation
-        targets.right_sole_yaw_rad = _yaw_of(right.rotation)
+        targets.right_sole_yaw_rad = yaw_of_rotation(right.rotation)
         targets.right_sole_rotation = None
         targets.right_sole_twist[:] = 0.0
-        targets.torso_yaw_rad = _yaw_of(data.oMf[self._torso].rotation)
+        targets.torso_yaw_rad = yaw_of_rotation(data.oMf[self._torso].rotation)
         targets.torso_yaw_rate_rad_s = 0.0
         return targets
 
