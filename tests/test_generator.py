@@ -130,3 +130,25 @@ def test_a_long_horizon_walks_at_the_commanded_velocity():
     summary = summarise(result)
     assert summary["mpc"]["infeasible"] == 0
     assert abs(summary["velocity_error_pct"][0]) < 10.0, summary["velocity_error_pct"]
+
+
+def test_laguerre_10_plans_a_64_sample_horizon_within_the_support_polygon():
+    # with CoP rows at all 64 samples, 10 Laguerre functions cannot meet them (infeasible
+    # from N_p = 32 on); rows over the first 1.6 s keep every solve feasible
+    scenario = scenarios.load("forward")
+    config = dataclasses.replace(scenario.config, horizon=64)
+    scenario = dataclasses.replace(scenario, config=config)
+    bases = BasisChoice("laguerre", ("x", "y"), laguerre_pole=0.5).build(64)
+    assert bases.x.n_inputs == 10
+    result = simulate_lipm(scenario, bases)
+    summary = summarise(result)
+    assert summary["mpc"]["infeasible"] == 0
+    assert abs(summary["velocity_error_pct"][0]) < 15.0, summary["velocity_error_pct"]
+    hx, hy = config.polygon.half_extents_m
+    for plan in result.plans:
+        layout = result.schedule.layout(plan.k)
+        feet = plan.footholds[layout.footholds]
+        centre = layout.weights @ feet[:, :2]
+        for i in range(config.cop_samples):  # the constrained window
+            local = plan.zmp[i] - centre[i]  # walking straight: yaw 0
+            assert abs(local[0]) <= hx + TOL and abs(local[1]) <= hy + TOL, (plan.k, i, local)

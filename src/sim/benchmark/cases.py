@@ -5,9 +5,12 @@ paper's simulation) or on the full robot (Talos in MuJoCo); the scaling table is
 only. The scaling table runs
 forward walking with the basis on both the x and y jerks at N_p = 16 ... 128, keeping
 
-- Laguerre at N = 10 functions whatever the horizon, its pole a = 1 - 0.7 · 16 / N_p
-  (a = 0.3 at N_p = 16, the paper's; the functions' time scale ~ 1 / (1 - a) samples
-  then stays a fixed fraction of the horizon, so they reach its end);
+- Laguerre at N = 10 functions whatever the horizon, its pole a = 0.3 at N_p = 16 (the
+  paper's) and 0.5 beyond. The CoP rows hold over the first 16 samples at any N_p
+  (``GeneratorConfig.cop_samples``), so the functions must resolve those samples, not
+  stretch over the horizon: measured over 60 solves of forward walking at N_p = 64, a
+  = 0.3 left 4 infeasible, 0.4-0.7 none, and a = 0.825 (a time scale 1 / (1 - a) that
+  is a fixed fraction of the horizon) 41;
 - Haar at 13/16 of N_p coefficients per axis (13 at N_p = 16, the paper's blocking):
   the same time resolution as the paper's. A fixed 13 coefficients over 128 samples
   holds the jerk constant over 0.8 s blocks and the loop fails (measured: 49 of 60
@@ -110,7 +113,7 @@ def scaling_cases(horizons: tuple[int, ...] = HORIZONS) -> list[Case]:
                     family,
                     ("x", "y"),
                     horizon=n,
-                    laguerre_pole=1.0 - 0.7 * 16 / n,
+                    laguerre_pole=0.3 if n <= 16 else 0.5,
                     haar_keep=13 * n // 16,
                 )
             )

@@ -125,9 +125,11 @@ def scaling_markdown(rows: list[dict]) -> str:
     lines = [
         "### Scaling: forward walking, basis on the x and y jerks, T = 0.1 s",
         "",
-        "Laguerre keeps N = 10 functions per axis at every horizon (pole a = 1 - 0.7·16/N_p); "
-        "Haar keeps 13/16 of N_p coefficients per axis (the paper's blocking resolution; a fixed "
-        "13 makes the loop fail at long horizons). Inputs = x + y coefficients.",
+        "Laguerre keeps N = 10 functions per axis at every horizon (pole a = 0.3 at N_p = 16, "
+        "0.5 beyond); Haar keeps 13/16 of N_p coefficients per axis (the paper's blocking "
+        "resolution; a fixed 13 makes the loop fail at long horizons). Inputs = x + y "
+        "coefficients. At every horizon the CoP rows hold over the first 16 samples (1.6 s) "
+        "and the DCM at the horizon's end; past 1.6 s the cost alone shapes the CoP.",
         "",
         "| N_p | basis | inputs | QP variables | solve ms median | p90 | time saving % "
         "| cycle ms median | cycle saving % | iterations | solved | x error % | repeats |",

@@ -86,6 +86,15 @@ class GeneratorConfig:
         hull: kinematic hull of the footholds.
         weights: cost weights.
         solver: proxsuite settings.
+        terminal_dcm: hold the DCM at the horizon's end in the last support region.
+        cop_samples: the CoP rows (eq. 10) hold over the first min(N_p, cop_samples)
+            samples; past them the CoP is shaped by the cost alone. 16 (1.6 s, the
+            paper's whole horizon) changes nothing at N_p <= 16. Over a longer horizon a
+            basis with few functions cannot meet the CoP box at every sample: Laguerre
+            N = 10 was infeasible at N_p = 32-128 whatever its pole (by LP, 6-22 mm of
+            unavoidable violation), and one slack shared by the far rows grew to 0.6 m,
+            since a shared slack relaxes them all at once. The far samples are re-planned
+            many times before they are executed.
     """
 
     com_height_m: float = 0.877
@@ -97,6 +106,7 @@ class GeneratorConfig:
     weights: MpcWeights = field(default_factory=MpcWeights)
     solver: SolverSettings = field(default_factory=SolverSettings)
     terminal_dcm: bool = True
+    cop_samples: int = 16
 
 
 def mean_window_samples(config: GeneratorConfig) -> int:
@@ -223,7 +233,9 @@ class PatternGenerator:
         s_dcm_end = s_p[-1] + s_v[-1] / omega
         p_dcm_end = p_p[-1] + p_v[-1] / omega
         # the constrained CoP samples (and the terminal DCM): Z0 = S_con x̂
-        self._s_con = np.vstack([s_z, s_dcm_end]) if config.terminal_dcm else s_z
+        self._cop_samples = np.arange(min(config.horizon, config.cop_samples))
+        s_con = s_z[self._cop_samples]
+        self._s_con = np.vstack([s_con, s_dcm_end]) if config.terminal_dcm else s_con
         # mean CoM velocity over the window's samples: a row over the state and over U
         n_p = config.horizon
         self._n_mean = n_mean = mean_window_samples(config)
@@ -240,7 +252,9 @@ class PatternGenerator:
                 + w.jerk * phi.T @ phi
             )
             h_cc = {cop: h_no_cop + cop * pz_phi.T @ pz_phi for cop in (w.cop, w.cop_at_rest)}
-            pz_con = np.vstack([pz_phi, p_dcm_end @ phi]) if config.terminal_dcm else pz_phi
+            pz_con = pz_phi[self._cop_samples]
+            if config.terminal_dcm:
+                pz_con = np.vstack([pz_con, p_dcm_end @ phi])
             self._axes.append((phi, pv_phi, pz_phi, h_cc, mean_phi, pz_con))
         self._n_c = bases.x.n_inputs + bases.y.n_inputs
         s, p = self.lipm.state_maps  # eq. (2), flattened to one matrix product
@@ -308,9 +322,9 @@ class PatternGenerator:
         n_cop = 2 * self._s_con.shape[0]
         c = np.zeros((n_cop + 2 * m, n))
         lower, upper = np.empty(c.shape[0]), np.empty(c.shape[0])
-        weights = layout.weights
+        weights = layout.weights[self._cop_samples]
         if self.config.terminal_dcm:  # the last DCM is held in the last support region
-            weights = np.vstack([weights, weights[-1]])
+            weights = np.vstack([weights, layout.weights[-1]])
         (*_, pz_x), (*_, pz_y) = self._axes
         cop_out, foot_out = zip(*((a[:n_cop], a[n_cop:]) for a in (c, lower, upper)), strict=True)
         cop = CopRows(weights, layout.free, pz_x, pz_y, self.config.polygon, cop_out)

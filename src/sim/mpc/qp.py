@@ -29,7 +29,11 @@ class SolverSettings:
             within 1e-7 m for about one more iteration.
         eps_infeasible: primal/dual infeasibility tolerances. proxsuite's 1e-4 default
             reports warm-started walking QPs as "primal infeasible" when they are not.
-        max_iter: iteration cap.
+        max_iter: cap on proxsuite's outer (augmented Lagrangian) iterations.
+        max_inner_iter: cap on its inner (semi-smooth Newton) iterations per outer one.
+            With proxsuite's default of 1500, one infeasible long-horizon solve ran
+            218,265 iterations (3 s); 20 caps it near 4,000 (40 ms at N_p = 16's cost
+            per iteration) and changed none of the bench's converged solves.
         warm_start: start from the previous plan shifted by one sample (primal only:
             shifted multipliers saved an iteration but made each solve slower).
         mu_in: initial proximal parameter of the inequalities. proxsuite's 1e-1 suits a
@@ -41,6 +45,7 @@ class SolverSettings:
     eps_abs: float = 1e-8
     eps_infeasible: float = 1e-10
     max_iter: int = 200
+    max_inner_iter: int = 20
     warm_start: bool = True
     mu_in: float = 1e-4
     reuse_preconditioner: bool = True
@@ -98,6 +103,7 @@ class DenseQpSolver:
         s.eps_primal_inf = self.settings.eps_infeasible
         s.eps_dual_inf = self.settings.eps_infeasible
         s.max_iter = self.settings.max_iter
+        s.max_iter_in = self.settings.max_inner_iter
         s.default_mu_in = self.settings.mu_in
         s.verbose = False
         s.initial_guess = (
