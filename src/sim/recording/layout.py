@@ -5,6 +5,8 @@ MPC solve times; the other series in tabs below the plots. It opens on ``sim_tim
 paused; the per-solve entities are on that timeline too (at t = k T).
 """
 
+import inspect
+
 import rerun.blueprint as rrb
 
 from sim.recording import paths as p
@@ -74,9 +76,18 @@ def blueprint(
     )
     return rrb.Blueprint(
         rrb.Horizontal(world_view(start_xy, track), plots, column_shares=[3, 2]),
-        rrb.TimePanel(timeline=p.SIM_TIME, play_state=rrb.components.PlayState.Paused),
+        _time_panel(),
         collapse_panels=True,
     )
+
+
+def _time_panel() -> rrb.TimePanel:
+    """The time panel on simulated time, paused at the start where rerun lets us say so."""
+    options = {"timeline": p.SIM_TIME}
+    # rerun 0.46 dropped TimePanel's play_state
+    if "play_state" in inspect.signature(rrb.TimePanel.__init__).parameters:
+        options["play_state"] = rrb.components.PlayState.Paused
+    return rrb.TimePanel(**options)
 
 
 def for_trajectory(traj: dict) -> rrb.Blueprint:
