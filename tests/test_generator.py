@@ -152,3 +152,21 @@ def test_laguerre_10_plans_a_64_sample_horizon_within_the_support_polygon():
         for i in range(config.cop_samples):  # the constrained window
             local = plan.zmp[i] - centre[i]  # walking straight: yaw 0
             assert abs(local[0]) <= hx + TOL and abs(local[1]) <= hy + TOL, (plan.k, i, local)
+
+
+def test_each_command_segment_gets_its_own_velocity_error():
+    # forward then sideways: one window over both means little; each segment has its own
+    scenario = scenarios.load("forward")
+    two = (
+        scenarios.CommandSegment(0.0, 4.0, (0.2, 0.0, 0.0)),
+        scenarios.CommandSegment(4.0, 8.0, (0.0, 0.1, 0.0)),
+    )
+    scenario = dataclasses.replace(scenario, commands=two, duration_s=10.0)
+    summary = summarise(simulate_lipm(scenario, BasisChoice("pulse").build(16)))
+    forward, sideways = summary["segments"]
+    assert forward["window_s"] == pytest.approx([2.4, 4.0])  # one gait cycle, 1.6 s
+    assert sideways["window_s"] == pytest.approx([6.4, 8.0])
+    assert abs(forward["velocity_error_pct"][0]) < 10.0, forward
+    assert forward["velocity_error_pct"][1] is None
+    assert abs(sideways["velocity_error_pct"][1]) < 10.0, sideways
+    assert sideways["velocity_error_pct"][0] is None

@@ -5,6 +5,7 @@ The summary's keys and the trajectory's arrays are interfaces other tools rely o
 """
 
 import json
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -82,6 +83,37 @@ def velocity_errors(result: RunResult, start_s: float, end_s: float) -> dict:
     return {"ref": ref.tolist(), "mean": mean.tolist(), "error_pct": error}
 
 
+def segment_errors(result: RunResult) -> list[dict]:
+    """Velocity error of each walking command segment, over its own steady part.
+
+    A segment's steady part starts at least ``STEADY_WINDOW_S`` after it (or halfway
+    through a shorter segment), the time the ramped command and two steps take to
+    settle, and spans whole gait cycles (two steps) up to its end, so the sway averages
+    out. The whole-run error averages over all segments, which means little when they
+    differ.
+    """
+    cycle = 2.0 * result.scenario.config.timing.step_s
+    rows = []
+    for segment in result.scenario.commands:
+        if not any(segment.velocity):
+            continue
+        length = segment.end_s - segment.start_s
+        settled = length - min(STEADY_WINDOW_S, length / 2.0)
+        cycles = math.floor(settled / cycle + 1e-9)
+        start = segment.end_s - (cycles * cycle if cycles else settled)
+        errors = velocity_errors(result, start, segment.end_s)
+        rows.append(
+            {
+                "command_s": [segment.start_s, segment.end_s],
+                "window_s": [start, segment.end_s],
+                "velocity_ref": errors["ref"],
+                "velocity_mean": errors["mean"],
+                "velocity_error_pct": errors["error_pct"],
+            }
+        )
+    return rows
+
+
 def _stats_ms(values: np.ndarray) -> dict:
     if values.size == 0:
         return {"median": None, "p90": None, "max": None}
@@ -121,6 +153,7 @@ def summarise(result: RunResult) -> dict:
         "velocity_error_pct": steady["error_pct"],
         "velocity_error_pct_whole": whole["error_pct"],
         "velocity_window_s": [steady_start, command_end],
+        "segments": segment_errors(result),
         "mpc": {
             "inputs": {
                 "x": bases.x.n_inputs,

@@ -152,6 +152,16 @@ def print_summary(summary: dict, stream=sys.stdout) -> None:
             f"{summary['velocity_window_s'][1]:g} s: {errors}",
             file=stream,
         )
+    segments = summary.get("segments", [])
+    if len(segments) > 1:
+        for seg in segments:
+            seg_errors = ", ".join(
+                f"{lab} {e:+.1f} %"
+                for lab, e in zip(labels, seg["velocity_error_pct"], strict=True)
+                if e is not None
+            )
+            start, end = seg["window_s"]
+            print(f"    command segment, over {start:g}-{end:g} s: {seg_errors}", file=stream)
     if mpc["solves"]:
         solve = mpc["solve_ms"]
         print(
