@@ -120,11 +120,10 @@ def test_model_errors_change_the_simulated_robot_only():
 
 
 def test_a_noisy_run_repeats_with_its_seed_and_not_with_another(tmp_path):
-    """Same seed, same run: equal to 1e-9 (most runs bit for bit, see below); another
-    seed, another run.
+    """Same seed, same run, bit for bit, in two processes; another seed, another run.
 
-    Not always bit for bit across processes: BLAS and Eigen sum in an order that depends
-    on where arrays sit in memory, and runs were seen to differ by 1e-14 m after 1.5 s.
+    Two processes lay out their heaps differently; proxsuite's AVX builds then rounded
+    the same QP differently and runs drifted apart by 1e-14 m (sim.proxsuite_build).
     """
     scenario = tmp_path / "noisy.toml"
     scenario.write_text(
@@ -141,8 +140,8 @@ def test_a_noisy_run_repeats_with_its_seed_and_not_with_another(tmp_path):
         return dict(np.load(out))
 
     a, b, c = run(1, "a"), run(1, "b"), run(2, "c")
-    for key in ("com", "base_pos", "zmp_ref", "left_sole", "right_sole"):
-        assert np.max(np.abs(a[key] - b[key])) < 1e-9, key
+    for key in a:
+        assert np.array_equal(a[key], b[key]), key
     assert np.max(np.abs(a["com"] - c["com"])) > 1e-6
 
 
