@@ -1,10 +1,10 @@
 """64-byte aligned arrays, for what is handed to proxsuite.
 
-Eigen's vectorised kernels take different paths (and round differently, ~1e-16) on
-differently aligned input: the same QP solved from two numpy arrays that differ only in
-their address gave different answers. Aligned buffers remove proxsuite's share of that.
-What is left (BLAS, Eigen temporaries on the stack) makes a repeated run differ from
-the first by ~1e-14 m now and then instead of not at all (tests/test_robustness.py).
+These were meant to make proxsuite's solves reproducible, but its AVX builds also
+depend on where their own buffers sit, which no input can fix; sim.proxsuite_build
+loads the generic build instead, which gives the same answer at any input address
+(checked at 8 alignments). The copies are kept as they cost little; they are no longer
+what makes a run repeat bit for bit.
 """
 
 import numpy as np

@@ -81,7 +81,7 @@ class DenseQpSolver:
         self._buffers: dict[tuple[int, int], tuple[np.ndarray, ...]] = {}
 
     def _aligned(self, h, g, c, lower, upper, x0, z0):
-        """Copies of the problem in aligned buffers (reproducible solves, see sim.aligned)."""
+        """Copies of the problem in aligned, C-contiguous buffers (see sim.aligned)."""
         key = (h.shape[0], c.shape[0])
         buffers = self._buffers.get(key)
         if buffers is None:
