@@ -28,7 +28,8 @@ class RunOptions:
         basis: the basis choice.
         model: ``lipm`` (the LIPM itself), ``full`` (the humanoid in MuJoCo), or None for
             :func:`default_model`.
-        out: the rerun recording to write; None for ``recordings/<scenario>-<basis>.rrd``.
+        out: the rerun recording to write; None for ``recordings/<scenario>-<basis>.rrd``
+            (``-lipm`` added on the LIPM).
         summary: where to write the summary JSON, if anywhere.
         trajectory: where to write the trajectory NPZ, if anywhere.
         record: write a rerun recording at all.
@@ -72,7 +73,9 @@ def execute(options: RunOptions) -> tuple[RunResult, dict]:
     bases = options.basis.build(scenario.config.horizon)
     out = options.out
     if options.record and out is None:
-        out = REPO_ROOT / "recordings" / f"{scenario.name}-{options.basis.label}.rrd"
+        # a LIPM run must not overwrite the robot's recording of the same scenario
+        suffix = "-lipm" if model == "lipm" else ""
+        out = REPO_ROOT / "recordings" / f"{scenario.name}-{options.basis.label}{suffix}.rrd"
     for path in (out if options.record else None, options.summary, options.trajectory):
         if path is not None:
             check_writable(Path(path))
