@@ -170,3 +170,19 @@ def test_each_command_segment_gets_its_own_velocity_error():
     assert forward["velocity_error_pct"][1] is None
     assert abs(sideways["velocity_error_pct"][1]) < 10.0, sideways
     assert sideways["velocity_error_pct"][0] is None
+
+
+def test_a_late_command_starts_stepping_when_it_comes_not_before():
+    scenario = scenarios.load("forward")
+    late = (scenarios.CommandSegment(2.0, 6.0, (0.2, 0.0, 0.0)),)
+    scenario = dataclasses.replace(scenario, commands=late, duration_s=7.0)
+    result = simulate_lipm(scenario, BasisChoice("pulse").build(16))
+    timing = scenario.config.timing
+    first_landing = result.trajectory["footsteps"][2, 0]
+    assert first_landing == pytest.approx(2.0 + timing.initial_double_support_s + 0.7)
+    com = result.trajectory["com"]
+    t = result.trajectory["t"]
+    # still until the horizon (1.6 s) reaches the weight shift at 2 s, then a slow lead-in
+    assert np.abs(com[t < 0.4, :2] - com[0, :2]).max() < 1e-9
+    assert np.abs(com[t < 1.2, :2] - com[0, :2]).max() < 1e-3
+    assert abs(summarise(result)["velocity_error_pct"][0]) < 10.0

@@ -11,7 +11,7 @@ import numpy as np
 
 from sim.mpc.generator import Bases, PatternGenerator
 from sim.mpc.lipm import GRAVITY_M_S2, integrate
-from sim.mpc.steps import LEFT, SupportSchedule, count_steps
+from sim.mpc.steps import LEFT, SupportSchedule, walking_schedule
 from sim.results import RunResult
 from sim.scenario import Scenario
 
@@ -40,8 +40,9 @@ def simulate_lipm(scenario: Scenario, bases: Bases, basis_label: str = "") -> Ru
     """
     config = scenario.config
     period = config.period_s
-    n_steps = count_steps(config.timing, scenario.walking_until_s)
-    schedule = SupportSchedule(config.timing, n_steps, period, config.horizon)
+    schedule = walking_schedule(
+        config.timing, scenario.walking_from_s, scenario.walking_until_s, period, config.horizon
+    )
     generator = PatternGenerator(config, bases, schedule)
     footholds = initial_footholds(schedule, config.hull.stance_width_m)
     com = np.zeros((3, 2))

@@ -91,18 +91,29 @@ class SupportSchedule:
         n_steps: number of steps J (0: stand in double support throughout).
         period_s: MPC sampling period T [s].
         horizon: N_p.
+        standing_s: time stood with the CoP reference between the feet before the
+            initial double support begins (until the walking command comes) [s].
     """
 
-    def __init__(self, timing: GaitTiming, n_steps: int, period_s: float, horizon: int):
+    def __init__(
+        self,
+        timing: GaitTiming,
+        n_steps: int,
+        period_s: float,
+        horizon: int,
+        standing_s: float = 0.0,
+    ):
         self.timing = timing
         self.n_steps = n_steps
         self.period_s = period_s
         self.horizon = horizon
+        self.standing_s = standing_s
+        self.first_lift_s = standing_s + timing.initial_double_support_s
         first = RIGHT if timing.first_swing == "right" else LEFT
         # foothold i's side: 0 is the first swing foot, then they alternate.
         self.sides = np.array([first if i % 2 == 0 else 1 - first for i in range(n_steps + 2)])
         j = np.arange(1, n_steps + 1)
-        self.lift_times_s = timing.initial_double_support_s + (j - 1) * timing.step_s
+        self.lift_times_s = self.first_lift_s + (j - 1) * timing.step_s
         # landing time of foothold i (the initial feet are down from t = 0)
         self.land_times_s = np.concatenate(
             [[0.0, 0.0], self.lift_times_s + timing.single_support_s]
@@ -128,14 +139,15 @@ class SupportSchedule:
         timing = self.timing
         if self.n_steps == 0:
             return {0: 0.5, 1: 0.5}
-        if t < timing.initial_double_support_s - _EPS_S:
-            lam = t / timing.initial_double_support_s  # from between the feet onto foothold 1
+        if t < self.first_lift_s - _EPS_S:
+            # from between the feet onto foothold 1
+            lam = max(0.0, t - self.standing_s) / timing.initial_double_support_s
             return {0: 0.5 * (1.0 - lam), 1: 0.5 * (1.0 + lam)}
         last = self.n_steps + 1
         if t >= self.end_of_walking_s - _EPS_S:
             lam = min(1.0, (t - self.end_of_walking_s) / max(timing.final_transfer_s, _EPS_S))
             return {last - 1: 1.0 - 0.5 * lam, last: 0.5 * lam}
-        j = int(np.floor((t - timing.initial_double_support_s) / timing.step_s + _EPS_S)) + 1
+        j = int(np.floor((t - self.first_lift_s) / timing.step_s + _EPS_S)) + 1
         phase = t - self.lift_times_s[j - 1]
         if phase < timing.single_support_s - _EPS_S:
             return {j: 1.0}
@@ -203,3 +215,22 @@ def count_steps(timing: GaitTiming, walking_until_s: float) -> int:
         return 0
     walking = max(0.0, walking_until_s - timing.initial_double_support_s)
     return int(np.ceil(walking / timing.step_s - 1e-9)) + 1
+
+
+def walking_schedule(
+    timing: GaitTiming,
+    walking_from_s: float,
+    walking_until_s: float,
+    period_s: float,
+    horizon: int,
+) -> SupportSchedule:
+    """The support sequence of a run commanded to walk over [walking_from_s, walking_until_s).
+
+    The robot stands, its CoP reference between the feet, until the command comes; the
+    initial double support then shifts it onto the first stance foot. (A sequence that
+    started stepping at 0.8 s whatever the command made a robot told to walk at 3 s step
+    in place for 2.2 s.)
+    """
+    standing = max(0.0, walking_from_s) if walking_until_s > _EPS_S else 0.0
+    n_steps = count_steps(timing, walking_until_s - standing)
+    return SupportSchedule(timing, n_steps, period_s, horizon, standing)
