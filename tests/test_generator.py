@@ -9,7 +9,7 @@ from sim.lipm_loop import simulate_lipm
 from sim.mpc.basis import laguerre, pulse
 from sim.mpc.basis_choice import BasisChoice
 from sim.mpc.constraints import SupportPolygon
-from sim.mpc.generator import Bases
+from sim.mpc.generator import Bases, PatternGenerator
 from sim.results import summarise
 
 SCENARIOS = ("forward", "sidewalk", "turn")
@@ -186,3 +186,24 @@ def test_a_late_command_starts_stepping_when_it_comes_not_before():
     assert np.abs(com[t < 0.4, :2] - com[0, :2]).max() < 1e-9
     assert np.abs(com[t < 1.2, :2] - com[0, :2]).max() < 1e-3
     assert abs(summarise(result)["velocity_error_pct"][0]) < 10.0
+
+
+def test_a_held_swing_foothold_is_planned_where_held_or_at_the_nearest_hull_point():
+    scenario = scenarios.load("forward")
+    walk = simulate_lipm(scenario, BasisChoice("pulse").build(16))
+    k = 29  # mid single support on foothold 3; foothold 4 swings, lands at 3.1 s
+    before = walk.plans[k - 1]
+    generator = PatternGenerator(scenario.config, BasisChoice("pulse").build(16), walk.schedule)
+    command = scenario.horizon_command(k, scenario.config.horizon)
+    args = (k, before.com[0], np.zeros(3), before.footholds, command)
+    free = generator.solve(*args)
+    moved = free.footholds[4, :2] + (0.03, -0.06)
+    held = generator.solve(*args, hold=(4, moved))
+    assert np.allclose(held.footholds[4, :2], moved, atol=TOL)
+    assert np.abs(held.footholds[5, 1] - free.footholds[5, 1]) > 0.01  # the next step follows
+    stance = before.footholds[3]
+    too_far = generator.solve(*args, hold=(4, stance[:2] + (0.5, -0.2)))
+    assert too_far.stats.feasible
+    hull = scenario.config.hull
+    assert too_far.footholds[4, 0] == pytest.approx(stance[0] + hull.forward_max_m, abs=1e-5)
+    assert too_far.footholds[4, 1] == pytest.approx(stance[1] - 0.2, abs=1e-5)

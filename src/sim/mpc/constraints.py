@@ -180,9 +180,11 @@ class FootRows:
         column = {int(i): c for c, i in enumerate(free)}
         position = {int(i): c for c, i in enumerate(layout.footholds)}
         pred = [int(p) for p in layout.predecessor[layout.free_positions]]
+        self.predecessors = np.array(pred, dtype=int)
         self._yaw_position = np.array([position[p] for p in pred], dtype=int)
         self._free_pred = np.array([p in column for p in pred], dtype=bool)
         self.fixed_predecessors = np.array([p for p in pred if p not in column], dtype=int)
+        self._fixed_set = {int(p) for p in self.fixed_predecessors}
         self._pred_column = np.array([column[p] for p in pred if p in column], dtype=int)
         bounds = [hull.bounds(int(sides[i]), closing=i == closing_foothold) for i in free]
         self._lo = np.concatenate([b[0] for b in bounds]) if m else np.empty(0)
@@ -231,6 +233,22 @@ class FootRows:
             upper[along] += c * px + s * py
             lower[across] += -s * px + c * py
             upper[across] += -s * px + c * py
+
+    def hold(self, j: int, predecessor_xy: np.ndarray, target_xy: np.ndarray) -> None:
+        """Hold free foothold j at ``target_xy`` (world), or at its hull's point nearest it.
+
+        Call after ``update``. The stance foot p must be fixed: the two rows of j become
+        equalities ``R(θ_p)ᵀ f_j = R(θ_p)ᵀ p + clip(R(θ_p)ᵀ (target - p), lo, hi)``.
+        """
+        if int(self.predecessors[j]) not in self._fixed_set:
+            raise ValueError(f"foothold {j}'s stance foot is not fixed in this horizon")
+        c, s = np.cos(self._yaw[j]), np.sin(self._yaw[j])
+        dx, dy = np.asarray(target_xy) - np.asarray(predecessor_xy)
+        rows = slice(2 * j, 2 * j + 2)
+        share = self._lower[rows] - self._lo[rows]  # R(θ_p)ᵀ p, as ``update`` added it
+        local = np.clip((c * dx + s * dy, -s * dx + c * dy), self._lo[rows], self._hi[rows])
+        self._lower[rows] = local + share
+        self._upper[rows] = local + share
 
     def _rotate(self, cos: np.ndarray, sin: np.ndarray) -> None:
         # R(θ_p)ᵀ = [[cos, sin], [-sin, cos]] on f_i, minus it on a free f_p

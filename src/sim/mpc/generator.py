@@ -262,6 +262,7 @@ class PatternGenerator:
         self._s_zmp, self._p_zmp = s_z, p_z
         self._previous: Plan | None = None
         self._previous_x: np.ndarray | None = None
+        self._replaced: tuple[Plan | None, np.ndarray | None] = (None, None)
         # from this sample on every horizon sample is in the final double support
         end_s = schedule.end_of_walking_s + config.timing.final_transfer_s
         self._last_layout_k = max(0, math.ceil(end_s / config.period_s - 1e-9))
@@ -274,8 +275,12 @@ class PatternGenerator:
         yaw_state: np.ndarray,
         footholds: np.ndarray,
         velocity_ref: np.ndarray,
+        hold: tuple[int, np.ndarray] | None = None,
     ) -> Plan:
         """Plan from the state at sample k.
+
+        Solving again at the same sample (e.g. with a foothold held) warm-starts from the
+        same previous plan as the first solve did.
 
         Args:
             k: sample index (t = k T).
@@ -285,8 +290,14 @@ class PatternGenerator:
                 ones are used as given, the free ones only as a warm start.
             velocity_ref: (N_p, 3) reference (v_x, v_y, ω_z) at the horizon samples, in the
                 robot's heading frame [m/s, m/s, rad/s].
+            hold: (foothold, x y): keep that free foothold at this world position, or at
+                the point of its kinematic hull nearest to it [m]. Its stance foot must
+                have landed (a swing foot's target).
         """
         start = time.perf_counter()
+        if self._previous is not None and self._previous.k == k:
+            self._previous, self._previous_x = self._replaced
+        self._replaced = (self._previous, self._previous_x)
         qp = self._horizons[min(k, self._last_layout_k)]
         layout = qp.layout
         warm = self._warm_start(k)
@@ -299,7 +310,7 @@ class PatternGenerator:
         )
         # a free foothold takes the waist yaw at its landing
         yaw_involved = np.where(layout.free, yaw.yaw[qp.land], footholds[layout.footholds, 2])
-        h, g = self._position_qp(qp, com, yaw, yaw_involved, footholds, velocity_ref)
+        h, g = self._position_qp(qp, com, yaw, yaw_involved, footholds, velocity_ref, hold)
         x0 = None
         if warm is not None:  # primal only: shifted multipliers cost more than they saved
             x0 = np.concatenate([warm[1], warm[2], footholds[qp.free, 0], footholds[qp.free, 1]])
@@ -384,7 +395,7 @@ class PatternGenerator:
         return h, k_map
 
     def _position_qp(
-        self, qp: _HorizonQp, com, yaw: YawPlan, yaw_involved, footholds, velocity_ref
+        self, qp: _HorizonQp, com, yaw: YawPlan, yaw_involved, footholds, velocity_ref, hold
     ):
         """Fill the gradient and the constraint rows of this solve; (H, g)."""
         wts, n_p = self.config.weights, self.config.horizon
@@ -401,6 +412,11 @@ class PatternGenerator:
         np.dot(qp.gradient_map[beta], q, out=qp.g)
         qp.cop.update(yaw_involved, self._s_con @ com, fixed_xy)
         qp.feet.update(yaw_involved, footholds[qp.feet.fixed_predecessors, :2])
+        if hold is not None:
+            foothold, xy = hold
+            j = np.flatnonzero(qp.free == foothold)
+            if j.size:
+                qp.feet.hold(int(j[0]), footholds[qp.feet.predecessors[j[0]], :2], xy)
         return qp.hessian[beta], qp.g
 
     def _warm_start(self, k: int):
