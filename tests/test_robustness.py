@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from sim import scenario as scenarios
+from sim.control import ControlConfig
 from sim.mpc.basis_choice import BasisChoice
 from sim.mpc.qp import DenseQpSolver
 from sim.perturbations import ModelErrors, Push, perturb_model
@@ -157,3 +158,18 @@ def test_the_cli_exits_1_and_says_so_when_the_robot_falls(tmp_path):
     summary = json.loads((tmp_path / "s.json").read_text())
     assert summary["fell"] is True and summary["end"] == "fell"
     verify(tmp_path / "f.rrd")
+
+
+def test_moving_the_swing_foot_with_the_dcm_error_survives_a_push_the_stabiliser_cannot():
+    """300 N for 0.1 s to the right at mid single support (on the left foot).
+
+    Bisection (python -m sim.robustness): the stabiliser alone fell from 262 N on, with
+    the step adjustment the robot survived every force tried from 200 N to 362 N but 375 N.
+    """
+    push = Push(time_s=2.75, duration_s=0.1, force_n=(0.0, -300.0, 0.0))
+    scenario = short(duration_s=6.0, pushes=(push,))
+    alone = dataclasses.replace(scenario, control=ControlConfig(step_dcm_gain=0.0))
+    assert simulate_full(alone, PULSE.build(16)).fell
+    adjusted = simulate_full(scenario, PULSE.build(16))  # the default: step adjustment on
+    assert adjusted.end == "completed"
+    assert adjusted.extra["step_adjustments"] > 0

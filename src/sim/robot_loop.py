@@ -123,6 +123,7 @@ def simulate_full(
     trajectory["link_names"] = np.array([physics.model.body(int(i)).name for i in bodies])
     extra = walking_metrics(trajectory) if n_logged else {}
     extra["replans_from_measured"] = controller.replans_from_measured
+    extra["step_adjustments"] = controller.step_adjustments
     extra["pushes"] = [
         {"time_s": p.time_s, "force_n": list(p.force_n), "impulse_n_s": p.impulse_n_s}
         for p in scenario.pushes

@@ -2,16 +2,16 @@
 
 Pushes: walking forward at 0.2 m/s, a 0.1 s push on the base at mid single support of
 the third step (t = 2.75 s, standing on the left foot). For each direction the largest
-force survived is found by bisection, with the stabiliser, with the stabiliser and
-re-planning from the measured state (automatic footstep placement), and without the
-stabiliser. Model errors: the forward walk with a heavier or lighter torso, less
-friction, noisy and late sensors. Runs go two at a time (this machine has two cores).
+force survived is found by bisection, with the stabiliser alone, with the stabiliser and
+the step adjustment (the swing foot moved by the DCM error, the default), with the
+stabiliser and re-planning from the measured state, and without the stabiliser. Model
+errors: the forward walk with a heavier or lighter torso, less friction, noisy and late
+sensors. Runs go two at a time (this machine has two cores).
 """
 
 import argparse
 import dataclasses
 import json
-import math
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -32,9 +32,13 @@ DIRECTIONS = {
     "backward": (-1.0, 0.0),
 }
 CONTROLLERS = {
-    "stabiliser": (True, math.inf),
-    "stabiliser + re-planning": (True, 0.05),
-    "no stabiliser": (False, math.inf),
+    "stabiliser": (True, ControlConfig(step_dcm_gain=0.0)),
+    "stabiliser + step adjustment": (True, ControlConfig()),
+    "stabiliser + re-planning": (
+        True,
+        ControlConfig(replan_dcm_threshold_m=0.05, step_dcm_gain=0.0),
+    ),
+    "no stabiliser": (False, ControlConfig(step_dcm_gain=0.0)),
 }
 MODEL_ERRORS = {
     "nominal": ModelErrors(),
@@ -53,12 +57,12 @@ def walk(force_n: tuple[float, float, float], controller: str, errors: ModelErro
     from sim.robot_loop import simulate_full
     from sim.wbc.stabiliser import StabiliserConfig
 
-    stabilised, threshold = CONTROLLERS[controller]
+    stabilised, control = CONTROLLERS[controller]
     scenario = dataclasses.replace(
         scenarios.load("forward"),
         pushes=(Push(PUSH_TIME_S, PUSH_DURATION_S, force_n),) if any(force_n) else (),
         model_errors=errors,
-        control=ControlConfig(replan_dcm_threshold_m=threshold),
+        control=control,
     )
     result = simulate_full(
         scenario, BasisChoice("pulse").build(16), "pulse", StabiliserConfig(enabled=stabilised)

@@ -2,8 +2,10 @@
 
 Every 0.1 s the pattern generator re-plans, from its own reference state unless the
 estimated DCM has strayed further than ``ControlConfig.replan_dcm_threshold_m`` (then
-from the estimated CoM, so the footholds can adapt). Every 1 ms: interpolate the
-references, estimate the CoM, stabilise, solve the whole-body IK.
+from the estimated CoM, so the footholds can adapt). With ``ControlConfig.step_dcm_gain``
+the swing foot's foothold is moved by the DCM error instead, and the plan made around
+it. Every 1 ms: interpolate the references, estimate the CoM, stabilise, solve the
+whole-body IK.
 """
 
 import dataclasses
@@ -102,6 +104,7 @@ class WalkingController:
         self._sole_rotations = np.zeros((2, 3, 3))
         self.plans: list[Plan] = []
         self.replans_from_measured = 0
+        self.step_adjustments = 0
         self.ik_us = 0.0
         self.reference: WalkReference = self.interpolator.reference
         self.correction: StabiliserOutput = self.stabiliser.out
@@ -125,6 +128,12 @@ class WalkingController:
         self._correct_landed_footholds(k * period)
         velocity_ref = self.scenario.horizon_command(k, self.config.horizon)
         plan = self.generator.solve(k, self.com_state, self.yaw_state, self.footholds, velocity_ref)
+        adjusted = self._adjusted_step(k, plan)
+        if adjusted is not None:
+            plan = self.generator.solve(
+                k, self.com_state, self.yaw_state, self.footholds, velocity_ref, adjusted
+            )
+            self.step_adjustments += 1
         self.plans.append(plan)
         self.footholds = plan.footholds
         self.interpolator.on_plan(k * period, plan, self.com_state, self.yaw_state)
@@ -224,11 +233,38 @@ class WalkingController:
         targets.right_sole_rotation = self._sole_rotations[RIGHT]
         targets.torso_yaw_rad = ref.waist_yaw
 
-    def _dcm_error_norm(self) -> float:
-        """|ξ_estimated - ξ_reference| at this sample [m] (0 before the first plan)."""
+    def _adjusted_step(self, k: int, plan: Plan) -> tuple[int, np.ndarray] | None:
+        """The swing foot's foothold moved by the DCM error, or None (no adjustment).
+
+        Moved by ``step_dcm_gain`` times the error beyond the deadband, from where this
+        sample's plan put it, and kept within the foot's reach of where it was heading
+        (``self.footholds``, the previous plan). Call before ``self.footholds`` is updated.
+        """
+        control = self.control
+        t = k * self.config.period_s
+        swinging = self.schedule.swing_foothold(t)
+        if control.step_dcm_gain <= 0.0 or swinging < 0 or not self.plans:
+            return None
+        error = self._dcm_error()
+        deadband = control.step_dcm_deadband_m
+        excess = error - np.clip(error, -deadband, deadband)
+        if not excess.any():
+            return None
+        heading = self.footholds[swinging, :2]
+        travel_s = self.schedule.land_times_s[swinging] - self.interpolator.swing_config.flat_s - t
+        reach = control.step_reach_m_s * max(0.0, float(travel_s))
+        target = plan.footholds[swinging, :2] + control.step_dcm_gain * excess
+        return swinging, heading + np.clip(target - heading, -reach, reach)
+
+    def _dcm_error(self) -> np.ndarray:
+        """ξ_estimated - ξ_reference (x, y) at this sample [m] (0 before the first plan)."""
         if not self.plans:
-            return 0.0
+            return np.zeros(2)
         omega = self.generator.lipm.omega
         xi = self.com_estimate[:2] + self.com_velocity_estimate[:2] / omega
         xi_ref = self.com_state[0] + self.com_state[1] / omega
-        return float(np.linalg.norm(xi - xi_ref))
+        return xi - xi_ref
+
+    def _dcm_error_norm(self) -> float:
+        """|ξ_estimated - ξ_reference| at this sample [m] (0 before the first plan)."""
+        return float(np.linalg.norm(self._dcm_error()))
