@@ -16,7 +16,7 @@ import numpy as np
 from sim.control import ControlConfig
 from sim.mpc.generator import Bases, PatternGenerator, Plan
 from sim.mpc.lipm import integrate
-from sim.mpc.steps import LEFT, RIGHT, SupportSchedule, count_steps
+from sim.mpc.steps import LEFT, RIGHT, SupportSchedule, walking_schedule
 from sim.robot import Robot
 from sim.scenario import Scenario
 from sim.sensors import yaw_of_rotation
@@ -82,9 +82,13 @@ class WalkingController:
         self.control: ControlConfig = scenario.control
         self.dt_s = dt_s
         self.config = dataclasses.replace(scenario.config, com_height_m=robot.com_height_m)
-        timing = self.config.timing
-        n_steps = count_steps(timing, scenario.walking_until_s)
-        self.schedule = SupportSchedule(timing, n_steps, self.config.period_s, self.config.horizon)
+        self.schedule = walking_schedule(
+            self.config.timing,
+            scenario.walking_from_s,
+            scenario.walking_until_s,
+            self.config.period_s,
+            self.config.horizon,
+        )
         self.generator = PatternGenerator(self.config, bases, self.schedule)
         self.footholds, self.com_state = initial_state(robot, self.schedule)
         self.yaw_state = np.zeros(3)
