@@ -9,7 +9,8 @@ from sim.lipm_loop import simulate_lipm
 from sim.mpc.basis import laguerre, pulse
 from sim.mpc.basis_choice import BasisChoice
 from sim.mpc.constraints import SupportPolygon
-from sim.mpc.generator import Bases, PatternGenerator
+from sim.mpc.generator import PatternGenerator
+from sim.mpc.plan import Bases
 from sim.results import summarise
 
 SCENARIOS = ("forward", "sidewalk", "turn")

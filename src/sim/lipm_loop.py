@@ -9,8 +9,9 @@ import time
 
 import numpy as np
 
-from sim.mpc.generator import Bases, PatternGenerator
+from sim.mpc.generator import PatternGenerator
 from sim.mpc.lipm import GRAVITY_M_S2, integrate
+from sim.mpc.plan import Bases
 from sim.mpc.steps import LEFT, SupportSchedule, walking_schedule
 from sim.results import RunResult
 from sim.scenario import Scenario

@@ -12,7 +12,7 @@ import time
 import numpy as np
 
 from sim import sensors
-from sim.mpc.generator import Bases
+from sim.mpc.plan import Bases
 from sim.mpc.steps import LEFT, RIGHT, SupportSchedule
 from sim.perturbations import SensorChannel, perturb_model
 from sim.physics import Physics

@@ -38,8 +38,8 @@ import numpy as np
 
 from sim.control import ControlConfig
 from sim.errors import ScenarioError
+from sim.mpc.config import GeneratorConfig, MpcWeights
 from sim.mpc.constraints import FootHull, SupportPolygon
-from sim.mpc.generator import GeneratorConfig, MpcWeights
 from sim.mpc.steps import GaitTiming
 from sim.perturbations import ModelErrors, Push
 

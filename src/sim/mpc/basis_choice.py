@@ -10,7 +10,7 @@ import numpy as np
 
 from sim.errors import BasisError
 from sim.mpc.basis import from_matrix, haar, laguerre, pulse
-from sim.mpc.generator import Bases
+from sim.mpc.plan import Bases
 
 FAMILIES = ("pulse", "haar", "laguerre")
 AXES = ("x", "y", "yaw")

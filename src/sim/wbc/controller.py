@@ -14,8 +14,9 @@ import time
 import numpy as np
 
 from sim.control import ControlConfig
-from sim.mpc.generator import Bases, PatternGenerator, Plan
+from sim.mpc.generator import PatternGenerator
 from sim.mpc.lipm import integrate
+from sim.mpc.plan import Bases, Plan
 from sim.mpc.steps import LEFT, RIGHT, SupportSchedule, walking_schedule
 from sim.robot import Robot
 from sim.scenario import Scenario

@@ -10,8 +10,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sim.mpc.generator import Plan
 from sim.mpc.lipm import GRAVITY_M_S2
+from sim.mpc.plan import Plan
 from sim.mpc.steps import LEFT, SupportSchedule
 from sim.wbc.swing import SwingConfig, SwingFoot
 
