@@ -62,6 +62,8 @@ def test_lipm_run_writes_the_summary_and_trajectory_of_design_md(tmp_path):
         (("run", "forward", "--basis", "laguerre", "--laguerre-n", "40"), "Laguerre N"),
         (("run", "forward", "--basis-axes", "z"), "basis-axes"),
         (("run", "forward", "--model", "quantum"), "unknown model"),
+        (("run", "forward", "--horizon", "200"), "--horizon"),
+        (("run", "forward", "--horizon", "8", "--basis", "laguerre"), "Laguerre N"),
         (("run", "forward", "--spawn"), "--spawn"),
         (("run", "forward", "--summary", "/proc/forbidden/s.json"), "cannot write"),
         (("run", "forward", "--out", "/proc/forbidden/r.rrd"), "cannot write"),
@@ -103,3 +105,16 @@ def test_help_lists_the_commands():
     assert done.returncode == 0
     for command in ("run", "bench", "replay"):
         assert command in done.stdout
+
+
+def test_a_run_plans_over_the_horizon_it_is_given(tmp_path):
+    summary_path = tmp_path / "s.json"
+    done = sim(
+        "run", "forward", "--model", "lipm", "--horizon", "32", "--basis", "laguerre",
+        "--basis-axes", "x,y", "--laguerre-a", "0.5", "--no-record", "--summary", str(summary_path),
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    summary = json.loads(summary_path.read_text())
+    assert summary["mpc"]["horizon"] == 32
+    assert summary["mpc"]["inputs"] == {"x": 10, "y": 10, "yaw": 32}
+    assert summary["mpc"]["infeasible"] == 0

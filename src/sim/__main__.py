@@ -10,6 +10,7 @@ from pathlib import Path
 
 from sim.errors import BadInput, SimError
 from sim.mpc.basis_choice import AXES, FAMILIES, BasisChoice, load_user_matrix
+from sim.mpc.config import MAX_HORIZON, MIN_HORIZON
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -33,6 +34,13 @@ def _parser() -> argparse.ArgumentParser:
         default="x,yaw",
         help=f"comma-separated input channels that get the basis, of {','.join(AXES)} "
         "(default x,yaw; the others stay pulse)",
+    )
+    run.add_argument(
+        "--horizon",
+        type=int,
+        default=None,
+        help=f"MPC horizon N_p in samples of T = 0.1 s, {MIN_HORIZON}..{MAX_HORIZON} (default "
+        "the scenario's, 16; the CoP constraints cover its first 1.6 s)",
     )
     run.add_argument("--laguerre-a", type=float, default=0.3, help="Laguerre pole a in [0, 1)")
     run.add_argument("--laguerre-n", type=int, default=10, help="number of Laguerre functions N")
@@ -109,6 +117,7 @@ def _run(args: argparse.Namespace) -> int:
         scenario=args.scenario,
         basis=_basis_choice(args),
         model=args.model,
+        horizon=args.horizon,
         out=args.out,
         summary=args.summary,
         trajectory=args.trajectory,

@@ -155,6 +155,7 @@ def summarise(result: RunResult) -> dict:
         "velocity_window_s": [steady_start, command_end],
         "segments": segment_errors(result),
         "mpc": {
+            "horizon": scenario.config.horizon,
             "inputs": {
                 "x": bases.x.n_inputs,
                 "y": bases.y.n_inputs,

@@ -1,5 +1,6 @@
 """One run: load the scenario, build the bases, run the model, write what it produced."""
 
+import dataclasses
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -8,6 +9,7 @@ from sim import scenario as scenarios
 from sim.errors import BadInput
 from sim.lipm_loop import simulate_lipm
 from sim.mpc.basis_choice import BasisChoice
+from sim.mpc.config import MAX_HORIZON, MIN_HORIZON
 from sim.results import RunResult, summarise, write_summary, write_trajectory
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
@@ -28,6 +30,7 @@ class RunOptions:
         basis: the basis choice.
         model: ``lipm`` (the LIPM itself), ``full`` (the humanoid in MuJoCo), or None for
             :func:`default_model`.
+        horizon: N_p, or None for the scenario's.
         out: the rerun recording to write; None for ``recordings/<scenario>-<basis>.rrd``
             (``-lipm`` added on the LIPM).
         summary: where to write the summary JSON, if anywhere.
@@ -41,6 +44,7 @@ class RunOptions:
     scenario: str
     basis: BasisChoice
     model: str | None = None
+    horizon: int | None = None
     out: Path | None = None
     summary: Path | None = None
     trajectory: Path | None = None
@@ -48,6 +52,14 @@ class RunOptions:
     seed: int = 0
     stabiliser: bool = True
     progress: bool = False
+
+
+def with_horizon(scenario: scenarios.Scenario, horizon: int) -> scenarios.Scenario:
+    """The scenario planned over ``horizon`` samples."""
+    if not MIN_HORIZON <= horizon <= MAX_HORIZON:
+        raise BadInput(f"--horizon must be in {MIN_HORIZON}..{MAX_HORIZON}, got {horizon}")
+    config = dataclasses.replace(scenario.config, horizon=horizon)
+    return dataclasses.replace(scenario, config=config)
 
 
 def check_writable(path: Path) -> None:
@@ -69,6 +81,8 @@ def execute(options: RunOptions) -> tuple[RunResult, dict]:
     if options.model is not None and options.model not in MODELS:
         raise BadInput(f"unknown model {options.model!r}; choose from {', '.join(MODELS)}")
     scenario = scenarios.load(options.scenario)
+    if options.horizon is not None:
+        scenario = with_horizon(scenario, options.horizon)
     model = options.model or default_model(scenario)
     bases = options.basis.build(scenario.config.horizon)
     out = options.out

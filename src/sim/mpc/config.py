@@ -10,6 +10,10 @@ from sim.mpc.constraints import FootHull, SupportPolygon
 from sim.mpc.qp import SolverSettings
 from sim.mpc.steps import GaitTiming
 
+#: Horizons a run accepts [samples]: at 128 the condensed QP is already badly conditioned
+#: (pulse needs ~400 proxsuite iterations a solve).
+MIN_HORIZON, MAX_HORIZON = 4, 128
+
 
 @dataclass(frozen=True)
 class MpcWeights:
