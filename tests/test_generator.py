@@ -208,3 +208,18 @@ def test_a_held_swing_foothold_is_planned_where_held_or_at_the_nearest_hull_poin
     hull = scenario.config.hull
     assert too_far.footholds[4, 0] == pytest.approx(stance[0] + hull.forward_max_m, abs=1e-5)
     assert too_far.footholds[4, 1] == pytest.approx(stance[1] - 0.2, abs=1e-5)
+
+
+def test_cost_orthonormal_coordinates_plan_the_same_in_fewer_iterations():
+    scenario = scenarios.load("forward")
+    runs = {}
+    for orthonormal in (False, True):
+        config = dataclasses.replace(scenario.config, horizon=64, cost_orthonormal=orthonormal)
+        case = dataclasses.replace(scenario, config=config, duration_s=3.0)
+        runs[orthonormal] = simulate_lipm(case, BasisChoice("pulse", ("x", "y")).build(64))
+    plain, orthonormal = runs[False].plans, runs[True].plans
+    pairs = zip(plain, orthonormal, strict=True)
+    jerks = [np.abs(a.com_jerk[0] - b.com_jerk[0]).max() for a, b in pairs]
+    assert max(jerks) < 1e-4  # m/s³, against jerks up to 18 m/s³: solver tolerance
+    iterations = [np.median([p.stats.iterations for p in plans]) for plans in (plain, orthonormal)]
+    assert iterations[1] <= iterations[0] / 3, iterations

@@ -9,8 +9,8 @@ forward walking with the basis on both the x and y jerks at N_p = 16 ... 128, ke
   paper's) and 0.5 beyond. The CoP rows hold over the first 16 samples at any N_p
   (``GeneratorConfig.cop_samples``), so the functions must resolve those samples, not
   stretch over the horizon: measured over 60 solves of forward walking at N_p = 64, a
-  = 0.3 left 4 infeasible, 0.4-0.7 none, and a = 0.825 (a time scale 1 / (1 - a) that
-  is a fixed fraction of the horizon) 41;
+  = 0.3 left 4 infeasible, 0.5 and 0.7 none, and a = 0.825 (a time scale 1 / (1 - a)
+  that is a fixed fraction of the horizon) 49;
 - Haar at 13/16 of N_p coefficients per axis (13 at N_p = 16, the paper's blocking):
   the same time resolution as the paper's. A fixed 13 coefficients over 128 samples
   holds the jerk constant over 0.8 s blocks and the loop fails (measured: 49 of 60

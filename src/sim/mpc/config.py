@@ -82,6 +82,9 @@ class GeneratorConfig:
             unavoidable violation), and one slack shared by the far rows grew to 0.6 m,
             since a shared slack relaxes them all at once. The far samples are re-planned
             many times before they are executed.
+        cost_orthonormal: solve for coefficients in which the cost's coefficient block is
+            the identity (the same plan; far fewer solver iterations on long horizons,
+            see ``generator._orthonormalising``). False: Φ's own coefficients.
     """
 
     com_height_m: float = 0.877
@@ -94,6 +97,7 @@ class GeneratorConfig:
     solver: SolverSettings = field(default_factory=SolverSettings)
     terminal_dcm: bool = True
     cop_samples: int = 16
+    cost_orthonormal: bool = True
 
 
 def mean_window_samples(config: GeneratorConfig) -> int:

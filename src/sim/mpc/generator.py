@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim.mpc.config import GeneratorConfig, mean_window_samples
+from sim.mpc.config import GeneratorConfig, MpcWeights, mean_window_samples
 from sim.mpc.constraints import CopRows, FootRows
 from sim.mpc.lipm import Lipm
 from sim.mpc.orientation import OrientationQp, YawLimits, YawPlan
@@ -51,6 +51,26 @@ class _HorizonQp:
     land: np.ndarray  # per involved foothold, its landing sample clipped at 0
     free: np.ndarray  # foothold indices of the free footholds
     fixed: np.ndarray  # foothold indices of the fixed involved footholds
+
+
+def _orthonormalising(phi, p_v, p_z, p_mean, n_mean: int, w: MpcWeights) -> np.ndarray:
+    """T such that Φ T has an identity coefficient Hessian at the walking CoP weight.
+
+    ``H_cc = Φᵀ M Φ = L Lᵀ`` (eq. 8's coefficient block), T = L⁻ᵀ: the QP in d = T⁻¹ c
+    plans the same jerks U = Φ c = (Φ T) d. The condensed LIPM makes H_cc badly
+    conditioned, more so the longer the horizon (2.8e4 at N_p = 16, 2.8e7 at 64), and
+    proxsuite's iterations grow with it: forward walking at N_p = 64 took 16 (pulse) and
+    34 (Laguerre) a solve, and at 128 both hit the iteration cap in 9 solves of 10. In
+    these coordinates it takes 3 to 5 at any horizon, with the same plans.
+    """
+    pv_phi, pz_phi, mean_phi = p_v @ phi, p_z @ phi, p_mean @ phi
+    h_cc = (
+        w.velocity * pv_phi.T @ pv_phi
+        + w.mean_velocity * n_mean * np.outer(mean_phi, mean_phi)
+        + w.jerk * phi.T @ phi
+        + w.cop * pz_phi.T @ pz_phi
+    )
+    return np.linalg.inv(np.linalg.cholesky(h_cc)).T
 
 
 class PatternGenerator:
@@ -99,8 +119,15 @@ class PatternGenerator:
         self._s_mean = s_v[:n_mean].mean(axis=0)
         p_mean = p_v[:n_mean].mean(axis=0)
         self._axes = []
+        self._phi, self._shift = [], []  # per axis, in the QP's coordinates
+        shift = np.eye(n_p, k=1)
+        shift[-1, -1] = 1.0  # [u_1, ..., u_{N_c-1}, u_{N_c-1}], as Basis.shift
         for basis in (bases.x, bases.y):
             phi = basis.matrix
+            if config.cost_orthonormal:
+                phi = phi @ _orthonormalising(phi, p_v, p_z, p_mean, n_mean, w)
+            self._phi.append(phi)
+            self._shift.append(np.linalg.pinv(phi) @ shift @ phi)
             pv_phi, pz_phi = p_v @ phi, p_z @ phi
             mean_phi = p_mean @ phi
             h_no_cop = (
@@ -285,8 +312,8 @@ class PatternGenerator:
         x_prev = self._previous_x
         return (
             self.bases.yaw.shift @ prev.yaw.coefficients,
-            self.bases.x.shift @ x_prev[:n_x],
-            self.bases.y.shift @ x_prev[n_x : self._n_c],
+            self._shift[0] @ x_prev[:n_x],
+            self._shift[1] @ x_prev[n_x : self._n_c],
         )
 
     def _plan(
@@ -302,8 +329,8 @@ class PatternGenerator:
         planned[layout.footholds, 2] = yaw_involved
         n_p = self.config.horizon
         jerk = np.empty((n_p, 2))
-        jerk[:, 0] = self.bases.x.matrix @ c_x
-        jerk[:, 1] = self.bases.y.matrix @ c_y
+        jerk[:, 0] = self._phi[0] @ c_x
+        jerk[:, 1] = self._phi[1] @ c_y
         states = (self._s_states @ com + self._p_states @ jerk).reshape(n_p, 3, 2)
         zmp = self._s_zmp @ com + self._p_zmp @ jerk
         cycle_ms = (time.perf_counter() - start) * 1e3
