@@ -118,3 +118,16 @@ def test_a_run_plans_over_the_horizon_it_is_given(tmp_path):
     assert summary["mpc"]["horizon"] == 32
     assert summary["mpc"]["inputs"] == {"x": 10, "y": 10, "yaw": 32}
     assert summary["mpc"]["infeasible"] == 0
+
+
+def test_a_command_the_robot_falls_well_short_of_is_warned_about(tmp_path):
+    # each axis is within its limit; together (fast, sideways and turning) they are not
+    scenario = tmp_path / "greedy.toml"
+    scenario.write_text(
+        "duration_s = 8.0\n[[command]]\nstart_s = 0.0\nend_s = 6.0\nvelocity = [0.27, 0.15, 0.45]\n"
+    )
+    done = sim("run", str(scenario), "--model", "lipm", "--no-record")
+    assert done.returncode == 0, done.stderr
+    assert "warning: v_x missed its command" in done.stdout
+    done = sim("run", "forward", "--model", "lipm", "--no-record")
+    assert "warning" not in done.stdout

@@ -149,6 +149,10 @@ def _run_full(scenario, bases, options: RunOptions) -> RunResult:
     )
 
 
+#: A steady velocity further than this from its command gets a warning [%].
+COMMAND_MISSED_PCT = 15.0
+
+
 def print_summary(summary: dict, stream=sys.stdout) -> None:
     """A few human lines about a run."""
     mpc = summary["mpc"]
@@ -170,6 +174,20 @@ def print_summary(summary: dict, stream=sys.stdout) -> None:
             file=stream,
         )
     segments = summary.get("segments", [])
+    off = [
+        (lab, e)
+        for seg in segments
+        for lab, e in zip(labels, seg["velocity_error_pct"], strict=True)
+        if e is not None and abs(e) > COMMAND_MISSED_PCT
+    ]
+    if off and not summary["fell"]:
+        lab, e = max(off, key=lambda item: abs(item[1]))
+        print(
+            f"  warning: {lab} missed its command by {e:+.0f} %; the speed limits are checked "
+            "one axis at a time, and walking and turning fast together can ask more than the "
+            "gait and the foot hull allow",
+            file=stream,
+        )
     if len(segments) > 1:
         for seg in segments:
             seg_errors = ", ".join(
