@@ -41,6 +41,15 @@ def test_talos_walks_the_scenario_without_falling(name):
     assert summary["mpc"]["infeasible"] == 0
 
 
+def test_sidewalking_the_landing_foot_takes_its_load_in_double_support():
+    # the stance ankle's roll lifted the landing foot off the ground for 0.15 s of a
+    # planned double support; the ZMP rode the stance sole's edge (-0.1 mm) and the base
+    # tilted 3.3 degrees. The stabiliser now lowers a landing foot that bears nothing.
+    _, summary = walk("sidewalk")
+    assert summary["worst_zmp_margin_m"] > 0.003
+    assert summary["max_tilt_deg"] < 2.5
+
+
 def test_the_feet_land_where_the_plan_put_them():
     result, _ = walk("forward")
     traj = result.trajectory

@@ -10,7 +10,11 @@
    hold an angle, not a torque: the CoP goes wherever the posture error pushes it.
 4. Foot force difference: in double support the feet's heights move apart at
    A_dfz [(f_L - f_R)_desired - (f_L - f_R)_measured], so the load shifts as planned; a leak
-   brings them back to the reference.
+   brings them back to the reference. A landing foot that bears nothing in double support
+   is lowered at A_dfz times its missing share: in a wide sidestep the stance ankle's
+   roll (foot damping) lifted it 3.5 mm for 0.15 s, and the ZMP rode the stance sole's
+   edge (sidewalk: tilt 3.3° -> 1.5°, worst ZMP margin -0.1 -> +6.2 mm). The foot that
+   is about to lift is left alone: lowering it after a push made the walk fall later.
 5. CoM admittance (off by default): the CoM set-point moves against the ZMP error.
 
 Everything it reads is what a robot measures: sole force/torque sensors and the CoM
@@ -111,6 +115,8 @@ class Stabiliser:
         self.omega = float(np.sqrt(GRAVITY_M_S2 / com_height_m))
         self.sole_half = np.array(sole_half_extents_m)
         self.dcm_integral = np.zeros(2)
+        self._planned_contact = np.ones(2, dtype=bool)
+        self._landing = -1  # the foot that touched down last by the plan (-1: none yet)
         self.out = StabiliserOutput(
             com_offset=np.zeros(2),
             foot_tilt=np.zeros((2, 2)),
@@ -146,6 +152,10 @@ class Stabiliser:
         """
         cfg, out, dt = self.config, self.out, self.dt_s
         loaded = (wrenches[:, 2] > cfg.contact_force_n) & planned_contact
+        for side in (0, 1):
+            if planned_contact[side] and not self._planned_contact[side]:
+                self._landing = side
+            self._planned_contact[side] = planned_contact[side]
         xi_error = com + com_vel / self.omega - (com_ref + com_vel_ref / self.omega)
         out.dcm_error[:] = xi_error
         if not cfg.enabled:
@@ -201,6 +211,11 @@ class Stabiliser:
         height_max, leak = cfg.force_difference_max_m, dt / cfg.force_difference_leak_s
         for side, sign in ((0, -0.5), (1, 0.5)):
             value = heights[side] + dt * sign * dz
+            if side == self._landing and planned_contact.all() and not loaded[side]:
+                # the landing foot bears nothing in double support (lifted by the stance
+                # ankle's roll, or not down yet): lowered toward its share of the weight
+                share = (ratio if side == 0 else 1.0 - ratio) * self.weight_n
+                value -= dt * cfg.force_difference_gain * (share - max(0.0, wrenches[side, 2]))
             value -= leak * value
             heights[side] = min(height_max, max(-height_max, value))
         # 5. CoM admittance
