@@ -63,6 +63,7 @@ def test_lipm_run_writes_the_summary_and_trajectory_of_design_md(tmp_path):
         (("run", "forward", "--basis-axes", "z"), "basis-axes"),
         (("run", "forward", "--model", "quantum"), "unknown model"),
         (("run", "forward", "--horizon", "200"), "--horizon"),
+        (("run", "forward", "--horizon", "4"), "--horizon"),
         (("run", "forward", "--horizon", "8", "--basis", "laguerre"), "Laguerre N"),
         (("run", "forward", "--spawn"), "--spawn"),
         (("run", "forward", "--summary", "/proc/forbidden/s.json"), "cannot write"),

@@ -182,12 +182,14 @@ def print_summary(summary: dict, stream=sys.stdout) -> None:
     ]
     if off and not summary["fell"]:
         lab, e = max(off, key=lambda item: abs(item[1]))
-        print(
-            f"  warning: {lab} missed its command by {e:+.0f} %; the speed limits are checked "
-            "one axis at a time, and walking and turning fast together can ask more than the "
-            "gait and the foot hull allow",
-            file=stream,
-        )
+        if mpc["infeasible"]:
+            why = f"{mpc['infeasible']} of {mpc['solves']} MPC solves were infeasible"
+        else:
+            why = (
+                "the speed limits are checked one axis at a time, and walking and turning "
+                "fast together can ask more than the gait and the foot hull allow"
+            )
+        print(f"  warning: {lab} missed its command by {e:+.0f} %; {why}", file=stream)
     if len(segments) > 1:
         for seg in segments:
             seg_errors = ", ".join(

@@ -10,9 +10,10 @@ from sim.mpc.constraints import FootHull, SupportPolygon
 from sim.mpc.qp import SolverSettings
 from sim.mpc.steps import GaitTiming
 
-#: Horizons a run accepts [samples]: at 128 the condensed QP is already badly conditioned
-#: (pulse needs ~400 proxsuite iterations a solve).
-MIN_HORIZON, MAX_HORIZON = 4, 128
+#: Horizons a run accepts [samples]. Below one step (0.8 s) the plan cannot see the next
+#: foothold land: forward walking failed 57 of 60 solves at N_p = 4 and 5 at 6, none at
+#: 8. 128 (12.8 s) is the longest the bench measures.
+MIN_HORIZON, MAX_HORIZON = 8, 128
 
 
 @dataclass(frozen=True)
