@@ -186,8 +186,9 @@ def print_summary(summary: dict, stream=sys.stdout) -> None:
             why = f"{mpc['infeasible']} of {mpc['solves']} MPC solves were infeasible"
         else:
             why = (
-                "the speed limits are checked one axis at a time, and walking and turning "
-                "fast together can ask more than the gait and the foot hull allow"
+                "the basis may be too coarse for this command (Laguerre on the y jerk, say), "
+                "or its speeds together may exceed what the gait and the foot hull allow "
+                "(the limits are checked one axis at a time)"
             )
         print(f"  warning: {lab} missed its command by {e:+.0f} %; {why}", file=stream)
     if len(segments) > 1:
