@@ -4,9 +4,11 @@ Pushes: walking forward at 0.2 m/s, a 0.1 s push on the base at mid single suppo
 the third step (t = 2.75 s, standing on the left foot). For each direction the largest
 force survived is found by bisection, with the stabiliser alone, with the stabiliser and
 the step adjustment (the swing foot moved by the DCM error, the default), with the
-stabiliser and re-planning from the measured state, and without the stabiliser. Model
-errors: the forward walk with a heavier or lighter torso, less friction, noisy and late
-sensors. Runs go two at a time (this machine has two cores).
+stabiliser and re-planning from the measured state, and without the stabiliser.
+Survival is not monotonic in the force, so half, three quarters and 90 % of each
+largest force are run too, and a row says when one of them fell. Model errors: the
+forward walk with a heavier or lighter torso, less friction, noisy and late sensors.
+Runs go two at a time (this machine has two cores).
 """
 
 import argparse
@@ -24,6 +26,8 @@ from sim.perturbations import ModelErrors, Push
 from sim.results import summarise
 
 PUSH_TIME_S = 2.75
+#: after the bisection, these shares of the largest force survived are run as well
+WEAKER_SHARES = (0.5, 0.75, 0.9)
 PUSH_DURATION_S = 0.1
 DIRECTIONS = {
     "left": (0.0, 1.0),
@@ -83,12 +87,21 @@ def largest_push(
             failed = force
         else:
             survived = force
+    # survival is not monotonic in the force: check that weaker pushes are survived too
+    weaker = [round(share * survived, 1) for share in WEAKER_SHARES] if survived else []
+    falls_below = [
+        force
+        for force in weaker
+        if walk((dx * force, dy * force, 0.0), controller, ModelErrors())["fell"]
+    ]
     return {
         "direction": direction,
         "controller": controller,
         "survived_n": survived,
         "survived_impulse_n_s": survived * PUSH_DURATION_S,
         "failed_n": failed,
+        "weaker_checked_n": weaker,
+        "weaker_fell_n": falls_below,
     }
 
 
@@ -122,8 +135,15 @@ def markdown(pushes: list[dict], errors: list[dict]) -> str:
             row = next(
                 r for r in pushes if r["direction"] == direction and r["controller"] == controller
             )
-            cells.append(f"{row['survived_impulse_n_s']:.1f} ({row['survived_n']:.0f} N)")
+            mark = " †" if row["weaker_fell_n"] else ""
+            cells.append(f"{row['survived_impulse_n_s']:.1f} ({row['survived_n']:.0f} N){mark}")
         lines.append(f"| {direction} | " + " | ".join(cells) + " |")
+    shares = ", ".join(f"{share:g}" for share in WEAKER_SHARES)
+    lines += [
+        "",
+        f"Each largest force was checked by running {shares} of it as well; † marks a row "
+        "where one of those weaker pushes was a fall (survival is not monotonic in force).",
+    ]
     lines += [
         "",
         "Model errors (forward, stabiliser on):",
