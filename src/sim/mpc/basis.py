@@ -58,15 +58,19 @@ class Basis:
 
     @cached_property
     def shift(self) -> np.ndarray:
-        """Coefficients of the plan shifted by one sample, as a matrix on c (n x n).
+        """Coefficients of the plan shifted by one sample (see :func:`shift_operator`)."""
+        return shift_operator(self.matrix)
 
-        The shifted input is [u_1, ..., u_{N_c-1}, u_{N_c-1}]; it is projected back onto
-        the basis in the least-squares sense. Used to warm-start the next solve.
-        """
-        n_c = self.horizon
-        shift = np.eye(n_c, k=1)
-        shift[-1, -1] = 1.0
-        return np.linalg.pinv(self.matrix) @ shift @ self.matrix
+
+def shift_operator(phi: np.ndarray) -> np.ndarray:
+    """Coefficients of the plan shifted by one sample, as a matrix on c (n x n).
+
+    The shifted input is [u_1, ..., u_{N_c-1}, u_{N_c-1}]; it is projected back onto the
+    span of Φ in the least-squares sense. Used to warm-start the next solve.
+    """
+    shift = np.eye(phi.shape[0], k=1)
+    shift[-1, -1] = 1.0
+    return np.linalg.pinv(phi) @ shift @ phi
 
 
 def pulse(horizon: int) -> Basis:

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sim.mpc.basis import shift_operator
 from sim.mpc.config import GeneratorConfig, MpcWeights, mean_window_samples
 from sim.mpc.constraints import CopRows, FootRows
 from sim.mpc.lipm import Lipm
@@ -53,23 +54,31 @@ class _HorizonQp:
     fixed: np.ndarray  # foothold indices of the fixed involved footholds
 
 
-def _orthonormalising(phi, p_v, p_z, p_mean, n_mean: int, w: MpcWeights) -> np.ndarray:
-    """T such that Φ T has an identity coefficient Hessian at the walking CoP weight.
+def _coefficient_hessian(phi, p_v, p_z, p_mean, n_mean: int, w: MpcWeights, beta: float):
+    """Eq. (8)'s coefficient block of one axis, Φᵀ M Φ, at CoP weight β.
 
-    ``H_cc = Φᵀ M Φ = L Lᵀ`` (eq. 8's coefficient block), T = L⁻ᵀ: the QP in d = T⁻¹ c
-    plans the same jerks U = Φ c = (Φ T) d. The condensed LIPM makes H_cc badly
-    conditioned, more so the longer the horizon (2.8e4 at N_p = 16, 2.8e7 at 64), and
-    proxsuite's iterations grow with it: forward walking at N_p = 64 took 16 (pulse) and
-    34 (Laguerre) a solve, and at 128 both hit the iteration cap in 9 solves of 10. In
-    these coordinates it takes 3 to 5 at any horizon, with the same plans.
+    Eq. (7)'s velocity, jerk and CoP terms plus the horizon-mean velocity term; P_v, P_z
+    map the jerks to the sampled velocities and CoPs, ``p_mean`` to the mean velocity.
     """
     pv_phi, pz_phi, mean_phi = p_v @ phi, p_z @ phi, p_mean @ phi
-    h_cc = (
+    return (
         w.velocity * pv_phi.T @ pv_phi
         + w.mean_velocity * n_mean * np.outer(mean_phi, mean_phi)
         + w.jerk * phi.T @ phi
-        + w.cop * pz_phi.T @ pz_phi
+        + beta * pz_phi.T @ pz_phi
     )
+
+
+def _orthonormalising(h_cc: np.ndarray) -> np.ndarray:
+    """T such that Tᵀ H_cc T = I: Φ T has an identity coefficient Hessian.
+
+    ``H_cc = L Lᵀ`` (eq. 8's coefficient block at the walking CoP weight), T = L⁻ᵀ: the
+    QP in d = T⁻¹ c plans the same jerks U = Φ c = (Φ T) d. The condensed LIPM makes
+    H_cc badly conditioned, more so the longer the horizon (2.8e4 at N_p = 16, 2.8e7 at
+    64), and proxsuite's iterations grow with it: forward walking at N_p = 64 took 16
+    (pulse) and 34 (Laguerre) a solve, and at 128 both hit the iteration cap in 9 solves
+    of 10. In these coordinates it takes 3 to 5 at any horizon, with the same plans.
+    """
     return np.linalg.inv(np.linalg.cholesky(h_cc)).T
 
 
@@ -120,22 +129,20 @@ class PatternGenerator:
         p_mean = p_v[:n_mean].mean(axis=0)
         self._axes = []
         self._phi, self._shift = [], []  # per axis, in the QP's coordinates
-        shift = np.eye(n_p, k=1)
-        shift[-1, -1] = 1.0  # [u_1, ..., u_{N_c-1}, u_{N_c-1}], as Basis.shift
         for basis in (bases.x, bases.y):
             phi = basis.matrix
             if config.cost_orthonormal:
-                phi = phi @ _orthonormalising(phi, p_v, p_z, p_mean, n_mean, w)
+                phi = phi @ _orthonormalising(
+                    _coefficient_hessian(phi, p_v, p_z, p_mean, n_mean, w, w.cop)
+                )
             self._phi.append(phi)
-            self._shift.append(np.linalg.pinv(phi) @ shift @ phi)
+            self._shift.append(shift_operator(phi))
             pv_phi, pz_phi = p_v @ phi, p_z @ phi
             mean_phi = p_mean @ phi
-            h_no_cop = (
-                w.velocity * pv_phi.T @ pv_phi
-                + w.mean_velocity * n_mean * np.outer(mean_phi, mean_phi)
-                + w.jerk * phi.T @ phi
-            )
-            h_cc = {cop: h_no_cop + cop * pz_phi.T @ pz_phi for cop in (w.cop, w.cop_at_rest)}
+            h_cc = {
+                cop: _coefficient_hessian(phi, p_v, p_z, p_mean, n_mean, w, cop)
+                for cop in (w.cop, w.cop_at_rest)
+            }
             pz_con = pz_phi[self._cop_samples]
             if config.terminal_dcm:
                 pz_con = np.vstack([pz_con, p_dcm_end @ phi])
