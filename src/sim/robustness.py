@@ -26,9 +26,9 @@ from sim.perturbations import ModelErrors, Push
 from sim.results import summarise
 
 PUSH_TIME_S = 2.75
+PUSH_DURATION_S = 0.1
 #: after the bisection, these shares of the largest force survived are run as well
 WEAKER_SHARES = (0.5, 0.75, 0.9)
-PUSH_DURATION_S = 0.1
 DIRECTIONS = {
     "left": (0.0, 1.0),
     "right": (0.0, -1.0),

@@ -1,6 +1,5 @@
 """One run: load the scenario, build the bases, run the model, write what it produced."""
 
-import dataclasses
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -58,8 +57,7 @@ def with_horizon(scenario: scenarios.Scenario, horizon: int) -> scenarios.Scenar
     """The scenario planned over ``horizon`` samples."""
     if not MIN_HORIZON <= horizon <= MAX_HORIZON:
         raise BadInput(f"--horizon must be in {MIN_HORIZON}..{MAX_HORIZON}, got {horizon}")
-    config = dataclasses.replace(scenario.config, horizon=horizon)
-    return dataclasses.replace(scenario, config=config)
+    return scenario.with_horizon(horizon)
 
 
 def check_writable(path: Path) -> None:

@@ -127,6 +127,12 @@ class Scenario:
         ends = [s.end_s for s in self.commands if any(v != 0.0 for v in s.velocity)]
         return max(ends, default=0.0)
 
+    def with_horizon(self, horizon: int) -> "Scenario":
+        """This scenario planned over ``horizon`` samples (N_p)."""
+        if horizon == self.config.horizon:
+            return self
+        return dataclasses.replace(self, config=dataclasses.replace(self.config, horizon=horizon))
+
     def horizon_command(self, sample: int, horizon: int) -> np.ndarray:
         """The velocity reference the generator sees at sample k: today's command, held.
 

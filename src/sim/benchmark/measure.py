@@ -191,10 +191,7 @@ def run_case_bounded(case: Case, timeout_s: float) -> RunStats | None:
 @cache
 def scenario_for(name: str, horizon: int, duration_s: float | None = None) -> Scenario:
     """The named scenario at N_p = ``horizon``, shortened to ``duration_s`` if given."""
-    scenario = scenarios.load(name)
-    if scenario.config.horizon != horizon:
-        config = dataclasses.replace(scenario.config, horizon=horizon)
-        scenario = dataclasses.replace(scenario, config=config)
+    scenario = scenarios.load(name).with_horizon(horizon)
     if duration_s is not None:
         scenario = dataclasses.replace(scenario, duration_s=duration_s)
     return scenario
