@@ -302,18 +302,7 @@ def stderr_progress(line: str) -> None:
     sys.stderr.flush()
 
 
-def _yaw_qp(qp: OrientationQp, state, rate_ref, layout, footholds):
-    """(H, g, C, l, u) of eq. (9) exactly as ``OrientationQp.solve`` builds them.
-
-    OrientationQp has no public accessor for its QP, so this mirrors its ``solve``
-    (``limits`` then ``_limit_rows``); it raises AttributeError/TypeError if that changes.
-    """
-    g = qp._rate_weight * qp._pv_phi.T @ (qp._s_v @ state - rate_ref)
-    c, lower, upper = qp._limit_rows(qp.limits(layout), qp._s_p @ state, footholds[:, 2])
-    return qp._h, g, c, lower, upper
-
-
-def resolve_yaw_qps(result: RunResult) -> tuple[list[float], list[int], list[bool], float | None]:
+def resolve_yaw_qps(result: RunResult) -> tuple[list[float], list[int], list[bool], float]:
     """Re-solve every yaw QP of a run with proxsuite, even where the closed form held.
 
     The inputs of each solve (yaw state, command, footholds) are replayed from the run;
@@ -322,7 +311,7 @@ def resolve_yaw_qps(result: RunResult) -> tuple[list[float], list[int], list[boo
     Returns:
         Per solve: proxsuite time [ms], iterations, solved; and the largest difference
         between the re-solved and the loop's coefficients (a check: ~0 when both solve
-        the same QP). All empty / None if the orientation QP's internals changed.
+        the same QP).
     """
     scenario = result.scenario
     config = scenario.config
@@ -339,13 +328,8 @@ def resolve_yaw_qps(result: RunResult) -> tuple[list[float], list[int], list[boo
     previous = None
     for k, plan in enumerate(result.plans):
         rate_ref = scenario.horizon_command(k, horizon)[:, 2]
-        try:
-            h, g, c, lower, upper = _yaw_qp(
-                qp, state, rate_ref, result.schedule.layout(k), footholds
-            )
-        except (AttributeError, TypeError) as err:
-            print(f"yaw QP re-solve skipped: OrientationQp changed ({err})", file=sys.stderr)
-            return [], [], [], None
+        limits = qp.limits(result.schedule.layout(k))
+        h, g, c, lower, upper = qp.problem(state, rate_ref, limits, footholds[:, 2])
         x0 = None if previous is None else basis.shift @ previous
         if c.shape[0] == 0:  # proxsuite needs a row; an always-true one costs nothing
             c, lower, upper = np.zeros((1, basis.n_inputs)), np.array([-1.0]), np.array([1.0])

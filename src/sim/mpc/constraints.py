@@ -7,10 +7,17 @@ Both are rotated by yaws that the orientation QP fixed beforehand, which is what
 them linear (section 3.4.1). Each builder returns double-sided rows ``l <= C z <= u``
 over the position QP's variables z = [c_x, c_y, F_x, F_y].
 
-A horizon layout repeats its structure every solve at that sample, so each kind of row
-is a class built once per layout (``CopRows``, ``FootRows``) that writes its rows into
-slices of the caller's preallocated (C, l, u) per solve; only the yaw-dependent entries
-are rewritten, and only when the yaws changed (never, when walking straight).
+Both kinds of row have one form. Row r holds
+
+    lo_r <= cos θ_r (X_r z + a_r) + sin θ_r (Y_r z + b_r) <= hi_r
+
+with θ_r a yaw (a weighted yaw of the footholds the CoP box stands on, or the yaw of a
+step's stance foot), X_r and Y_r fixed rows over z, and a_r, b_r linear in what the
+solve knows: the CoM state and the fixed footholds, stacked in a vector q. Each builder
+(``cop_rows``, ``foot_rows``) returns that form once per horizon layout (a
+:class:`RowBlock`); :class:`RotatedRows` stacks the blocks and, per solve, rotates C
+only when a yaw changed (never, when walking straight) and turns the caller's [a; b]
+into bounds with a handful of whole-array operations.
 """
 
 from dataclasses import dataclass
@@ -83,79 +90,111 @@ class FootHull:
         return lo, hi
 
 
-class CopRows:
-    """Eq. (10) for one layout: the yaw-free blocks condensed once, rotated per solve.
+@dataclass(frozen=True)
+class StateColumns:
+    """Where the known quantities of a solve sit in the vector q that a and b are linear in.
 
-    In the box's frame (rotated by the weighted yaw of the footholds it stands on):
-    ``|R(θ_i)ᵀ (Z_i - centre_i)| <= half extents``, with Z = Z0 + P_z Φ c and
-    centre = W_fixed p_fixed + W_free F. With X = [P_zΦ_x, 0, -W_free, 0] and
-    Y = [0, P_zΦ_y, 0, -W_free], the rows are ``cos θ X + sin θ Y`` (along the foot) and
-    ``-sin θ X + cos θ Y`` (across it).
+    q[2 d + a] is derivative d of the CoM along axis a (``com.ravel()`` of the (3, 2)
+    state), and q[fixed_start + 2 j + a] is axis a of the j-th fixed involved foothold.
+
+    Attributes:
+        n: len(q).
+        fixed_start: index of the first fixed foothold's x in q.
+    """
+
+    n: int
+    fixed_start: int
+
+
+@dataclass(frozen=True)
+class RowBlock:
+    """Rows ``lo <= cos θ (X z + a) + sin θ (Y z + b) <= hi``, θ = A yaw, a = E_a q, b = E_b q.
+
+    Attributes:
+        x: X, (n_rows, n_z).
+        y: Y, (n_rows, n_z).
+        a: E_a, (n_rows, len(q)).
+        b: E_b, (n_rows, len(q)).
+        angle: A, (n_rows, n_involved): each row's yaw from the involved footholds' yaws.
+        lower: lo, (n_rows,).
+        upper: hi, (n_rows,).
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    a: np.ndarray
+    b: np.ndarray
+    angle: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+
+
+def cop_rows(
+    weights: np.ndarray,
+    free: np.ndarray,
+    cop_x: np.ndarray,
+    cop_y: np.ndarray,
+    cop_state: np.ndarray,
+    polygon: SupportPolygon,
+    columns: StateColumns,
+) -> RowBlock:
+    """Eq. (10): the CoP inside the box of the footholds it stands on, along then across.
+
+    In the box's frame, rotated by the weighted yaw θ of its footholds:
+    ``|R(θ)ᵀ (Z - centre)| <= half extents``, with Z = Z0 + P_z Φ c, Z0 = S x̂ and
+    centre = W_fixed p_fixed + W_free F. With X = [P_zΦ_x, 0, -W_free, 0],
+    Y = [0, P_zΦ_y, 0, -W_free] and (e_x, e_y) = Z0 - W_fixed p_fixed, the rows along
+    the foot are (X, Y, e_x, e_y) and those across it (Y, -X, e_y, -e_x).
 
     Args:
         weights: (n_rows, n_involved) centre weights of the constrained samples.
         free: bool per involved foothold.
         cop_x: P_zΦ_x, (n_rows, n_x): the CoP's map from c_x.
         cop_y: P_zΦ_y, (n_rows, n_y).
+        cop_state: S, (n_rows, 3): the CoP's map from one axis's CoM state.
         polygon: the CoP box.
-        out: (C, l, u) views with 2 n_rows rows that ``update`` writes.
+        columns: the layout of q.
     """
-
-    def __init__(self, weights, free, cop_x, cop_y, polygon: SupportPolygon, out):
-        n_rows, n_x, n_y = weights.shape[0], cop_x.shape[1], cop_y.shape[1]
-        w_free = weights[:, free]
-        m = w_free.shape[1]
-        self._weights = weights
-        self._w_fixed = weights[:, ~free]
-        self._x = np.zeros((n_rows, n_x + n_y + 2 * m))
-        self._y = np.zeros_like(self._x)
-        self._x[:, :n_x] = cop_x
-        self._x[:, n_x + n_y : n_x + n_y + m] = -w_free
-        self._y[:, n_x : n_x + n_y] = cop_y
-        self._y[:, n_x + n_y + m :] = -w_free
-        self._half = polygon.half_extents_m
-        c, self._lower, self._upper = out
-        self._along, self._across = c[:n_rows], c[n_rows:]
-        self._scratch = np.empty_like(self._x)
-        self._yaw = np.zeros(n_rows)  # the rows start rotated for a zero yaw
-        self._rotate(np.ones((n_rows, 1)), np.zeros((n_rows, 1)))
-
-    def update(self, yaw_involved: np.ndarray, z0: np.ndarray, fixed_xy: np.ndarray) -> None:
-        """Write the rows for this solve.
-
-        Args:
-            yaw_involved: yaw of each involved foothold [rad].
-            z0: (n_rows, 2) free CoP response Z0 (x, y) of the constrained samples [m].
-            fixed_xy: (n_fixed, 2) world positions of the fixed involved footholds [m].
-        """
-        yaw = self._weights @ yaw_involved
-        cos, sin = np.cos(yaw), np.sin(yaw)
-        if not np.array_equal(yaw, self._yaw):
-            self._rotate(cos[:, None], sin[:, None])
-            self._yaw = yaw
-        e = z0 - self._w_fixed @ fixed_xy  # CoP minus centre, without the free variables
-        n_rows = yaw.shape[0]
-        along = cos * e[:, 0] + sin * e[:, 1]
-        across = -sin * e[:, 0] + cos * e[:, 1]
-        hx, hy = self._half
-        np.subtract(-hx, along, out=self._lower[:n_rows])
-        np.subtract(hx, along, out=self._upper[:n_rows])
-        np.subtract(-hy, across, out=self._lower[n_rows:])
-        np.subtract(hy, across, out=self._upper[n_rows:])
-
-    def _rotate(self, cos: np.ndarray, sin: np.ndarray) -> None:
-        scratch = self._scratch
-        np.multiply(cos, self._x, out=self._along)
-        self._along += np.multiply(sin, self._y, out=scratch)
-        np.multiply(cos, self._y, out=self._across)
-        self._across -= np.multiply(sin, self._x, out=scratch)
+    n_rows, n_x, n_y = weights.shape[0], cop_x.shape[1], cop_y.shape[1]
+    w_free, w_fixed = weights[:, free], weights[:, ~free]
+    m = w_free.shape[1]
+    x = np.zeros((n_rows, n_x + n_y + 2 * m))
+    y = np.zeros_like(x)
+    x[:, :n_x] = cop_x
+    x[:, n_x + n_y : n_x + n_y + m] = -w_free
+    y[:, n_x : n_x + n_y] = cop_y
+    y[:, n_x + n_y + m :] = -w_free
+    e = [np.zeros((n_rows, columns.n)) for _ in range(2)]  # (e_x, e_y) over q
+    for axis, e_axis in enumerate(e):
+        e_axis[:, axis:6:2] = cop_state
+        e_axis[:, columns.fixed_start + axis :: 2] = -w_fixed
+    hx, hy = polygon.half_extents_m
+    half = np.concatenate([np.full(n_rows, hx), np.full(n_rows, hy)])
+    return RowBlock(
+        x=np.vstack([x, y]),
+        y=np.vstack([y, -x]),
+        a=np.vstack([e[0], e[1]]),
+        b=np.vstack([e[1], -e[0]]),
+        angle=np.vstack([weights, weights]),
+        lower=-half,
+        upper=half,
+    )
 
 
-class FootRows:
-    """Eq. (11) for one layout: every free foothold inside the hull of its stance foot.
+def foot_rows(
+    layout: HorizonLayout,
+    sides,
+    n_coefficients: int,
+    hull: FootHull,
+    closing_foothold: int,
+    columns: StateColumns,
+) -> RowBlock:
+    """Eq. (11): every free foothold inside the hull of its stance foot.
 
-    ``lo <= R(θ_p)ᵀ (f_i - f_p) <= hi``, with f_p fixed or free; two rows per free
-    foothold, in the order of the free columns of z.
+    ``lo <= R(θ_p)ᵀ (f_i - f_p) <= hi``, f_p free (in z) or fixed (in q); two rows per
+    free foothold, along then across, in the order of the free columns of z: row 2 j
+    along is (X, Y, a, b) = (f_x - f_p,x, f_y - f_p,y, -p_x, -p_y) with the free parts
+    in X, Y and the fixed ones in a, b; across is (Y, -X, b, -a).
 
     Args:
         layout: the horizon's footholds.
@@ -163,100 +202,105 @@ class FootRows:
         n_coefficients: n_x + n_y, the jerk coefficients before the footholds in z.
         hull: the kinematic hull.
         closing_foothold: index of the last foothold (it lands beside the stance foot).
-        out: (C, l, u) views with 2 rows per free foothold that ``update`` writes.
+        columns: the layout of q.
+    """
+    free = layout.footholds[layout.free_positions]
+    fixed = layout.footholds[layout.fixed_positions]
+    m, n_involved = len(free), len(layout.footholds)
+    column = {int(i): c for c, i in enumerate(free)}
+    fixed_index = {int(i): j for j, i in enumerate(fixed)}
+    position = {int(i): c for c, i in enumerate(layout.footholds)}
+    n_z = n_coefficients + 2 * m
+    along_x, along_y = np.zeros((m, n_z)), np.zeros((m, n_z))
+    along_a, along_b = np.zeros((m, columns.n)), np.zeros((m, columns.n))
+    angle = np.zeros((m, n_involved))
+    for j, p in enumerate(layout.predecessor[layout.free_positions].tolist()):
+        along_x[j, n_coefficients + j] = 1.0
+        along_y[j, n_coefficients + m + j] = 1.0
+        if p in column:
+            along_x[j, n_coefficients + column[p]] = -1.0
+            along_y[j, n_coefficients + m + column[p]] = -1.0
+        else:
+            along_a[j, columns.fixed_start + 2 * fixed_index[p]] = -1.0
+            along_b[j, columns.fixed_start + 2 * fixed_index[p] + 1] = -1.0
+        angle[j, position[p]] = 1.0
+    bounds = [hull.bounds(int(sides[i]), closing=i == closing_foothold) for i in free]
+    lo = np.array([b[0] for b in bounds]).reshape(m, 2)
+    hi = np.array([b[1] for b in bounds]).reshape(m, 2)
+
+    def interleave(along: np.ndarray, across: np.ndarray) -> np.ndarray:
+        rows = np.empty((2 * m, *along.shape[1:]))
+        rows[0::2], rows[1::2] = along, across
+        return rows
+
+    return RowBlock(
+        x=interleave(along_x, along_y),
+        y=interleave(along_y, -along_x),
+        a=interleave(along_a, along_b),
+        b=interleave(along_b, -along_a),
+        angle=interleave(angle, angle),
+        lower=lo.ravel(),
+        upper=hi.ravel(),
+    )
+
+
+class RotatedRows:
+    """Row blocks stacked into (C, l, u) for proxsuite, filled in per solve.
+
+    Args:
+        blocks: the row blocks, in the order of the rows of C.
     """
 
-    def __init__(
-        self,
-        layout: HorizonLayout,
-        sides,
-        n_coefficients,
-        hull: FootHull,
-        closing_foothold: int,
-        out,
-    ):
-        free = layout.footholds[layout.free_positions]
-        m = len(free)
-        column = {int(i): c for c, i in enumerate(free)}
-        position = {int(i): c for c, i in enumerate(layout.footholds)}
-        pred = [int(p) for p in layout.predecessor[layout.free_positions]]
-        self.predecessors = np.array(pred, dtype=int)
-        self._yaw_position = np.array([position[p] for p in pred], dtype=int)
-        self._free_pred = np.array([p in column for p in pred], dtype=bool)
-        self.fixed_predecessors = np.array([p for p in pred if p not in column], dtype=int)
-        self._fixed_set = {int(p) for p in self.fixed_predecessors}
-        self._pred_column = np.array([column[p] for p in pred if p in column], dtype=int)
-        bounds = [hull.bounds(int(sides[i]), closing=i == closing_foothold) for i in free]
-        self._lo = np.concatenate([b[0] for b in bounds]) if m else np.empty(0)
-        self._hi = np.concatenate([b[1] for b in bounds]) if m else np.empty(0)
-        self._c, self._lower, self._upper = out
-        self._along = 2 * np.arange(m)
-        self._entries = self._rotation_entries(n_coefficients, m)
-        self._yaw = np.zeros(m)  # the rows start rotated for a zero yaw
-        self._rotate(np.ones(m), np.zeros(m))
+    def __init__(self, blocks: list[RowBlock]):
+        self._x = np.vstack([b.x for b in blocks])
+        self._y = np.vstack([b.y for b in blocks])
+        self._angle_map = np.vstack([b.angle for b in blocks])
+        self._lo = np.concatenate([b.lower for b in blocks])
+        self._hi = np.concatenate([b.upper for b in blocks])
+        #: [E_a; E_b]: the caller computes [a; b] = offset_map q (with its own products)
+        self.offset_map = np.vstack([b.a for b in blocks] + [b.b for b in blocks])
+        n_rows = self._x.shape[0]
+        self.n_rows = n_rows
+        self.c = self._x.copy()  # rotated for zero yaws: C = X
+        self.lower = np.empty(n_rows)
+        self.upper = np.empty(n_rows)
+        self._scratch = np.empty_like(self._x)
+        self._angle_key = np.zeros(n_rows).tobytes()
+        self._cos = np.ones(n_rows)
+        self._sin = np.zeros(n_rows)
+        self._offset = np.zeros(n_rows)
 
-    def _rotation_entries(self, n_coefficients: int, m: int) -> np.ndarray:
-        """Flat indices into C of R(θ_p)ᵀ's entries, in the order ``_rotate`` lists them."""
-        n = self._c.shape[1]
-        along, f_x = self._along, n_coefficients + np.arange(m)
-        p = self._free_pred
-        p_x = n_coefficients + self._pred_column
-        pairs = [
-            (along, f_x), (along + 1, f_x), (along, f_x + m), (along + 1, f_x + m),
-            (along[p], p_x), (along[p] + 1, p_x), (along[p], p_x + m), (along[p] + 1, p_x + m),
-        ]  # fmt: skip
-        return np.concatenate([row * n + col for row, col in pairs])
-
-    def update(self, yaw_involved: np.ndarray, predecessor_xy: np.ndarray) -> None:
-        """Write the rows for this solve.
+    def update(self, yaw_involved: np.ndarray, offsets: np.ndarray) -> None:
+        """Write C, l and u for this solve.
 
         Args:
             yaw_involved: yaw of each involved foothold [rad].
-            predecessor_xy: (len(fixed_predecessors), 2) world positions of the fixed
-                stance feet, in the order of ``fixed_predecessors`` [m].
+            offsets: [a; b] of every row, ``offset_map @ q`` [m].
         """
-        yaw = yaw_involved[self._yaw_position]
-        cos, sin = np.cos(yaw), np.sin(yaw)
-        if not np.array_equal(yaw, self._yaw):
-            self._rotate(cos, sin)
-            self._yaw = yaw
-        lower, upper = self._lower, self._upper
-        lower[:] = self._lo
-        upper[:] = self._hi
-        fixed = ~self._free_pred
-        if fixed.any():
-            px, py = predecessor_xy[:, 0], predecessor_xy[:, 1]
-            c, s = cos[fixed], sin[fixed]
-            along, across = self._along[fixed], self._along[fixed] + 1
-            # offset = -R(θ_p)ᵀ p, subtracted from both bounds
-            lower[along] += c * px + s * py
-            upper[along] += c * px + s * py
-            lower[across] += -s * px + c * py
-            upper[across] += -s * px + c * py
+        angle = self._angle_map @ yaw_involved
+        key = angle.tobytes()  # comparing bytes costs a tenth of np.array_equal here
+        if key != self._angle_key:
+            self._angle_key = key
+            np.cos(angle, out=self._cos)
+            np.sin(angle, out=self._sin)
+            np.multiply(self._cos[:, None], self._x, out=self.c)
+            self.c += np.multiply(self._sin[:, None], self._y, out=self._scratch)
+        n_rows = self.n_rows
+        offset = self._cos * offsets[:n_rows]
+        offset += self._sin * offsets[n_rows:]
+        self._offset = offset
+        np.subtract(self._lo, offset, out=self.lower)
+        np.subtract(self._hi, offset, out=self.upper)
 
-    def hold(self, j: int, predecessor_xy: np.ndarray, target_xy: np.ndarray) -> None:
-        """Hold free foothold j at ``target_xy`` (world), or at its hull's point nearest it.
+    def hold(self, row: int, predecessor_xy: np.ndarray, target_xy: np.ndarray) -> None:
+        """Turn the foot rows ``row`` (along) and ``row + 1`` (across) into equalities.
 
-        Call after ``update``. The stance foot p must be fixed: the two rows of j become
-        equalities ``R(θ_p)ᵀ f_j = R(θ_p)ᵀ p + clip(R(θ_p)ᵀ (target - p), lo, hi)``.
+        Call after ``update``. The foothold is held at ``R(θ_p)ᵀ (target - p)``, clipped
+        to its hull, in the frame of its fixed stance foot p.
         """
-        if int(self.predecessors[j]) not in self._fixed_set:
-            raise ValueError(f"foothold {j}'s stance foot is not fixed in this horizon")
-        c, s = np.cos(self._yaw[j]), np.sin(self._yaw[j])
-        dx, dy = np.asarray(target_xy) - np.asarray(predecessor_xy)
-        rows = slice(2 * j, 2 * j + 2)
-        share = self._lower[rows] - self._lo[rows]  # R(θ_p)ᵀ p, as ``update`` added it
+        c, s = self._cos[row], self._sin[row]
+        dx, dy = np.asarray(target_xy, dtype=float) - np.asarray(predecessor_xy, dtype=float)
+        rows = slice(row, row + 2)
         local = np.clip((c * dx + s * dy, -s * dx + c * dy), self._lo[rows], self._hi[rows])
-        self._lower[rows] = local + share
-        self._upper[rows] = local + share
-
-    def _rotate(self, cos: np.ndarray, sin: np.ndarray) -> None:
-        # R(θ_p)ᵀ = [[cos, sin], [-sin, cos]] on f_i, minus it on a free f_p
-        p = self._free_pred
-        cp, sp = cos[p], sin[p]
-        values = np.concatenate([cos, -sin, sin, cos, -cp, sp, -sp, -cp])
-        np.put(self._c, self._entries, values)
-
-
-def _empty_rows(n_rows: int, n: int):
-    return np.zeros((n_rows, n)), np.empty(n_rows), np.empty(n_rows)
+        self.lower[rows] = local - self._offset[rows]
+        self.upper[rows] = local - self._offset[rows]

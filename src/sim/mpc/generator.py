@@ -12,6 +12,12 @@ is a QP (eq. 8) whose coefficient blocks ``H_cc`` depend on the basis only, and 
 whole Hessian, gradient map and constraint structure depend on the basis and the
 horizon's layout only. Both are condensed once, at construction (a ``_HorizonQp`` per
 layout of the run); a solve fills in the state, the command and the yaws.
+
+A solve is a few whole-array products, because at N_p = 16 a small numpy operation
+costs about as much as the arithmetic of the whole QP: the gradient and every
+constraint offset come out of one product with the vector q of what the solve knows
+(``_HorizonQp.affine``), and the plan's jerks, states and CoPs out of one product per
+axis with the solved coefficients.
 """
 
 import math
@@ -22,7 +28,7 @@ import numpy as np
 
 from sim.mpc.basis import shift_operator
 from sim.mpc.config import GeneratorConfig, MpcWeights, mean_window_samples
-from sim.mpc.constraints import CopRows, FootRows
+from sim.mpc.constraints import RotatedRows, StateColumns, cop_rows, foot_rows
 from sim.mpc.lipm import Lipm
 from sim.mpc.orientation import OrientationQp, YawLimits, YawPlan
 from sim.mpc.plan import Bases, Plan, SolveStats
@@ -34,24 +40,30 @@ from sim.mpc.steps import HorizonLayout, SupportSchedule
 class _HorizonQp:
     """The position QP at one layout, condensed: everything but the state's share.
 
-    ``g = K q`` with q = [com (row-major), world v_ref x then y, fixed footholds xy
-    (row-major)], so a solve fills q and the rotated constraint rows in place.
+    q = [com.ravel(), (cos θ v_ref).ravel(), (sin θ v_ref).ravel(), fixed footholds xy
+    (row-major)], with v_ref the (N_p, 2) heading-frame command and θ the planned waist
+    yaws, so that the world-frame command, and with it g, is linear in q. A solve fills
+    q, and ``affine[β] @ q`` gives [g; the rows' offsets].
+
+    Index arrays into ``footholds.ravel()`` ((n_footholds, 3) x, y, yaw) read and write
+    the footholds with one call each.
     """
 
     layout: HorizonLayout
     hessian: dict[float, np.ndarray]  # per CoP weight β
-    gradient_map: dict[float, np.ndarray]  # K per β
+    affine: dict[float, np.ndarray]  # [K; offset map] per β
     q: np.ndarray
-    g: np.ndarray
-    c: np.ndarray
-    lower: np.ndarray
-    upper: np.ndarray
-    cop: CopRows
-    feet: FootRows
+    cos_v: np.ndarray  # (N_p, 2) view of q: cos θ v_ref
+    sin_v: np.ndarray  # (N_p, 2) view of q: sin θ v_ref
+    fixed_start: int  # where the fixed footholds start in q
+    rows: RotatedRows  # CoP rows, then two foot rows per free foothold
+    n_cop_rows: int
     yaw_limits: YawLimits
     land: np.ndarray  # per involved foothold, its landing sample clipped at 0
     free: np.ndarray  # foothold indices of the free footholds
-    fixed: np.ndarray  # foothold indices of the fixed involved footholds
+    fixed_xy: np.ndarray  # index of the fixed involved footholds' x, y (row-major)
+    free_xy: np.ndarray  # index of the free footholds' x's, then their y's (as in z)
+    involved_yaw: np.ndarray  # index of the involved footholds' yaws
 
 
 def _coefficient_hessian(phi, p_v, p_z, p_mean, n_mean: int, w: MpcWeights, beta: float):
@@ -128,7 +140,7 @@ class PatternGenerator:
         self._s_mean = s_v[:n_mean].mean(axis=0)
         p_mean = p_v[:n_mean].mean(axis=0)
         self._axes = []
-        self._phi, self._shift = [], []  # per axis, in the QP's coordinates
+        self._phi, shifts = [], []  # per axis, in the QP's coordinates
         for basis in (bases.x, bases.y):
             phi = basis.matrix
             if config.cost_orthonormal:
@@ -136,7 +148,7 @@ class PatternGenerator:
                     _coefficient_hessian(phi, p_v, p_z, p_mean, n_mean, w, w.cop)
                 )
             self._phi.append(phi)
-            self._shift.append(shift_operator(phi))
+            shifts.append(shift_operator(phi))
             pv_phi, pz_phi = p_v @ phi, p_z @ phi
             mean_phi = p_mean @ phi
             h_cc = {
@@ -147,10 +159,17 @@ class PatternGenerator:
             if config.terminal_dcm:
                 pz_con = np.vstack([pz_con, p_dcm_end @ phi])
             self._axes.append((phi, pv_phi, pz_phi, h_cc, mean_phi, pz_con))
-        self._n_c = bases.x.n_inputs + bases.y.n_inputs
-        s, p = self.lipm.state_maps  # eq. (2), flattened to one matrix product
-        self._s_states, self._p_states = s.reshape(-1, 3), p.reshape(-1, n_p)
-        self._s_zmp, self._p_zmp = s_z, p_z
+        self._n_x = bases.x.n_inputs
+        self._n_c = self._n_x + bases.y.n_inputs
+        self._shift = np.zeros((self._n_c, self._n_c))  # both axes' shift_operator
+        self._shift[: self._n_x, : self._n_x] = shifts[0]
+        self._shift[self._n_x :, self._n_x :] = shifts[1]
+        # the plan, [jerk; (c, ċ, c̈) per sample; CoP] (5 N_p rows, an axis per column),
+        # is traj_state @ x̂ plus, per axis, traj_coefficients @ c (eq. 2)
+        s, p = self.lipm.state_maps
+        s_states, p_states = s.reshape(-1, 3), p.reshape(-1, n_p)
+        self._traj_state = np.vstack([np.zeros((n_p, 3)), s_states, s_z])
+        self._traj_coefficients = [np.vstack([phi, p_states @ phi, p_z @ phi]) for phi in self._phi]
         self._previous: Plan | None = None
         self._previous_x: np.ndarray | None = None
         self._replaced: tuple[Plan | None, np.ndarray | None] = (None, None)
@@ -200,16 +219,17 @@ class PatternGenerator:
             None if warm is None else warm[0],
         )
         # a free foothold takes the waist yaw at its landing
-        yaw_involved = np.where(layout.free, yaw.yaw[qp.land], footholds[layout.footholds, 2])
+        yaw_involved = np.where(layout.free, yaw.yaw[qp.land], footholds.take(qp.involved_yaw))
         h, g = self._position_qp(qp, com, yaw, yaw_involved, footholds, velocity_ref, hold)
         x0 = None
         if warm is not None:  # primal only: shifted multipliers cost more than they saved
-            x0 = np.concatenate([warm[1], warm[2], footholds[qp.free, 0], footholds[qp.free, 1]])
-        result = self.solver.solve(h, g, qp.c, qp.lower, qp.upper, x0)
+            x0 = np.concatenate((warm[1], footholds.take(qp.free_xy)))
+        rows = qp.rows
+        result = self.solver.solve(h, g, rows.c, rows.lower, rows.upper, x0)
         feasible = result.solved and yaw.result.solved
         if not feasible and self._previous_x is not None and x0 is not None:
             result.x = x0  # keep the previous plan, shifted by one sample
-        plan = self._plan(k, com, yaw, layout, yaw_involved, footholds, result, start, feasible)
+        plan = self._plan(k, com, yaw, qp, yaw_involved, footholds, result, start, feasible)
         self._previous = plan
         self._previous_x = result.x
         return plan
@@ -217,40 +237,55 @@ class PatternGenerator:
     def _condense(self, k: int) -> _HorizonQp:
         """Everything of the position QP at sample k that the state does not change."""
         layout = self.schedule.layout(k)
-        m = len(layout.free_positions)
-        n = self._n_c + 2 * m
-        betas = (self.config.weights.cop, self.config.weights.cop_at_rest)
-        costs = {beta: self._cost(layout, beta) for beta in betas}
-        n_cop = 2 * self._s_con.shape[0]
-        c = np.zeros((n_cop + 2 * m, n))
-        lower, upper = np.empty(c.shape[0]), np.empty(c.shape[0])
+        n_p = self.config.horizon
+        fixed_start = 6 + 4 * n_p
+        n_fixed = len(layout.fixed_positions)
+        columns = StateColumns(n=fixed_start + 2 * n_fixed, fixed_start=fixed_start)
         weights = layout.weights[self._cop_samples]
         if self.config.terminal_dcm:  # the last DCM is held in the last support region
             weights = np.vstack([weights, layout.weights[-1]])
         (*_, pz_x), (*_, pz_y) = self._axes
-        cop_out, foot_out = zip(*((a[:n_cop], a[n_cop:]) for a in (c, lower, upper)), strict=True)
-        cop = CopRows(weights, layout.free, pz_x, pz_y, self.config.polygon, cop_out)
+        cop = cop_rows(weights, layout.free, pz_x, pz_y, self._s_con, self.config.polygon, columns)
         closing = self.schedule.n_footholds - 1 if self.schedule.n_steps else -1
-        feet = FootRows(layout, self.schedule.sides, self._n_c, self.config.hull, closing, foot_out)
+        feet = foot_rows(layout, self.schedule.sides, self._n_c, self.config.hull, closing, columns)
+        rows = RotatedRows([cop, feet])
+        hessian, affine = {}, {}
+        for beta in (self.config.weights.cop, self.config.weights.cop_at_rest):
+            hessian[beta], gradient_map = self._cost(layout, beta)
+            affine[beta] = np.vstack([gradient_map, rows.offset_map])
+        q = np.zeros(columns.n)
+        velocity = q[6 : 6 + 4 * n_p].reshape(2, n_p, 2)
+
+        def flat(footholds: np.ndarray, column: int) -> np.ndarray:
+            return 3 * np.asarray(footholds, dtype=int) + column
+
+        free = layout.footholds[layout.free]
+        fixed = layout.footholds[~layout.free]
         return _HorizonQp(
             layout=layout,
-            hessian={beta: cost[0] for beta, cost in costs.items()},
-            gradient_map={beta: cost[1] for beta, cost in costs.items()},
-            q=np.empty(costs[betas[0]][1].shape[1]),
-            g=np.empty(n),
-            c=c,
-            lower=lower,
-            upper=upper,
-            cop=cop,
-            feet=feet,
+            hessian=hessian,
+            affine=affine,
+            q=q,
+            cos_v=velocity[0],
+            sin_v=velocity[1],
+            fixed_start=fixed_start,
+            rows=rows,
+            n_cop_rows=cop.x.shape[0],
             yaw_limits=self.orientation.limits(layout),
             land=np.clip(layout.land_sample, 0, None),
-            free=layout.footholds[layout.free],
-            fixed=layout.footholds[~layout.free],
+            free=free,
+            fixed_xy=np.column_stack([flat(fixed, 0), flat(fixed, 1)]).ravel(),
+            free_xy=np.concatenate([flat(free, 0), flat(free, 1)]),
+            involved_yaw=flat(layout.footholds, 2),
         )
 
     def _cost(self, layout: HorizonLayout, beta: float) -> tuple[np.ndarray, np.ndarray]:
-        """Eq. (7)-(8) at one layout: the Hessian H and the gradient map K (g = K q)."""
+        """Eq. (7)-(8) at one layout: the Hessian H and the gradient map K (g = K q).
+
+        K is first built over the world-frame command, [com, v_x, v_y, fixed], then its
+        command columns are spread over q's cos θ v and sin θ v entries
+        (v_world,x = cos θ v_x - sin θ v_y, v_world,y = sin θ v_x + cos θ v_y).
+        """
         wts, n_p, n_mean = self.config.weights, self.config.horizon, self._n_mean
         w_free = layout.weights[:, layout.free]
         w_fixed = layout.weights[:, ~layout.free]
@@ -283,63 +318,66 @@ class PatternGenerator:
             k_map[cs, fixed] = -beta * pz_phi.T @ w_fixed
             k_map[fs, fixed] = beta * w_free.T @ w_fixed
             col += phi.shape[1]
-        return h, k_map
+        world_x, world_y = k_map[:, 6 : 6 + n_p], k_map[:, 6 + n_p : 6 + 2 * n_p]
+        k_q = np.zeros((n, 6 + 4 * n_p + 2 * n_fixed))
+        k_q[:, :6] = k_map[:, :6]
+        cos_v = k_q[:, 6 : 6 + 2 * n_p]
+        sin_v = k_q[:, 6 + 2 * n_p : 6 + 4 * n_p]
+        cos_v[:, 0::2], cos_v[:, 1::2] = world_x, world_y
+        sin_v[:, 0::2], sin_v[:, 1::2] = world_y, -world_x
+        k_q[:, 6 + 4 * n_p :] = k_map[:, 6 + 2 * n_p :]
+        return h, k_q
 
     def _position_qp(
         self, qp: _HorizonQp, com, yaw: YawPlan, yaw_involved, footholds, velocity_ref, hold
     ):
-        """Fill the gradient and the constraint rows of this solve; (H, g)."""
-        wts, n_p = self.config.weights, self.config.horizon
-        beta = wts.cop_at_rest if not velocity_ref.any() else wts.cop
+        """Fill q, the gradient and the constraint rows of this solve; (H, g)."""
+        wts = self.config.weights
+        beta = wts.cop if np.count_nonzero(velocity_ref) else wts.cop_at_rest
         q = qp.q
         q[:6] = com.ravel()
-        # the heading-frame command rotated into the world by the planned waist yaw
-        cos, sin = np.cos(yaw.yaw), np.sin(yaw.yaw)
-        v_x, v_y = velocity_ref[:, 0], velocity_ref[:, 1]
-        q[6 : 6 + n_p] = cos * v_x - sin * v_y
-        q[6 + n_p : 6 + 2 * n_p] = sin * v_x + cos * v_y
-        fixed_xy = footholds[qp.fixed, :2]
-        q[6 + 2 * n_p :] = fixed_xy.ravel()
-        np.dot(qp.gradient_map[beta], q, out=qp.g)
-        qp.cop.update(yaw_involved, self._s_con @ com, fixed_xy)
-        qp.feet.update(yaw_involved, footholds[qp.feet.fixed_predecessors, :2])
+        # the heading-frame command, to be rotated into the world by the planned waist yaw
+        command = velocity_ref[:, :2]
+        np.multiply(np.cos(yaw.yaw)[:, None], command, out=qp.cos_v)
+        np.multiply(np.sin(yaw.yaw)[:, None], command, out=qp.sin_v)
+        q[qp.fixed_start :] = footholds.take(qp.fixed_xy)
+        affine = qp.affine[beta] @ q
+        n = affine.shape[0] - 2 * qp.rows.n_rows
+        qp.rows.update(yaw_involved, affine[n:])
         if hold is not None:
             foothold, xy = hold
             j = np.flatnonzero(qp.free == foothold)
             if j.size:
-                qp.feet.hold(int(j[0]), footholds[qp.feet.predecessors[j[0]], :2], xy)
-        return qp.hessian[beta], qp.g
+                j = int(j[0])
+                stance = int(qp.layout.predecessor[qp.layout.free_positions[j]])
+                if stance in qp.free:
+                    raise ValueError(f"foothold {foothold}'s stance foot is not fixed yet")
+                qp.rows.hold(qp.n_cop_rows + 2 * j, footholds[stance, :2], xy)
+        return qp.hessian[beta], affine[:n]
 
     def _warm_start(self, k: int):
         """The previous coefficients shifted by one sample, if the last solve was k - 1."""
         prev = self._previous
         if prev is None or prev.k != k - 1 or not self.config.solver.warm_start:
             return None
-        n_x = self.bases.x.n_inputs
-        x_prev = self._previous_x
         return (
             self.bases.yaw.shift @ prev.yaw.coefficients,
-            self._shift[0] @ x_prev[:n_x],
-            self._shift[1] @ x_prev[n_x : self._n_c],
+            self._shift @ self._previous_x[: self._n_c],
         )
 
     def _plan(
-        self, k, com, yaw, layout, yaw_involved, footholds, result: QpResult, start, feasible
+        self, k, com, yaw, qp: _HorizonQp, yaw_involved, footholds, result: QpResult, start, ok
     ):
-        n_x = self.bases.x.n_inputs
-        c_x, c_y = result.x[:n_x], result.x[n_x : self._n_c]
-        free = layout.footholds[layout.free]
-        m = len(free)
-        planned = footholds.copy()
-        planned[free, 0] = result.x[self._n_c : self._n_c + m]
-        planned[free, 1] = result.x[self._n_c + m :]
-        planned[layout.footholds, 2] = yaw_involved
-        n_p = self.config.horizon
-        jerk = np.empty((n_p, 2))
-        jerk[:, 0] = self._phi[0] @ c_x
-        jerk[:, 1] = self._phi[1] @ c_y
-        states = (self._s_states @ com + self._p_states @ jerk).reshape(n_p, 3, 2)
-        zmp = self._s_zmp @ com + self._p_zmp @ jerk
+        x, n_x, n_c, n_p = result.x, self._n_x, self._n_c, self.config.horizon
+        trajectory = self._traj_state @ com
+        trajectory[:, 0] += self._traj_coefficients[0] @ x[:n_x]
+        trajectory[:, 1] += self._traj_coefficients[1] @ x[n_x:n_c]
+        jerk = trajectory[:n_p]
+        states = trajectory[n_p : 4 * n_p].reshape(n_p, 3, 2)
+        zmp = trajectory[4 * n_p :]
+        planned = np.array(footholds, dtype=float)  # a C-contiguous copy: ravel is a view
+        planned.ravel()[qp.free_xy] = x[n_c:]
+        planned.ravel()[qp.involved_yaw] = yaw_involved
         cycle_ms = (time.perf_counter() - start) * 1e3
         n_var = result.x.shape[0]
         return Plan(
@@ -357,6 +395,6 @@ class PatternGenerator:
                 n_variables=n_var,
                 n_constraints=result.z.shape[0],
                 status=result.status,
-                feasible=feasible,
+                feasible=ok,
             ),
         )

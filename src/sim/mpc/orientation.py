@@ -8,9 +8,10 @@ footholds. The QP is then
 
     min_c  α/2 ||Θ̇(c) - ω_ref||² + γ/2 ||Φ_θ c||²   s.t.  |θ_i - θ_p| <= Δθ_max
 
-and its Hessian never changes: the unconstrained optimum is one matrix product, and
-proxsuite is called only when that optimum violates a yaw limit. The limit rows of a
-layout are condensed once (``limits``); a solve only shifts their bounds.
+and its Hessian never changes: the unconstrained optimum, and the yaws and rates it
+plans, are one matrix product from the state and the command, and proxsuite is called
+only when that optimum violates a yaw limit. The limit rows of a layout are condensed
+once (``limits``); a solve only shifts their bounds.
 """
 
 import time
@@ -28,19 +29,19 @@ from sim.mpc.steps import HorizonLayout
 class YawLimits:
     """The yaw-step limits of one layout, |θ_i - θ_p| <= Δθ_max, condensed.
 
+    With θ the planned waist yaws followed by the run's foothold yaws (the stance feet
+    already fixed), row i's step is ``θ[land[i]] - θ[pred[i]]``.
+
     Attributes:
         rows: (n_free, n) rows of θ_i - θ_p over c_θ, one per free foothold i.
         land: horizon sample at which each free foothold lands.
-        pred_land: the sample its predecessor p lands at, where p is free.
-        free_pred: bool per row: p is free too (else its yaw is fixed).
-        fixed_pred: the foothold index of each fixed p.
+        pred: where its predecessor p's yaw is: its landing sample if p is free, else
+            N_p plus p's foothold index.
     """
 
     rows: np.ndarray
     land: np.ndarray
-    pred_land: np.ndarray
-    free_pred: np.ndarray
-    fixed_pred: np.ndarray
+    pred: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -96,20 +97,44 @@ class OrientationQp:
         self._pv_phi = p_v @ phi
         self._rate_weight = rate_weight
         self._h = rate_weight * self._pv_phi.T @ self._pv_phi + jerk_weight * phi.T @ phi
-        self._h_inv = np.linalg.inv(self._h)
+        n, n_p = basis.n_inputs, basis.horizon
+        self._n, self._n_p = n, n_p
+        # the unconstrained optimum c = -H⁻¹ g, g = α (P_vΦ)ᵀ (S_v x̂ - ω_ref), and what
+        # it plans, as one map from [x̂; ω_ref]: rows [c; θ; θ̇; jerk]
+        to_gradient = rate_weight * self._pv_phi.T @ np.hstack([s_v, -np.eye(n_p)])
+        coefficients = -np.linalg.solve(self._h, to_gradient)
+        state = np.hstack([np.eye(3), np.zeros((3, n_p))])
+        #: [c; θ; θ̇; jerk] per unit change of c
+        self._per_coefficient = np.vstack([np.eye(n), self._pp_phi, self._pv_phi, phi])
+        self._response = self._per_coefficient @ coefficients
+        self._response[n : n + n_p] += s_p @ state
+        self._response[n + n_p : n + 2 * n_p] += s_v @ state
 
     def limits(self, layout: HorizonLayout) -> YawLimits:
         """Condense the limit rows of a layout (once per layout)."""
         land = dict(zip(layout.footholds.tolist(), layout.land_sample.tolist(), strict=True))
         free = layout.footholds[layout.free].tolist()
         pred = layout.predecessor[layout.free].tolist()
-        free_pred = np.array([p in free for p in pred], dtype=bool)
         land_i = np.array([land[i] for i in free], dtype=int)
-        pred_land = np.array([land[p] for p in pred if p in free], dtype=int)
-        rows = self._pp_phi[land_i].reshape(-1, self.basis.n_inputs).copy()
-        rows[free_pred] -= self._pp_phi[pred_land]
-        fixed_pred = np.array([p for p in pred if p not in free], dtype=int)
-        return YawLimits(rows, land_i, pred_land, free_pred, fixed_pred)
+        pred_i = np.array([land[p] if p in free else self._n_p + p for p in pred], dtype=int)
+        rows = self._pp_phi[land_i].reshape(-1, self._n).copy()
+        for row, p in zip(rows, pred, strict=True):
+            if p in free:
+                row -= self._pp_phi[land[p]]
+        return YawLimits(rows, land_i, pred_i)
+
+    def problem(
+        self, state: np.ndarray, rate_ref: np.ndarray, limits: YawLimits, foothold_yaw: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Eq. (9) as a QP: (H, g, C, l, u), ``min ½ cᵀ H c + gᵀ c  s.t.  l <= C c <= u``.
+
+        Args: as for ``solve``.
+        """
+        g = self._rate_weight * self._pv_phi.T @ (self._s_v @ state - rate_ref)
+        yaws = np.concatenate((self._s_p @ state, foothold_yaw))  # the yaws at c = 0
+        offset = yaws[limits.land] - yaws[limits.pred]
+        limit = self.max_step_yaw_rad
+        return self._h, g, limits.rows, -limit - offset, limit - offset
 
     def solve(
         self,
@@ -130,32 +155,26 @@ class OrientationQp:
             warm_start: previous coefficients shifted, or None.
         """
         start = time.perf_counter()
-        rate0 = self._s_v @ state
-        g = self._rate_weight * self._pv_phi.T @ (rate0 - rate_ref)
-        yaw0 = self._s_p @ state
-        c, lower, upper = self._limit_rows(limits, yaw0, foothold_yaw)
-        coefficients = -self._h_inv @ g
+        plan = self._response @ np.concatenate((state, rate_ref))
+        n, n_p = self._n, self._n_p
         build_ms = (time.perf_counter() - start) * 1e3
-        step = c @ coefficients
-        if c.shape[0] == 0 or ((step >= lower) & (step <= upper)).all():
-            result = QpResult(coefficients, np.zeros(c.shape[0]), True, "UNCONSTRAINED", 0, 0.0)
-        else:
-            result = self.solver.solve(self._h, g, c, lower, upper, warm_start)
-            coefficients = result.x
+        result = None
+        if limits.rows.shape[0]:
+            yaws = np.concatenate((plan[n : n + n_p], foothold_yaw))
+            step = yaws[limits.land] - yaws[limits.pred]
+            if np.abs(step).max() > self.max_step_yaw_rad:
+                result = self.solver.solve(
+                    *self.problem(state, rate_ref, limits, foothold_yaw), warm_start
+                )
+                plan = plan + self._per_coefficient @ (result.x - plan[:n])
+        if result is None:
+            no_multipliers = np.zeros(limits.rows.shape[0])
+            result = QpResult(plan[:n], no_multipliers, True, "UNCONSTRAINED", 0, 0.0)
         return YawPlan(
-            coefficients=coefficients,
-            jerk=self.basis.matrix @ coefficients,
-            yaw=yaw0 + self._pp_phi @ coefficients,
-            yaw_rate=rate0 + self._pv_phi @ coefficients,
+            coefficients=plan[:n],
+            jerk=plan[n + 2 * n_p :],
+            yaw=plan[n : n + n_p],
+            yaw_rate=plan[n + n_p : n + 2 * n_p],
             result=result,
             build_ms=build_ms,
         )
-
-    def _limit_rows(
-        self, limits: YawLimits, yaw0: np.ndarray, foothold_yaw: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """|θ_i - θ_p| <= Δθ_max for every free foothold i stepping from foothold p."""
-        offset = yaw0[limits.land]
-        offset[limits.free_pred] -= yaw0[limits.pred_land]
-        offset[~limits.free_pred] -= foothold_yaw[limits.fixed_pred]
-        return limits.rows, -self.max_step_yaw_rad - offset, self.max_step_yaw_rad - offset

@@ -13,8 +13,6 @@ from dataclasses import dataclass
 import numpy as np
 import proxsuite
 
-from sim.aligned import aligned_zeros
-
 _SOLVED = proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
 
 
@@ -78,22 +76,7 @@ class DenseQpSolver:
     def __init__(self, settings: SolverSettings | None = None):
         self.settings = settings or SolverSettings()
         self._solvers: dict[tuple[int, int], proxsuite.proxqp.dense.QP] = {}
-        self._buffers: dict[tuple[int, int], tuple[np.ndarray, ...]] = {}
-
-    def _aligned(self, h, g, c, lower, upper, x0, z0):
-        """Copies of the problem in aligned, C-contiguous buffers (see sim.aligned)."""
-        key = (h.shape[0], c.shape[0])
-        buffers = self._buffers.get(key)
-        if buffers is None:
-            n, n_in = key
-            shapes = ((n, n), n, (n_in, n), n_in, n_in, n, n_in)
-            buffers = self._buffers[key] = tuple(aligned_zeros(s) for s in shapes)
-        bh, bg, bc, bl, bu, bx, bz = buffers
-        bh[:], bg[:], bc[:], bl[:], bu[:] = h, g, c, lower, upper
-        if x0 is not None:
-            bx[:] = x0
-        bz[:] = 0.0 if z0 is None else z0
-        return bh, bg, bc, bl, bu, (bx if x0 is not None else None), bz
+        self._zeros: dict[int, np.ndarray] = {}  # the multipliers' start, per row count
 
     def _new_solver(self, n: int, n_in: int) -> proxsuite.proxqp.dense.QP:
         qp = proxsuite.proxqp.dense.QP(n, 0, n_in)
@@ -138,6 +121,9 @@ class DenseQpSolver:
     ) -> QpResult:
         """Solve one QP; never raises on an infeasible or failed problem.
 
+        The arrays are handed to proxsuite as they are: C-contiguous float64 ones are read
+        in place, others copied by its bindings.
+
         Args:
             h: Hessian H (n x n).
             g: gradient g (n,).
@@ -148,10 +134,13 @@ class DenseQpSolver:
             z0: inequality multipliers to start from; zeros if None.
         """
         start = time.perf_counter()
-        h, g, c, lower, upper, x_start, z_start = self._aligned(h, g, c, lower, upper, x0, z0)
         qp = self._set_up(h, g, c, lower, upper)
-        if self.settings.warm_start and x_start is not None:
-            qp.solve(x_start, None, z_start)
+        if self.settings.warm_start and x0 is not None:
+            if z0 is None:
+                z0 = self._zeros.get(c.shape[0])
+                if z0 is None:
+                    z0 = self._zeros[c.shape[0]] = np.zeros(c.shape[0])
+            qp.solve(x0, None, z0)
         else:
             qp.solve()
         solve_ms = (time.perf_counter() - start) * 1e3

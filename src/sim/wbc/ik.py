@@ -33,7 +33,6 @@ import numpy as np
 import pinocchio as pin
 from proxsuite import proxqp
 
-from sim.aligned import aligned_zeros
 from sim.errors import BadInput
 from sim.robot import Robot
 from sim.sensors import yaw_of_rotation
@@ -123,7 +122,7 @@ class WholeBodyIk:
         self._regulariser[6:] += c.posture_weight
         self._error = np.zeros(18)
         self._weighted_jacobian = np.zeros((18, nv))
-        self._hessian = aligned_zeros((nv, nv))  # aligned: proxsuite reads it
+        self._hessian = np.zeros((nv, nv))
         self._gradient = np.zeros(nv)
         self._v = np.zeros(nv)
         self._rotation_target = np.zeros((3, 3, 3))  # left, right, torso
@@ -134,9 +133,9 @@ class WholeBodyIk:
         self._qp.settings.eps_abs = c.qp_eps_abs
         self._qp.settings.initial_guess = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
         self._qp_initialised = False
-        self._qp_gradient = aligned_zeros(nv)
-        self._box_lo = aligned_zeros(nv)
-        self._box_hi = aligned_zeros(nv)
+        self._qp_gradient = np.zeros(nv)
+        self._box_lo = np.zeros(nv)
+        self._box_hi = np.zeros(nv)
         self._box_lo[:] = -_UNBOUNDED  # the base's velocity is not bounded
         self._box_hi[:] = _UNBOUNDED
         self.limits_active = False
