@@ -15,9 +15,10 @@ layout of the run); a solve fills in the state, the command and the yaws.
 
 A solve is a few whole-array products, because at N_p = 16 a small numpy operation
 costs about as much as the arithmetic of the whole QP: the gradient and every
-constraint offset come out of one product with the vector q of what the solve knows
-(``_HorizonQp.affine``), and the plan's jerks, states and CoPs out of one product per
-axis with the solved coefficients.
+constraint offset come out of one product of a small per-layout map with what the solve
+knows (the CoM state and the fixed footholds), plus one product of a map shared by all
+layouts with the rotated command; the plan's jerks, states and CoPs come out of one
+product per axis with the solved coefficients.
 """
 
 import math
@@ -40,10 +41,9 @@ from sim.mpc.steps import HorizonLayout, SupportSchedule
 class _HorizonQp:
     """The position QP at one layout, condensed: everything but the state's share.
 
-    q = [com.ravel(), (cos θ v_ref).ravel(), (sin θ v_ref).ravel(), fixed footholds xy
-    (row-major)], with v_ref the (N_p, 2) heading-frame command and θ the planned waist
-    yaws, so that the world-frame command, and with it g, is linear in q. A solve fills
-    q, and ``affine[β] @ q`` gives [g; the rows' offsets].
+    ``affine[β] @ known`` gives [g; the rows' offsets] but the command's share of g,
+    with known = [com.ravel(), fixed footholds xy (row-major)]: a small map, as the
+    command's share is the same at every layout (``PatternGenerator._command_gradient``).
 
     Index arrays into ``footholds.ravel()`` ((n_footholds, 3) x, y, yaw) read and write
     the footholds with one call each.
@@ -52,10 +52,7 @@ class _HorizonQp:
     layout: HorizonLayout
     hessian: dict[float, np.ndarray]  # per CoP weight β
     affine: dict[float, np.ndarray]  # [K; offset map] per β
-    q: np.ndarray
-    cos_v: np.ndarray  # (N_p, 2) view of q: cos θ v_ref
-    sin_v: np.ndarray  # (N_p, 2) view of q: sin θ v_ref
-    fixed_start: int  # where the fixed footholds start in q
+    known: np.ndarray
     rows: RotatedRows  # CoP rows, then two foot rows per free foothold
     n_cop_rows: int
     yaw_limits: YawLimits
@@ -170,6 +167,9 @@ class PatternGenerator:
         s_states, p_states = s.reshape(-1, 3), p.reshape(-1, n_p)
         self._traj_state = np.vstack([np.zeros((n_p, 3)), s_states, s_z])
         self._traj_coefficients = [np.vstack([phi, p_states @ phi, p_z @ phi]) for phi in self._phi]
+        # the command rotated by the planned yaws, [cos θ v; sin θ v], and its share of g
+        self._command = np.zeros((2, n_p, 2))
+        self._command_map = self._command_gradient()
         self._previous: Plan | None = None
         self._previous_x: np.ndarray | None = None
         self._replaced: tuple[Plan | None, np.ndarray | None] = (None, None)
@@ -237,10 +237,8 @@ class PatternGenerator:
     def _condense(self, k: int) -> _HorizonQp:
         """Everything of the position QP at sample k that the state does not change."""
         layout = self.schedule.layout(k)
-        n_p = self.config.horizon
-        fixed_start = 6 + 4 * n_p
         n_fixed = len(layout.fixed_positions)
-        columns = StateColumns(n=fixed_start + 2 * n_fixed, fixed_start=fixed_start)
+        columns = StateColumns(n=6 + 2 * n_fixed, fixed_start=6)
         weights = layout.weights[self._cop_samples]
         if self.config.terminal_dcm:  # the last DCM is held in the last support region
             weights = np.vstack([weights, layout.weights[-1]])
@@ -253,8 +251,6 @@ class PatternGenerator:
         for beta in (self.config.weights.cop, self.config.weights.cop_at_rest):
             hessian[beta], gradient_map = self._cost(layout, beta)
             affine[beta] = np.vstack([gradient_map, rows.offset_map])
-        q = np.zeros(columns.n)
-        velocity = q[6 : 6 + 4 * n_p].reshape(2, n_p, 2)
 
         def flat(footholds: np.ndarray, column: int) -> np.ndarray:
             return 3 * np.asarray(footholds, dtype=int) + column
@@ -265,10 +261,7 @@ class PatternGenerator:
             layout=layout,
             hessian=hessian,
             affine=affine,
-            q=q,
-            cos_v=velocity[0],
-            sin_v=velocity[1],
-            fixed_start=fixed_start,
+            known=np.zeros(columns.n),
             rows=rows,
             n_cop_rows=cop.x.shape[0],
             yaw_limits=self.orientation.limits(layout),
@@ -280,19 +273,18 @@ class PatternGenerator:
         )
 
     def _cost(self, layout: HorizonLayout, beta: float) -> tuple[np.ndarray, np.ndarray]:
-        """Eq. (7)-(8) at one layout: the Hessian H and the gradient map K (g = K q).
+        """Eq. (7)-(8) at one layout: the Hessian H and the gradient's known-vector map K.
 
-        K is first built over the world-frame command, [com, v_x, v_y, fixed], then its
-        command columns are spread over q's cos θ v and sin θ v entries
-        (v_world,x = cos θ v_x - sin θ v_y, v_world,y = sin θ v_x + cos θ v_y).
+        g = K [com.ravel(); fixed footholds xy, row-major] plus the command's share,
+        ``_command_gradient`` (which no layout changes).
         """
-        wts, n_p, n_mean = self.config.weights, self.config.horizon, self._n_mean
+        wts, n_mean = self.config.weights, self._n_mean
         w_free = layout.weights[:, layout.free]
         w_fixed = layout.weights[:, ~layout.free]
         m, n_fixed = w_free.shape[1], w_fixed.shape[1]
         n = self._n_c + 2 * m
         h = np.zeros((n, n))
-        k_map = np.zeros((n, 6 + 2 * n_p + 2 * n_fixed))
+        k_map = np.zeros((n, 6 + 2 * n_fixed))
         h_ff = beta * w_free.T @ w_free + 1e-9 * np.eye(m)
         col = 0
         for a, (phi, pv_phi, pz_phi, h_cc, mean_phi, _) in enumerate(self._axes):
@@ -308,41 +300,50 @@ class PatternGenerator:
                 + beta * pz_phi.T @ self._s_z
             )
             k_map[fs, state] = -beta * w_free.T @ self._s_z
-            # -α Vᵀ v_ref - α_mean n mean(v_ref) mean(V) over the window's n samples,
-            # and n mean = sum
-            v_ref = slice(6 + a * n_p, 6 + (a + 1) * n_p)
-            k_map[cs, v_ref] = -wts.velocity * pv_phi.T
-            window = slice(6 + a * n_p, 6 + a * n_p + n_mean)
-            k_map[cs, window] -= wts.mean_velocity * mean_phi[:, None]
-            fixed = slice(6 + 2 * n_p + a, None, 2)  # the fixed footholds' a, row-major
+            fixed = slice(6 + a, None, 2)  # the fixed footholds' a, row-major
             k_map[cs, fixed] = -beta * pz_phi.T @ w_fixed
             k_map[fs, fixed] = beta * w_free.T @ w_fixed
             col += phi.shape[1]
-        world_x, world_y = k_map[:, 6 : 6 + n_p], k_map[:, 6 + n_p : 6 + 2 * n_p]
-        k_q = np.zeros((n, 6 + 4 * n_p + 2 * n_fixed))
-        k_q[:, :6] = k_map[:, :6]
-        cos_v = k_q[:, 6 : 6 + 2 * n_p]
-        sin_v = k_q[:, 6 + 2 * n_p : 6 + 4 * n_p]
-        cos_v[:, 0::2], cos_v[:, 1::2] = world_x, world_y
-        sin_v[:, 0::2], sin_v[:, 1::2] = world_y, -world_x
-        k_q[:, 6 + 4 * n_p :] = k_map[:, 6 + 2 * n_p :]
-        return h, k_q
+        return h, k_map
+
+    def _command_gradient(self) -> np.ndarray:
+        """The command's share of g's coefficient rows, a map from [cos θ v; sin θ v].
+
+        Over the world-frame command it is -α Vᵀ v_ref - α_mean n mean(v_ref) mean(V)
+        (eq. 7 and the horizon-mean velocity term, over the window's n samples: n mean =
+        sum); the columns are then spread over cos θ v and sin θ v ((N_p, 2) each,
+        row-major), as v_world,x = cos θ v_x - sin θ v_y, v_world,y = sin θ v_x + cos θ v_y.
+        """
+        wts, n_p, n_mean = self.config.weights, self.config.horizon, self._n_mean
+        world = np.zeros((self._n_c, 2 * n_p))  # over [v_world,x; v_world,y]
+        col = 0
+        for a, (phi, pv_phi, _, _, mean_phi, _) in enumerate(self._axes):
+            cs = slice(col, col + phi.shape[1])
+            world[cs, a * n_p : (a + 1) * n_p] = -wts.velocity * pv_phi.T
+            world[cs, a * n_p : a * n_p + n_mean] -= wts.mean_velocity * mean_phi[:, None]
+            col += phi.shape[1]
+        world_x, world_y = world[:, :n_p], world[:, n_p:]
+        spread = np.zeros((self._n_c, 2, n_p, 2))
+        spread[:, 0, :, 0], spread[:, 0, :, 1] = world_x, world_y
+        spread[:, 1, :, 0], spread[:, 1, :, 1] = world_y, -world_x
+        return spread.reshape(self._n_c, 4 * n_p)
 
     def _position_qp(
         self, qp: _HorizonQp, com, yaw: YawPlan, yaw_involved, footholds, velocity_ref, hold
     ):
-        """Fill q, the gradient and the constraint rows of this solve; (H, g)."""
+        """Fill the gradient and the constraint rows of this solve; (H, g)."""
         wts = self.config.weights
         beta = wts.cop if np.count_nonzero(velocity_ref) else wts.cop_at_rest
-        q = qp.q
-        q[:6] = com.ravel()
+        known = qp.known
+        known[:6] = com.ravel()
+        known[6:] = footholds.take(qp.fixed_xy)
+        affine = qp.affine[beta] @ known
+        n = affine.shape[0] - 2 * qp.rows.n_rows
         # the heading-frame command, to be rotated into the world by the planned waist yaw
         command = velocity_ref[:, :2]
-        np.multiply(np.cos(yaw.yaw)[:, None], command, out=qp.cos_v)
-        np.multiply(np.sin(yaw.yaw)[:, None], command, out=qp.sin_v)
-        q[qp.fixed_start :] = footholds.take(qp.fixed_xy)
-        affine = qp.affine[beta] @ q
-        n = affine.shape[0] - 2 * qp.rows.n_rows
+        np.multiply(np.cos(yaw.yaw)[:, None], command, out=self._command[0])
+        np.multiply(np.sin(yaw.yaw)[:, None], command, out=self._command[1])
+        affine[: self._n_c] += self._command_map @ self._command.ravel()
         qp.rows.update(yaw_involved, affine[n:])
         if hold is not None:
             foothold, xy = hold

@@ -14,6 +14,7 @@ import numpy as np
 import proxsuite
 
 _SOLVED = proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
+_STATUS_NAMES = {s: s.name for s in proxsuite.proxqp.QPSolverOutput.__members__.values()}
 
 
 @dataclass(frozen=True)
@@ -155,7 +156,7 @@ class DenseQpSolver:
             x=x,
             z=results.z.copy(),
             solved=solved,
-            status=info.status.name,
+            status=_STATUS_NAMES[info.status],
             iterations=int(info.iter),
             solve_ms=solve_ms,
         )
