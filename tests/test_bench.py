@@ -7,7 +7,7 @@ import pytest
 from sim import bench
 from sim.__main__ import main as cli
 from sim.benchmark.cases import BASES, QUICK_HORIZONS, TABLES, Case
-from sim.benchmark.measure import Pool, measure, run_case_bounded
+from sim.benchmark.measure import Pool, measure, run_case
 from sim.benchmark.report import table_markdown
 from sim.benchmark.rows import build_rows
 from sim.errors import BadInput
@@ -244,7 +244,9 @@ def test_a_fall_is_reported_with_its_time():
 
 def test_a_run_over_its_time_limit_is_abandoned_and_reported():
     case = Case("scaling", "forward", "pulse", ("x", "y"), horizon=32)
-    assert run_case_bounded(case, timeout_s=0.01) is None
+    result = run_case(case, wall_limit_s=0.01)
+    assert result.end == "wall time limit" and len(result.plans) < 60
+    assert len(result.trajectory["t"]) == 100 * len(result.plans)
     pools = measure([case], repeats=2, timeout_s=0.01, progress=None)
     (row,) = build_rows(list(pools.values()))
     assert row["status"].startswith("timed out") and row["solve_ms_median"] is None

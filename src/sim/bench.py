@@ -25,7 +25,7 @@ from sim.errors import BadInput
 REPO_ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_PLOT_DIR = REPO_ROOT / "recordings" / "bench"
 TABLE_REPEATS = 20
-SCALING_REPEATS = 5
+SCALING_REPEATS = 10
 SCALING_BUDGET_S = 8.0  # wall time after which a scaling case is not repeated
 SCALING_TIMEOUT_S = 10.0  # a scaling run still going after this is abandoned
 QUICK_TIMEOUT_S = 3.0

@@ -31,13 +31,17 @@ def initial_footholds(schedule: SupportSchedule, stance_width_m: float) -> np.nd
     return footholds
 
 
-def simulate_lipm(scenario: Scenario, bases: Bases, basis_label: str = "") -> RunResult:
+def simulate_lipm(
+    scenario: Scenario, bases: Bases, basis_label: str = "", wall_limit_s: float | None = None
+) -> RunResult:
     """Run a scenario on the LIPM.
 
     Args:
         scenario: the command and the generator's parameters.
         bases: Φ for the x, y and yaw jerks.
         basis_label: name for the summary.
+        wall_limit_s: stop once the loop has run this long (wall time); the result then
+            ends ``"wall time limit"`` and covers the samples done [s].
     """
     config = scenario.config
     period = config.period_s
@@ -56,8 +60,12 @@ def simulate_lipm(scenario: Scenario, bases: Bases, basis_label: str = "") -> Ru
     log_yaw = np.empty((n_log, 3))
     log_zmp_ref = np.empty((n_log, 2))
     plans = []
+    end = "completed"
     start = time.perf_counter()
     for k in range(n_samples):
+        if wall_limit_s is not None and time.perf_counter() - start > wall_limit_s:
+            end, n_samples = "wall time limit", k
+            break
         velocity_ref = scenario.horizon_command(k, config.horizon)
         plan = generator.solve(k, com, yaw, footholds, velocity_ref)
         plans.append(plan)
@@ -71,13 +79,15 @@ def simulate_lipm(scenario: Scenario, bases: Bases, basis_label: str = "") -> Ru
         com = integrate(com, plan.com_jerk[0], [period])[0]
         yaw = integrate(yaw, plan.yaw.jerk[0], [period])[0]
     wall = time.perf_counter() - start
+    n_log = n_samples * per_sample
+    log_com, log_yaw, log_zmp_ref = log_com[:n_log], log_yaw[:n_log], log_zmp_ref[:n_log]
 
     t = np.arange(n_log) * LOG_PERIOD_S
     h = config.com_height_m
     com_pos = np.column_stack([log_com[:, 0, 0], log_com[:, 0, 1], np.full(n_log, h)])
     zmp = log_com[:, 0, :] - h / GRAVITY_M_S2 * log_com[:, 2, :]
     contact = np.array([schedule.in_contact(ti) for ti in t])
-    landed = schedule.land_times_s <= scenario.duration_s + 1e-9
+    landed = schedule.land_times_s <= n_samples * period + 1e-9
     footsteps = np.column_stack([schedule.land_times_s, footholds])[landed]
     trajectory = {
         "t": t,
@@ -96,7 +106,7 @@ def simulate_lipm(scenario: Scenario, bases: Bases, basis_label: str = "") -> Ru
         basis=basis_label,
         model="lipm",
         fell=False,
-        end="completed",
+        end=end,
         sim_time_s=n_samples * period,
         wall_time_s=wall,
         trajectory=trajectory,

@@ -14,7 +14,6 @@ started as the generator would, to time the orientation controller as a QP.
 """
 
 import dataclasses
-import multiprocessing
 import sys
 import time
 from collections.abc import Callable
@@ -109,7 +108,7 @@ class Pool:
 
 @dataclass
 class RunStats:
-    """The per-solve costs of one run (picklable: it crosses a process boundary)."""
+    """The per-solve costs of one run."""
 
     PER_SOLVE = (
         "solve_ms",
@@ -164,30 +163,6 @@ def run_stats(case: Case, result: RunResult) -> RunStats:
     return stats
 
 
-def _child(case: Case, conn) -> None:
-    conn.send(run_stats(case, run_case(case)))
-    conn.close()
-
-
-def run_case_bounded(case: Case, timeout_s: float) -> RunStats | None:
-    """One run in a child process; None if it did not finish within ``timeout_s``.
-
-    A long horizon with a basis that makes the QPs fail can take minutes per run
-    (every solve runs to proxsuite's iteration cap); the child is then terminated.
-    """
-    context = multiprocessing.get_context("fork")
-    receive, send = context.Pipe(duplex=False)
-    child = context.Process(target=_child, args=(case, send), daemon=True)
-    child.start()
-    send.close()
-    stats = receive.recv() if receive.poll(timeout_s) else None
-    if stats is None:
-        child.terminate()
-    child.join()
-    receive.close()
-    return stats
-
-
 @cache
 def scenario_for(name: str, horizon: int, duration_s: float | None = None) -> Scenario:
     """The named scenario at N_p = ``horizon``, shortened to ``duration_s`` if given."""
@@ -197,15 +172,19 @@ def scenario_for(name: str, horizon: int, duration_s: float | None = None) -> Sc
     return scenario
 
 
-def run_case(case: Case) -> RunResult:
-    """One closed-loop run of a case: the LIPM, or Talos in MuJoCo (default stabiliser)."""
+def run_case(case: Case, wall_limit_s: float | None = None) -> RunResult:
+    """One closed-loop run of a case: the LIPM, or Talos in MuJoCo (default stabiliser).
+
+    ``wall_limit_s`` (LIPM only) stops the run after that much wall time; it then ends
+    ``"wall time limit"``.
+    """
     scenario = scenario_for(case.scenario, case.horizon, case.duration_s)
     bases = case.choice().build(case.horizon)
     if case.model == "full":
         from sim.robot_loop import simulate_full  # MuJoCo and the robot model: only here
 
         return simulate_full(scenario, bases, case.family)
-    return simulate_lipm(scenario, bases, case.family)
+    return simulate_lipm(scenario, bases, case.family, wall_limit_s)
 
 
 def _groups(cases: list[Case]) -> list[list[Case]]:
@@ -236,9 +215,12 @@ def measure(
         budget_s: a case is not repeated once its runs took this much wall time in all
             (a long horizon with a failing basis can take tens of seconds per run); its
             row reports how many repeats it got.
-        keep_trajectories: keep each case's first run for the plots (in-process runs only).
-        timeout_s: run each case in a child process and give up on a run after this long;
-            the case is not run again and its row says it timed out.
+        keep_trajectories: keep each case's first run for the plots.
+        timeout_s: give up on a LIPM run after this long (wall time); the case is not
+            run again and its row says it timed out. (Runs used to go to a child process
+            that could be killed, but a child's run was its process's first, and a
+            process's first run is slower: median cycle 0.22-0.26 ms against 0.14-0.16
+            ms for its later runs, pulse at N_p = 16.)
         progress: called with one line per run.
         total_budget_s: no repeat is started that would end after this much wall time in
             all, judged by the longest repeat so far (every case then has the same
@@ -276,19 +258,15 @@ def measure(
                     continue
                 if progress:
                     progress(line)
-                if timeout_s is None:
-                    result = run_case(case)
-                    result.trajectory.pop("link_poses", None)  # the 3D view's; large
-                    pool.add(run_stats(case, result), result if keep_trajectories else None)
-                    continue
-                stats = run_case_bounded(case, timeout_s)
-                if stats is None:
+                result = run_case(case, timeout_s)
+                if result.end == "wall time limit":
                     pool.timed_out = True
-                    pool.wall_s.append(timeout_s)
+                    pool.wall_s.append(result.wall_time_s)
                     if progress:
                         progress(f"{line}: timed out after {timeout_s:g} s")
-                else:
-                    pool.add(stats)
+                    continue
+                result.trajectory.pop("link_poses", None)  # the 3D view's; large
+                pool.add(run_stats(case, result), result if keep_trajectories else None)
         longest = max(longest, time.perf_counter() - start - elapsed)
     return pools
 
