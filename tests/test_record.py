@@ -31,8 +31,9 @@ def lipm_run(tmp_path_factory):
     return result, path, read_recording(path)
 
 
-def test_recording_passes_rerun_verify(lipm_run):
-    _, path, _ = lipm_run
+@pytest.mark.parametrize("run", ["lipm_run", "full_run"])
+def test_recording_passes_rerun_verify(run, request):
+    _, path, _ = request.getfixturevalue(run)
     if not RERUN.is_file():
         pytest.skip("no rerun executable beside the interpreter")
     done = subprocess.run(
@@ -277,6 +278,36 @@ def test_full_run_draws_the_skeleton_every_scene_tick(full_run):
     assert len(skeleton.chains(traj["link_names"])) == 6  # 2 legs, 2 arms, torso, head
     for entity in (p.BASE, p.SOLES["left"], p.ZMP_MARGIN, p.DCM_ERROR, p.COM_TRAIL):
         assert "/" + entity in contents.entity_paths, entity
+
+
+def test_full_run_logs_each_links_mesh_once_under_the_link(full_run):
+    """One static Mesh3D per link with a mesh, under the link's moving transform."""
+    from rerun.chunk import RrdReader
+
+    result, path, contents = full_run
+    mesh_entities = {
+        f"/{scene.link_entity(name)}/{p.LINK_MESH}": mesh
+        for name, mesh in result.link_meshes.items()
+    }
+    assert len(mesh_entities) == 33
+    assert set(mesh_entities) <= set(contents.entity_paths)
+    assert not set(mesh_entities) & set(contents.rows)  # static: no rows on any timeline
+    reader = RrdReader(path)
+    logged = {
+        chunk.entity_path: chunk.to_record_batch()
+        for chunk in reader.stream(store=reader.recordings()[0])
+        if chunk.entity_path in mesh_entities
+    }
+    assert set(logged) == set(mesh_entities)
+    for entity, batch in logged.items():
+        mesh = mesh_entities[entity]
+        assert batch.num_rows == 1
+        xyz = batch.column("Mesh3D:vertex_positions")[0].values.flatten().to_numpy()
+        np.testing.assert_array_equal(xyz.reshape(-1, 3), mesh.vertices.astype(np.float32))
+        assert len(batch.column("Mesh3D:triangle_indices")[0]) == len(mesh.triangles)
+        assert len(batch.column("Mesh3D:vertex_normals")[0]) == len(mesh.vertices)
+        link = entity.rsplit("/", 1)[0]
+        assert contents.rows[link] == len(scene.decimated(result.trajectory, 0.01)["t"])
 
 
 def pa_lengths(column):

@@ -34,6 +34,8 @@ class RunResult:
         bases: the bases used.
         ik_tick_us: per-tick IK times (full model only) [µs].
         extra: more summary keys from the model (e.g. standing tilt).
+        link_meshes: per ``link_names`` body, its visual mesh in the body frame
+            (:class:`sim.recording.meshes.BodyMesh`), for the recording only; none on the LIPM.
     """
 
     scenario: object
@@ -49,6 +51,7 @@ class RunResult:
     bases: object = None
     ik_tick_us: np.ndarray | None = None
     extra: dict = field(default_factory=dict)
+    link_meshes: dict | None = None
 
 
 def heading_velocity(trajectory: dict[str, np.ndarray]) -> np.ndarray:

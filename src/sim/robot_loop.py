@@ -16,6 +16,7 @@ from sim.mpc.plan import Bases
 from sim.mpc.steps import LEFT, RIGHT, SupportSchedule
 from sim.perturbations import SensorChannel, perturb_model
 from sim.physics import Physics
+from sim.recording.meshes import body_meshes
 from sim.results import RunResult
 from sim.robot import load_robot
 from sim.scenario import Scenario
@@ -144,6 +145,7 @@ def simulate_full(
         bases=bases,
         ik_tick_us=ik_us[:n_logged],
         extra=extra,
+        link_meshes=body_meshes(physics.model),
     )
 
 

@@ -266,6 +266,7 @@ def measure(
                         progress(f"{line}: timed out after {timeout_s:g} s")
                     continue
                 result.trajectory.pop("link_poses", None)  # the 3D view's; large
+                result.link_meshes = None
                 pool.add(run_stats(case, result), result if keep_trajectories else None)
         longest = max(longest, time.perf_counter() - start - elapsed)
     return pools

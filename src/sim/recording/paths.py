@@ -30,7 +30,8 @@ PLAN_ZMP = "world/plan/zmp"
 ROBOT = "world/robot"
 BASE = "world/robot/base"
 SOLES = {"left": "world/robot/left_sole", "right": "world/robot/right_sole"}
-LINKS = "world/robot/links"
+LINKS = "world/robot/links"  # LINKS/<body>: Transform3D of each link, every scene tick
+LINK_MESH = "mesh"  # LINKS/<body>/mesh: its visual Mesh3D in the body frame, static
 SKELETON = "world/robot/skeleton"  # LineStrips3D: one strip per kinematic chain
 
 # time series; an entity holds the series plotted together, one column each

@@ -2,8 +2,9 @@
 
 CoM and ZMP (measured and reference, each with a trail of its last TRAIL_S), the support
 polygon, the landed footsteps, each MPC solve's planned footholds and CoM/ZMP, the floor,
-and the robot (skeleton, base, soles, links) when the trajectory has it. The moving
-drawings are logged at SCENE_PERIOD_S.
+and the robot (skeleton, base, soles, link frames and their visual meshes) when the run
+has it. The moving drawings are logged at SCENE_PERIOD_S; the meshes once, static, under
+the link entities whose transforms move them.
 
 Every function logs whole columns with ``send_columns``: one call per entity, never one
 per tick. Styles (colours, radii) are logged once, static.
@@ -62,6 +63,7 @@ def log_scene(rec: rr.RecordingStream, result: RunResult) -> None:
     _log_footsteps(rec, result)
     _log_plans(rec, result)
     _log_robot(rec, traj, sim)
+    _log_link_meshes(rec, traj, result.link_meshes)
 
 
 def decimated(traj: dict, period_s: float) -> dict:
@@ -306,7 +308,7 @@ def _log_links(rec, traj: dict, sim) -> None:
     if names is None or len(names) != poses.shape[1]:
         names = [f"link_{i}" for i in range(poses.shape[1])]
     for i, name in enumerate(names):
-        entity = f"{p.LINKS}/{rr.escape_entity_path_part(str(name))}"
+        entity = link_entity(name)
         if poses.shape[2] == 7:
             rec.log(entity, rr.TransformAxes3D(LINK_AXIS_M), static=True)
             columns = rr.Transform3D.columns(
@@ -315,3 +317,32 @@ def _log_links(rec, traj: dict, sim) -> None:
         else:
             columns = rr.Points3D.columns(positions=poses[:, i, :])
         rec.send_columns(entity, indexes=[sim], columns=columns)
+
+
+def link_entity(name: str) -> str:
+    """The entity of the link (MuJoCo body) ``name``."""
+    return f"{p.LINKS}/{rr.escape_entity_path_part(str(name))}"
+
+
+def _log_link_meshes(rec, traj: dict, meshes: dict | None) -> None:
+    """Each link's visual mesh, static, in its frame: the link's transforms move it.
+
+    Only links with a logged pose (``link_poses`` of 7 columns) get their mesh.
+    """
+    poses, names = traj.get("link_poses"), traj.get("link_names")
+    if not meshes or poses is None or names is None or poses.ndim != 3 or poses.shape[2] != 7:
+        return
+    for name in (str(n) for n in names):
+        mesh = meshes.get(name)
+        if mesh is None:
+            continue
+        rec.log(
+            f"{link_entity(name)}/{p.LINK_MESH}",
+            rr.Mesh3D(
+                vertex_positions=mesh.vertices.astype(np.float32),
+                triangle_indices=mesh.triangles,
+                vertex_normals=mesh.normals,
+                vertex_colors=mesh.colors,
+            ),
+            static=True,
+        )
