@@ -11,6 +11,7 @@ from sim.benchmark.measure import Pool, measure, run_case
 from sim.benchmark.report import table_markdown
 from sim.benchmark.rows import build_rows
 from sim.errors import BadInput
+from sim.lipm_loop import WALL_LIMIT_END
 
 DESIGN_KEYS = {
     "scenario",
@@ -245,7 +246,7 @@ def test_a_fall_is_reported_with_its_time():
 def test_a_run_over_its_time_limit_is_abandoned_and_reported():
     case = Case("scaling", "forward", "pulse", ("x", "y"), horizon=32)
     result = run_case(case, wall_limit_s=0.01)
-    assert result.end == "wall time limit" and len(result.plans) < 60
+    assert result.end == WALL_LIMIT_END and len(result.plans) < 60
     assert len(result.trajectory["t"]) == 100 * len(result.plans)
     pools = measure([case], repeats=2, timeout_s=0.01, progress=None)
     (row,) = build_rows(list(pools.values()))

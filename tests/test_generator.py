@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from sim import scenario as scenarios
+from sim.errors import BadInput
 from sim.lipm_loop import simulate_lipm
 from sim.mpc.basis import laguerre, pulse
 from sim.mpc.basis_choice import BasisChoice
@@ -208,6 +209,35 @@ def test_a_held_swing_foothold_is_planned_where_held_or_at_the_nearest_hull_poin
     hull = scenario.config.hull
     assert too_far.footholds[4, 0] == pytest.approx(stance[0] + hull.forward_max_m, abs=1e-5)
     assert too_far.footholds[4, 1] == pytest.approx(stance[1] - 0.2, abs=1e-5)
+
+
+def test_footholds_in_any_memory_order_plan_the_same_and_a_bad_shape_is_refused():
+    scenario = scenarios.load("turn")
+    bases = BasisChoice("laguerre").build(16)
+    walk = simulate_lipm(scenario, bases)
+    k = 29
+    before = walk.plans[k - 1]
+    command = scenario.horizon_command(k, scenario.config.horizon)
+    plans = []
+    for footholds in (before.footholds, np.asfortranarray(before.footholds)):
+        generator = PatternGenerator(scenario.config, bases, walk.schedule)
+        plans.append(generator.solve(k, before.com[0], np.zeros(3), footholds, command))
+    c_order, f_order = plans
+    assert np.array_equal(c_order.footholds, f_order.footholds)
+    assert not np.array_equal(c_order.footholds[4], before.footholds[4])  # it was planned
+    with pytest.raises(BadInput, match="n_footholds, 3"):
+        generator.solve(k, before.com[0], np.zeros(3), before.footholds[:, :2], command)
+
+
+def test_a_foothold_whose_stance_foot_is_still_free_cannot_be_held():
+    scenario = scenarios.load("forward")
+    walk = simulate_lipm(scenario, BasisChoice("pulse").build(16))
+    k = 29  # foothold 4 swings; foothold 5 steps from it, so 5's stance is free
+    before = walk.plans[k - 1]
+    generator = PatternGenerator(scenario.config, BasisChoice("pulse").build(16), walk.schedule)
+    command = scenario.horizon_command(k, scenario.config.horizon)
+    with pytest.raises(ValueError, match="stance foot is not fixed"):
+        generator.solve(k, before.com[0], np.zeros(3), before.footholds, command, hold=(5, (1, 0)))
 
 
 def test_cost_orthonormal_coordinates_plan_the_same_in_fewer_iterations():

@@ -17,6 +17,8 @@ from sim.results import RunResult
 from sim.scenario import Scenario
 
 LOG_PERIOD_S = 0.001
+#: ``RunResult.end`` of a run stopped by ``simulate_lipm``'s ``wall_limit_s``
+WALL_LIMIT_END = "wall time limit"
 
 
 def initial_footholds(schedule: SupportSchedule, stance_width_m: float) -> np.ndarray:
@@ -40,8 +42,9 @@ def simulate_lipm(
         scenario: the command and the generator's parameters.
         bases: Φ for the x, y and yaw jerks.
         basis_label: name for the summary.
-        wall_limit_s: stop once the loop has run this long (wall time); the result then
-            ends ``"wall time limit"`` and covers the samples done [s].
+        wall_limit_s: stop once the loop has run this long (wall time, checked between
+            solves); the result then ends :data:`WALL_LIMIT_END` and covers the samples
+            done [s].
     """
     config = scenario.config
     period = config.period_s
@@ -64,7 +67,7 @@ def simulate_lipm(
     start = time.perf_counter()
     for k in range(n_samples):
         if wall_limit_s is not None and time.perf_counter() - start > wall_limit_s:
-            end, n_samples = "wall time limit", k
+            end, n_samples = WALL_LIMIT_END, k
             break
         velocity_ref = scenario.horizon_command(k, config.horizon)
         plan = generator.solve(k, com, yaw, footholds, velocity_ref)

@@ -24,7 +24,7 @@ import numpy as np
 
 from sim import scenario as scenarios
 from sim.benchmark.cases import Case
-from sim.lipm_loop import initial_footholds, simulate_lipm
+from sim.lipm_loop import WALL_LIMIT_END, initial_footholds, simulate_lipm
 from sim.mpc.lipm import Lipm, integrate
 from sim.mpc.orientation import OrientationQp
 from sim.mpc.qp import DenseQpSolver
@@ -175,8 +175,8 @@ def scenario_for(name: str, horizon: int, duration_s: float | None = None) -> Sc
 def run_case(case: Case, wall_limit_s: float | None = None) -> RunResult:
     """One closed-loop run of a case: the LIPM, or Talos in MuJoCo (default stabiliser).
 
-    ``wall_limit_s`` (LIPM only) stops the run after that much wall time; it then ends
-    ``"wall time limit"``.
+    ``wall_limit_s`` (LIPM only) stops the run between solves once it has taken that much
+    wall time; it then ends ``WALL_LIMIT_END``.
     """
     scenario = scenario_for(case.scenario, case.horizon, case.duration_s)
     bases = case.choice().build(case.horizon)
@@ -216,11 +216,9 @@ def measure(
             (a long horizon with a failing basis can take tens of seconds per run); its
             row reports how many repeats it got.
         keep_trajectories: keep each case's first run for the plots.
-        timeout_s: give up on a LIPM run after this long (wall time); the case is not
-            run again and its row says it timed out. (Runs used to go to a child process
-            that could be killed, but a child's run was its process's first, and a
-            process's first run is slower: median cycle 0.22-0.26 ms against 0.14-0.16
-            ms for its later runs, pulse at N_p = 16.)
+        timeout_s: give up on a LIPM run after this long (wall time, checked between
+            solves: one slow solve is not cut short); the case is not run again and its
+            row says it timed out.
         progress: called with one line per run.
         total_budget_s: no repeat is started that would end after this much wall time in
             all, judged by the longest repeat so far (every case then has the same
@@ -259,7 +257,7 @@ def measure(
                 if progress:
                     progress(line)
                 result = run_case(case, timeout_s)
-                if result.end == "wall time limit":
+                if result.end == WALL_LIMIT_END:
                     pool.timed_out = True
                     pool.wall_s.append(result.wall_time_s)
                     if progress:

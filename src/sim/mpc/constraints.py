@@ -4,8 +4,8 @@ The CoP stays in the support polygon; footholds stay inside the kinematic hull o
 stance foot.
 
 Both are rotated by yaws that the orientation QP fixed beforehand, which is what keeps
-them linear (section 3.4.1). Each builder returns double-sided rows ``l <= C z <= u``
-over the position QP's variables z = [c_x, c_y, F_x, F_y].
+them linear (section 3.4.1). Together they are double-sided rows ``l <= C z <= u`` over
+the position QP's variables z = [c_x, c_y, F_x, F_y].
 
 Both kinds of row have one form. Row r holds
 
@@ -285,10 +285,9 @@ class RotatedRows:
             np.sin(angle, out=self._sin)
             np.multiply(self._cos[:, None], self._x, out=self.c)
             self.c += np.multiply(self._sin[:, None], self._y, out=self._scratch)
-        n_rows = self.n_rows
-        offset = self._cos * offsets[:n_rows]
+        n_rows, offset = self.n_rows, self._offset
+        np.multiply(self._cos, offsets[:n_rows], out=offset)
         offset += self._sin * offsets[n_rows:]
-        self._offset = offset
         np.subtract(self._lo, offset, out=self.lower)
         np.subtract(self._hi, offset, out=self.upper)
 
@@ -296,7 +295,8 @@ class RotatedRows:
         """Turn the foot rows ``row`` (along) and ``row + 1`` (across) into equalities.
 
         Call after ``update``. The foothold is held at ``R(θ_p)ᵀ (target - p)``, clipped
-        to its hull, in the frame of its fixed stance foot p.
+        to its hull, in the frame of its stance foot p, which the caller must have checked
+        is fixed (a free p would move with the held foothold).
         """
         c, s = self._cos[row], self._sin[row]
         dx, dy = np.asarray(target_xy, dtype=float) - np.asarray(predecessor_xy, dtype=float)

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sim.errors import BadInput
 from sim.mpc.basis import shift_operator
 from sim.mpc.config import GeneratorConfig, MpcWeights, mean_window_samples
 from sim.mpc.constraints import RotatedRows, StateColumns, cop_rows, foot_rows
@@ -41,7 +42,7 @@ from sim.mpc.steps import HorizonLayout, SupportSchedule
 class _HorizonQp:
     """The position QP at one layout, condensed: everything but the state's share.
 
-    ``affine[β] @ known`` gives [g; the rows' offsets] but the command's share of g,
+    ``affine[β] @ known`` gives [g; the rows' offsets] except the command's share of g,
     with known = [com.ravel(), fixed footholds xy (row-major)]: a small map, as the
     command's share is the same at every layout (``PatternGenerator._command_gradient``).
 
@@ -50,6 +51,7 @@ class _HorizonQp:
     """
 
     layout: HorizonLayout
+    n_variables: int  # n_x + n_y + 2 free footholds
     hessian: dict[float, np.ndarray]  # per CoP weight β
     affine: dict[float, np.ndarray]  # [K; offset map] per β
     known: np.ndarray
@@ -205,6 +207,8 @@ class PatternGenerator:
                 have landed (a swing foot's target).
         """
         start = time.perf_counter()
+        if footholds.ndim != 2 or footholds.shape[1] != 3:
+            raise BadInput(f"footholds must be (n_footholds, 3) x, y, yaw; got {footholds.shape}")
         if self._previous is not None and self._previous.k == k:
             self._previous, self._previous_x = self._replaced
         self._replaced = (self._previous, self._previous_x)
@@ -259,6 +263,7 @@ class PatternGenerator:
         fixed = layout.footholds[~layout.free]
         return _HorizonQp(
             layout=layout,
+            n_variables=self._n_c + 2 * len(layout.free_positions),
             hessian=hessian,
             affine=affine,
             known=np.zeros(columns.n),
@@ -337,14 +342,14 @@ class PatternGenerator:
         known = qp.known
         known[:6] = com.ravel()
         known[6:] = footholds.take(qp.fixed_xy)
-        affine = qp.affine[beta] @ known
-        n = affine.shape[0] - 2 * qp.rows.n_rows
+        g_and_offsets = qp.affine[beta] @ known
+        n = qp.n_variables
         # the heading-frame command, to be rotated into the world by the planned waist yaw
         command = velocity_ref[:, :2]
         np.multiply(np.cos(yaw.yaw)[:, None], command, out=self._command[0])
         np.multiply(np.sin(yaw.yaw)[:, None], command, out=self._command[1])
-        affine[: self._n_c] += self._command_map @ self._command.ravel()
-        qp.rows.update(yaw_involved, affine[n:])
+        g_and_offsets[: self._n_c] += self._command_map @ self._command.ravel()
+        qp.rows.update(yaw_involved, g_and_offsets[n:])
         if hold is not None:
             foothold, xy = hold
             j = np.flatnonzero(qp.free == foothold)
@@ -354,7 +359,7 @@ class PatternGenerator:
                 if stance in qp.free:
                     raise ValueError(f"foothold {foothold}'s stance foot is not fixed yet")
                 qp.rows.hold(qp.n_cop_rows + 2 * j, footholds[stance, :2], xy)
-        return qp.hessian[beta], affine[:n]
+        return qp.hessian[beta], g_and_offsets[:n]
 
     def _warm_start(self, k: int):
         """The previous coefficients shifted by one sample, if the last solve was k - 1."""
@@ -376,7 +381,7 @@ class PatternGenerator:
         jerk = trajectory[:n_p]
         states = trajectory[n_p : 4 * n_p].reshape(n_p, 3, 2)
         zmp = trajectory[4 * n_p :]
-        planned = np.array(footholds, dtype=float)  # a C-contiguous copy: ravel is a view
+        planned = np.array(footholds, dtype=float, order="C")  # so that ravel is a view
         planned.ravel()[qp.free_xy] = x[n_c:]
         planned.ravel()[qp.involved_yaw] = yaw_involved
         cycle_ms = (time.perf_counter() - start) * 1e3

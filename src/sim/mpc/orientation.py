@@ -103,12 +103,11 @@ class OrientationQp:
         # it plans, as one map from [x̂; ω_ref]: rows [c; θ; θ̇; jerk]
         to_gradient = rate_weight * self._pv_phi.T @ np.hstack([s_v, -np.eye(n_p)])
         coefficients = -np.linalg.solve(self._h, to_gradient)
-        state = np.hstack([np.eye(3), np.zeros((3, n_p))])
         #: [c; θ; θ̇; jerk] per unit change of c
         self._per_coefficient = np.vstack([np.eye(n), self._pp_phi, self._pv_phi, phi])
         self._response = self._per_coefficient @ coefficients
-        self._response[n : n + n_p] += s_p @ state
-        self._response[n + n_p : n + 2 * n_p] += s_v @ state
+        self._response[n : n + n_p, :3] += s_p  # the state's own share of θ and θ̇
+        self._response[n + n_p : n + 2 * n_p, :3] += s_v
 
     def limits(self, layout: HorizonLayout) -> YawLimits:
         """Condense the limit rows of a layout (once per layout)."""
@@ -162,7 +161,7 @@ class OrientationQp:
         if limits.rows.shape[0]:
             yaws = np.concatenate((plan[n : n + n_p], foothold_yaw))
             step = yaws[limits.land] - yaws[limits.pred]
-            if np.abs(step).max() > self.max_step_yaw_rad:
+            if not (np.abs(step) <= self.max_step_yaw_rad).all():  # NaN fails too
                 result = self.solver.solve(
                     *self.problem(state, rate_ref, limits, foothold_yaw), warm_start
                 )

@@ -122,8 +122,8 @@ class DenseQpSolver:
     ) -> QpResult:
         """Solve one QP; never raises on an infeasible or failed problem.
 
-        The arrays are handed to proxsuite as they are: C-contiguous float64 ones are read
-        in place, others copied by its bindings.
+        The arrays are handed to proxsuite as they are; its bindings copy what they need
+        (its dense matrices are column-major).
 
         Args:
             h: Hessian H (n x n).

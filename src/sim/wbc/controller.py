@@ -140,7 +140,9 @@ class WalkingController:
             )
             self.step_adjustments += 1
         self.plans.append(plan)
-        self.footholds = plan.footholds
+        # a copy: landings correct it in place (_correct_landed_footholds), and the plan
+        # keeps what was planned
+        self.footholds = plan.footholds.copy()
         self.interpolator.on_plan(k * period, plan, self.com_state, self.yaw_state)
         self.com_state = integrate(self.com_state, plan.com_jerk[0], [period])[0]
         self.yaw_state = integrate(self.yaw_state, plan.yaw.jerk[0], [period])[0]

@@ -1,0 +1,116 @@
+"""CoP (eq. 10) and foot-hull (eq. 11) rows: the rotated form against R(θ)ᵀ written out."""
+
+import numpy as np
+import pytest
+
+from sim.mpc.constraints import (
+    FootHull,
+    RotatedRows,
+    StateColumns,
+    SupportPolygon,
+    cop_rows,
+    foot_rows,
+)
+from sim.mpc.steps import GaitTiming, SupportSchedule
+
+N_X, N_Y = 5, 4
+
+
+def rotation(yaw):
+    return np.array([[np.cos(yaw), -np.sin(yaw)], [np.sin(yaw), np.cos(yaw)]])
+
+
+def rows_of(k: int):
+    """The rows of layout k of a 6-step walk, with random CoP maps; and their inputs."""
+    rng = np.random.default_rng(k)
+    schedule = SupportSchedule(GaitTiming(), n_steps=6, period_s=0.1, horizon=16)
+    layout = schedule.layout(k)
+    n_fixed = len(layout.fixed_positions)
+    columns = StateColumns(n=6 + 2 * n_fixed, fixed_start=6)
+    weights = layout.weights
+    cop_x, cop_y = rng.normal(size=(16, N_X)), rng.normal(size=(16, N_Y))
+    cop_state = rng.normal(size=(16, 3))
+    cop = cop_rows(weights, layout.free, cop_x, cop_y, cop_state, SupportPolygon(), columns)
+    last = schedule.n_footholds - 1
+    feet = foot_rows(layout, schedule.sides, N_X + N_Y, FootHull(), last, columns)
+    return layout, RotatedRows([cop, feet]), (cop_x, cop_y, cop_state), (cop, feet)
+
+
+def values(rows: RotatedRows, blocks, z):
+    """C z + offset of every row (lo <= value <= hi)."""
+    lo = np.concatenate([b.lower for b in blocks])
+    return rows.c @ z + (lo - rows.lower)
+
+
+@pytest.mark.parametrize("k", [0, 7, 10, 12])
+def test_rows_are_the_local_frame_cop_and_step_for_any_yaws(k):
+    layout, rows, (cop_x, cop_y, cop_state), blocks = rows_of(k)
+    rng = np.random.default_rng(100 + k)
+    m = len(layout.free_positions)
+    assert m, "the layout must have free footholds"
+    com = rng.normal(size=(3, 2))
+    feet = rng.normal(size=(len(layout.footholds), 2))  # involved footholds' xy
+    coefficients = rng.normal(size=N_X + N_Y)
+    free, fixed = layout.free, ~layout.free
+    z = np.concatenate([coefficients, feet[free, 0], feet[free, 1]])
+    known = np.concatenate([com.ravel(), feet[fixed].ravel()])
+    for yaw in (np.zeros(len(layout.footholds)), rng.uniform(-1, 1, len(layout.footholds))):
+        rows.update(yaw, rows.offset_map @ known)
+        got = values(rows, blocks, z)
+        # eq. (10): the CoP in the frame of the box it stands on
+        cop = np.column_stack(
+            [cop_state @ com[:, 0] + cop_x @ coefficients[:N_X],
+             cop_state @ com[:, 1] + cop_y @ coefficients[N_X:]]
+        )  # fmt: skip
+        centre = layout.weights @ feet
+        box_yaw = layout.weights @ yaw
+        local = np.array([rotation(a).T @ d for a, d in zip(box_yaw, cop - centre, strict=True)])
+        n = len(box_yaw)
+        assert np.allclose(got[:n], local[:, 0]) and np.allclose(got[n : 2 * n], local[:, 1])
+        # eq. (11): each free foothold in the frame of its stance foot
+        position = {int(i): c for c, i in enumerate(layout.footholds)}
+        for j, c in enumerate(layout.free_positions):
+            p = position[int(layout.predecessor[c])]
+            step = rotation(yaw[p]).T @ (feet[c] - feet[p])
+            assert np.allclose(got[2 * n + 2 * j : 2 * n + 2 * j + 2], step)
+
+
+def test_rows_start_rotated_for_zero_yaw_and_come_back_to_it():
+    layout, rows, _, blocks = rows_of(10)
+    at_start = rows.c.copy()
+    assert np.array_equal(at_start, np.vstack([b.x for b in blocks]))
+    zeros = np.zeros(len(layout.footholds))
+    offsets = np.zeros(rows.offset_map.shape[0])
+    rows.update(np.full(len(layout.footholds), 0.3), offsets)
+    assert not np.allclose(rows.c, at_start)
+    rows.update(zeros, offsets)
+    assert np.allclose(rows.c, at_start, atol=1e-15)
+
+
+def test_a_held_foothold_is_pinned_in_its_stance_frame_and_clipped_to_the_hull():
+    layout, rows, _, blocks = rows_of(10)
+    position = {int(i): c for c, i in enumerate(layout.footholds)}
+    j, c = next(
+        (j, c)
+        for j, c in enumerate(layout.free_positions)
+        if not layout.free[position[int(layout.predecessor[c])]]
+    )
+    p = position[int(layout.predecessor[c])]
+    yaw = np.full(len(layout.footholds), 0.4)
+    stance = np.array([0.3, -0.1])
+    known = np.zeros(rows.offset_map.shape[1])
+    fixed_j = int(np.flatnonzero(np.flatnonzero(~layout.free) == p)[0])
+    known[6 + 2 * fixed_j : 8 + 2 * fixed_j] = stance
+    rows.update(yaw, rows.offset_map @ known)
+    n_cop = blocks[0].x.shape[0]
+    r = slice(n_cop + 2 * j, n_cop + 2 * j + 2)
+    lateral = 0.25 if blocks[1].lower[2 * j + 1] > 0 else -0.25  # a left or a right foot
+    m = len(layout.free_positions)
+    for local, held in (((0.1, lateral), (0.1, lateral)), ((0.9, lateral), (0.22, lateral))):
+        rows.update(yaw, rows.offset_map @ known)
+        rows.hold(n_cop + 2 * j, stance, stance + rotation(0.4) @ local)
+        assert np.array_equal(rows.lower[r], rows.upper[r])
+        # the foothold where it is held (0.9 m forward is beyond the hull: 0.22 m) meets them
+        z = np.zeros(rows.c.shape[1])
+        z[N_X + N_Y + j], z[N_X + N_Y + m + j] = stance + rotation(0.4) @ held
+        assert np.allclose(rows.c[r] @ z, rows.lower[r])
