@@ -229,6 +229,29 @@ def test_footholds_in_any_memory_order_plan_the_same_and_a_bad_shape_is_refused(
         generator.solve(k, before.com[0], np.zeros(3), before.footholds[:, :2], command)
 
 
+def test_a_command_past_the_last_landing_is_not_followed():
+    scenario = scenarios.load("forward")
+    bases = BasisChoice("pulse").build(16)
+    walk = simulate_lipm(scenario, bases)
+    last_landing = walk.schedule.end_of_walking_s
+    k = 38  # the horizon reaches past the last landing (4.7 s)
+    assert (k + scenario.config.horizon) * scenario.config.period_s > last_landing + 0.5
+    before = walk.plans[k - 1]
+    held = scenario.horizon_command(k, scenario.config.horizon)
+    assert held[:, 0].min() > 0.1  # the command is still on, held over the horizon
+    stopped = held.copy()
+    times = (k + 1 + np.arange(len(held))) * scenario.config.period_s
+    stopped[times > last_landing + 1e-9] = 0.0
+    plans = []
+    for command in (held, stopped):
+        generator = PatternGenerator(scenario.config, bases, walk.schedule)
+        plans.append(generator.solve(k, before.com[0], np.zeros(3), before.footholds, command))
+    assert np.array_equal(plans[0].com_jerk, plans[1].com_jerk)
+    # and the last step before the stop is not much faster than the command
+    x = walk.trajectory["com"][:, 0]
+    assert (x[3999] - x[3200]) / 0.8 < 1.09 * 0.2
+
+
 def test_a_foothold_whose_stance_foot_is_still_free_cannot_be_held():
     scenario = scenarios.load("forward")
     walk = simulate_lipm(scenario, BasisChoice("pulse").build(16))

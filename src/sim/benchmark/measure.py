@@ -25,6 +25,7 @@ import numpy as np
 from sim import scenario as scenarios
 from sim.benchmark.cases import Case
 from sim.lipm_loop import WALL_LIMIT_END, initial_footholds, simulate_lipm
+from sim.mpc.generator import followed_command
 from sim.mpc.lipm import Lipm, integrate
 from sim.mpc.orientation import OrientationQp
 from sim.mpc.qp import DenseQpSolver
@@ -304,7 +305,8 @@ def resolve_yaw_qps(result: RunResult) -> tuple[list[float], list[int], list[boo
     gap = 0.0
     previous = None
     for k, plan in enumerate(result.plans):
-        rate_ref = scenario.horizon_command(k, horizon)[:, 2]
+        command = scenario.horizon_command(k, horizon)
+        rate_ref = followed_command(command, result.schedule.first_standing_sample(k))[:, 2]
         limits = qp.limits(result.schedule.layout(k))
         h, g, c, lower, upper = qp.problem(state, rate_ref, limits, footholds[:, 2])
         x0 = None if previous is None else basis.shift @ previous

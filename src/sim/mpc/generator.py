@@ -63,6 +63,24 @@ class _HorizonQp:
     fixed_xy: np.ndarray  # index of the fixed involved footholds' x, y (row-major)
     free_xy: np.ndarray  # index of the free footholds' x's, then their y's (as in z)
     involved_yaw: np.ndarray  # index of the involved footholds' yaws
+    # the first horizon sample after the last landing. The command is held over the
+    # horizon (a joystick's), but the schedule stands from there; followed there, the
+    # horizon-mean velocity term asked for the lost speed earlier, and the last step
+    # before a stop was 11 % fast (forward, LIPM: +4.9 % over the steady window; +3.7 %
+    # with a zero command there; zero from the last step's lift instead: -4.3 %)
+    stand_from: int
+
+
+def followed_command(velocity_ref: np.ndarray, stand_from: int) -> np.ndarray:
+    """The command the generator follows: ``velocity_ref``, zero from sample ``stand_from``.
+
+    ``stand_from`` is ``SupportSchedule.first_standing_sample(k)``. A copy only when a
+    non-zero command is cut.
+    """
+    if stand_from < len(velocity_ref) and velocity_ref[stand_from:].any():
+        velocity_ref = velocity_ref.copy()
+        velocity_ref[stand_from:] = 0.0
+    return velocity_ref
 
 
 def _coefficient_hessian(phi, p_v, p_z, p_mean, n_mean: int, w: MpcWeights, beta: float):
@@ -201,7 +219,9 @@ class PatternGenerator:
             footholds: (n_footholds, 3) x, y, yaw of every foothold; the landed and frozen
                 ones are used as given, the free ones only as a warm start.
             velocity_ref: (N_p, 3) reference (v_x, v_y, ω_z) at the horizon samples, in the
-                robot's heading frame [m/s, m/s, rad/s].
+                robot's heading frame [m/s, m/s, rad/s]. It is taken as zero at the samples
+                after the schedule's last landing, where the plan stands (see
+                ``_HorizonQp.stand_from``).
             hold: (foothold, x y): keep that free foothold at this world position, or at
                 the point of its kinematic hull nearest to it [m]. Its stance foot must
                 have landed (a swing foot's target).
@@ -214,6 +234,7 @@ class PatternGenerator:
         self._replaced = (self._previous, self._previous_x)
         qp = self._horizons[min(k, self._last_layout_k)]
         layout = qp.layout
+        velocity_ref = followed_command(velocity_ref, qp.stand_from)
         warm = self._warm_start(k)
         yaw = self.orientation.solve(
             yaw_state,
@@ -275,6 +296,7 @@ class PatternGenerator:
             fixed_xy=np.column_stack([flat(fixed, 0), flat(fixed, 1)]).ravel(),
             free_xy=np.concatenate([flat(free, 0), flat(free, 1)]),
             involved_yaw=flat(layout.footholds, 2),
+            stand_from=self.schedule.first_standing_sample(k),
         )
 
     def _cost(self, layout: HorizonLayout, beta: float) -> tuple[np.ndarray, np.ndarray]:

@@ -130,6 +130,15 @@ class SupportSchedule:
         """Time the last foot lands; double support from then on [s]."""
         return float(self.land_times_s[-1])
 
+    def first_standing_sample(self, k: int) -> int:
+        """The first sample of the horizon at k after the last landing (N_p if none).
+
+        Sample i of the horizon is at t = (k + i + 1) T; from there on the schedule stands
+        in its final double support.
+        """
+        samples_to_end = self.end_of_walking_s / self.period_s - k - 1
+        return int(np.clip(np.floor(samples_to_end + _EPS_S) + 1, 0, self.horizon))
+
     def predecessor(self, i: int) -> int:
         """The foothold that supports the step landing foothold i (-1 for initial feet)."""
         return i - 1 if i >= 2 else -1
