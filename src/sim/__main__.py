@@ -8,7 +8,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from sim.errors import BadInput, SimError
+from sim.errors import BadInput, exit_code
 from sim.mpc.basis_choice import AXES, FAMILIES, BasisChoice, load_user_matrix
 from sim.mpc.config import MAX_HORIZON, MIN_HORIZON
 
@@ -159,17 +159,7 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit code."""
     args = _parser().parse_args(argv)
     handlers = {"run": _run, "bench": _bench, "replay": _replay}
-    try:
-        return handlers[args.command](args)
-    except BadInput as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 2
-    except SimError as err:
-        print(f"run failed: {err}", file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 1
+    return exit_code(lambda: handlers[args.command](args))
 
 
 if __name__ == "__main__":

@@ -27,3 +27,24 @@ class NotAvailable(BadInput):
 
 class InfeasiblePlan(SimError):
     """The pattern generator found no plan satisfying its constraints."""
+
+
+def exit_code(command) -> int:
+    """Run ``command()`` (which returns an exit code) the way the command line reports errors.
+
+    A :class:`BadInput` is one line on stderr and exit code 2; any other :class:`SimError`
+    is one line and exit code 1; Ctrl-C is "interrupted" and exit code 1.
+    """
+    import sys
+
+    try:
+        return command()
+    except BadInput as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    except SimError as err:
+        print(f"run failed: {err}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 1

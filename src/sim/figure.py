@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sim.errors import BadInput, SimError
+from sim.errors import BadInput, exit_code
 from sim.mpc.steps import LEFT, RIGHT
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
@@ -287,21 +287,18 @@ def main(argv: list[str] | None = None) -> int:
         "--at", type=float, default=DEFAULT_INSTANT_S, help="when the robot is drawn [s]"
     )
     args = parser.parse_args(argv)
-    try:
+
+    def draw() -> int:
         _pyplot()  # fail before simulating
         start = time.perf_counter()
         result = run(args.scenario)
         if result.end != "completed":
             print(f"warning: the run ended: {result.end}", file=sys.stderr)
         path = draw_figure(result, args.out, args.at)
-    except BadInput as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 2
-    except SimError as err:
-        print(f"run failed: {err}", file=sys.stderr)
-        return 1
-    print(f"wrote {path} ({time.perf_counter() - start:.1f} s)")
-    return 0
+        print(f"wrote {path} ({time.perf_counter() - start:.1f} s)")
+        return 0
+
+    return exit_code(draw)
 
 
 if __name__ == "__main__":
