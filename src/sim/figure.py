@@ -22,6 +22,8 @@ import numpy as np
 
 from sim.errors import BadInput, exit_code
 from sim.mpc.steps import LEFT, RIGHT
+from sim.recording import geometry
+from sim.recording.meshes import rotation_matrix
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_OUT = REPO_ROOT / "recordings" / "forward.png"
@@ -50,19 +52,6 @@ def _pyplot():
     return plt
 
 
-def rotations(quat_wxyz: np.ndarray) -> np.ndarray:
-    """(..., 3, 3) rotation matrices of unit quaternions (..., 4: w x y z)."""
-    w, x, y, z = np.moveaxis(quat_wxyz, -1, 0)
-    return np.stack(
-        [
-            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
-        ],
-        -2,
-    )
-
-
 def tick_at(trajectory: dict, instant_s: float) -> int:
     """Index of the logged tick nearest ``instant_s`` [s]."""
     t = trajectory["t"]
@@ -88,7 +77,7 @@ def placed_meshes(meshes: dict, trajectory: dict, tick: int) -> dict[str, tuple]
     placed = {}
     for name, mesh in meshes.items():
         pose = poses[names.index(name)]
-        rotation = rotations(pose[3:])
+        rotation = rotation_matrix(pose[3:])
         placed[name] = (mesh.vertices @ rotation.T + pose[:3], mesh.normals @ rotation.T)
     return placed
 
@@ -128,16 +117,11 @@ def shaded_faces(
 def _foothold_outlines(trajectory: dict, scenario) -> list[tuple[np.ndarray, str]]:
     """(5, 2) closed outline and colour of every landed foothold."""
     polygon = scenario.config.polygon
-    hx, hy = polygon.sole_length_m / 2, polygon.sole_width_m / 2
-    local = np.array([[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy], [hx, hy]])
-    outlines = []
-    for (_, x, y, yaw), side in zip(
-        trajectory["footsteps"], trajectory["footstep_side"], strict=True
-    ):
-        c, s = np.cos(yaw), np.sin(yaw)
-        corners = local @ np.array([[c, s], [-s, c]]) + [x, y]
-        outlines.append((corners, SIDE_COLOURS[int(side)]))
-    return outlines
+    steps = trajectory["footsteps"]  # rows (t, x, y, yaw)
+    half = (polygon.sole_length_m / 2, polygon.sole_width_m / 2)
+    outlines = geometry.rectangles(steps[:, 1:3], steps[:, 3], half)[:, :, :2]
+    sides = trajectory["footstep_side"]
+    return [(o, SIDE_COLOURS[int(side)]) for o, side in zip(outlines, sides, strict=True)]
 
 
 def draw_top_view(ax, result, tick: int | None = None) -> None:

@@ -59,14 +59,19 @@ def body_meshes(model: mujoco.MjModel) -> dict[str, BodyMesh]:
     return {model.body(body).name: _merged(parts) for body, parts in pieces.items()}
 
 
+def rotation_matrix(quat_wxyz: np.ndarray) -> np.ndarray:
+    """The (3, 3) rotation of a unit quaternion (w, x, y, z), as MuJoCo turns it."""
+    rotation = np.zeros(9)
+    mujoco.mju_quat2Mat(rotation, np.asarray(quat_wxyz, dtype=np.float64))
+    return rotation.reshape(3, 3)
+
+
 def _geom_in_body(model: mujoco.MjModel, g: int) -> BodyMesh:
     """The mesh of geom ``g`` in its body's frame."""
     mesh = int(model.geom_dataid[g])
     v0, nv = model.mesh_vertadr[mesh], model.mesh_vertnum[mesh]
     f0, nf = model.mesh_faceadr[mesh], model.mesh_facenum[mesh]
-    rotation = np.zeros(9)
-    mujoco.mju_quat2Mat(rotation, model.geom_quat[g])
-    rotation = rotation.reshape(3, 3)
+    rotation = rotation_matrix(model.geom_quat[g])
     vertices = model.mesh_vert[v0 : v0 + nv].astype(np.float64) @ rotation.T + model.geom_pos[g]
     faces = model.mesh_face[f0 : f0 + nf]
     # MuJoCo indexes normals per face corner; a vertex takes the normal of its corners
