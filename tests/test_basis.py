@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from sim.errors import BasisError
-from sim.mpc.basis import from_matrix, haar, haar_matrix, laguerre, laguerre_functions, pulse
+from sim.planner.basis import from_matrix, haar, haar_matrix, laguerre, laguerre_functions, pulse
 
 
 def test_laguerre_rows_are_orthonormal_over_a_long_horizon():

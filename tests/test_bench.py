@@ -4,14 +4,14 @@ import json
 
 import pytest
 
-from sim import bench
+from sim.bench import tables as bench
 from sim.__main__ import main as cli
-from sim.benchmark.cases import BASES, QUICK_HORIZONS, TABLES, Case
-from sim.benchmark.measure import Pool, measure, run_case
-from sim.benchmark.report import table_markdown
-from sim.benchmark.rows import build_rows
+from sim.bench.cases import BASES, QUICK_HORIZONS, TABLES, Case
+from sim.bench.measure import Pool, measure, run_case
+from sim.bench.report import table_markdown
+from sim.bench.rows import build_rows
 from sim.errors import BadInput
-from sim.lipm_loop import WALL_LIMIT_END
+from sim.runs.lipm import WALL_LIMIT_END
 
 DESIGN_KEYS = {
     "scenario",

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from sim.mpc.constraints import (
+from sim.planner.constraints import (
     FootHull,
     RotatedRows,
     StateColumns,
@@ -11,7 +11,7 @@ from sim.mpc.constraints import (
     cop_rows,
     foot_rows,
 )
-from sim.mpc.steps import GaitTiming, SupportSchedule
+from sim.planner.steps import GaitTiming, SupportSchedule
 
 N_X, N_Y = 5, 4
 

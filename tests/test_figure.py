@@ -1,15 +1,15 @@
-"""Tests of sim.figure: the README's picture is drawn, and the meshes stand on the feet."""
+"""Tests of sim.recording.figure: the README's picture is drawn, and the meshes stand on the feet."""
 
 import dataclasses
 
 import numpy as np
 import pytest
 
-from sim import figure
+from sim.recording import figure
 from sim import scenario as scenarios
 from sim.errors import BadInput
-from sim.mpc.basis_choice import BasisChoice
-from sim.robot_loop import simulate_full
+from sim.planner.basis_choice import BasisChoice
+from sim.runs.full import simulate_full
 
 INSTANT_S = 0.75  # inside a 1 s walk
 

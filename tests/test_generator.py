@@ -6,13 +6,13 @@ import pytest
 
 from sim import scenario as scenarios
 from sim.errors import BadInput
-from sim.lipm_loop import simulate_lipm
-from sim.mpc.basis import laguerre, pulse
-from sim.mpc.basis_choice import BasisChoice
-from sim.mpc.constraints import SupportPolygon
-from sim.mpc.generator import PatternGenerator
-from sim.mpc.plan import Bases
-from sim.results import summarise
+from sim.runs.lipm import simulate_lipm
+from sim.planner.basis import laguerre, pulse
+from sim.planner.basis_choice import BasisChoice
+from sim.planner.constraints import SupportPolygon
+from sim.planner.generator import PatternGenerator
+from sim.planner.plan import Bases
+from sim.runs.results import summarise
 
 SCENARIOS = ("forward", "sidewalk", "turn")
 FAMILIES = ("pulse", "haar", "laguerre")

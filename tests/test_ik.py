@@ -5,10 +5,10 @@ import pinocchio as pin
 import pytest
 
 from sim.errors import BadInput
-from sim.physics import Physics
-from sim.robot import load_robot
-from sim.wbc.bench_ik import measure_ik_us
-from sim.wbc.ik import WholeBodyIk
+from sim.world.physics import Physics
+from sim.robot.model import load_robot
+from sim.bench.ik import measure_ik_us
+from sim.controller.ik import WholeBodyIk
 
 DT_S = 0.001
 

@@ -1,6 +1,6 @@
 import numpy as np
 
-from sim.mpc.lipm import GRAVITY_M_S2, Lipm, integrate, step_matrices
+from sim.planner.lipm import GRAVITY_M_S2, Lipm, integrate, step_matrices
 
 
 def test_condensed_prediction_matches_the_recursion_eq1_eq2():

@@ -4,7 +4,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from sim.physics import load_model
+from sim.world.physics import load_model
 from sim.recording import meshes
 
 

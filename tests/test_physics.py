@@ -5,10 +5,10 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from sim import sensors
-from sim.bench_physics import measure_tick_us
-from sim.physics import Physics
-from sim.stand import TRAJECTORY_SHAPES, run_stand
+from sim.world import sensors
+from sim.bench.physics import measure_tick_us
+from sim.world.physics import Physics
+from sim.runs.stand import TRAJECTORY_SHAPES, run_stand
 
 
 @pytest.fixture(scope="module")

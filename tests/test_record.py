@@ -1,4 +1,4 @@
-"""Tests of sim.record and sim.recording: a run's .rrd, read back, and replay."""
+"""Tests of sim.recording.rrd and sim.recording: a run's .rrd, read back, and replay."""
 
 import dataclasses
 import subprocess
@@ -8,12 +8,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sim import record
+from sim.recording import rrd as record
 from sim import scenario as scenarios
 from sim.__main__ import main
 from sim.errors import BadInput
-from sim.lipm_loop import simulate_lipm
-from sim.mpc.basis_choice import BasisChoice
+from sim.runs.lipm import simulate_lipm
+from sim.planner.basis_choice import BasisChoice
 from sim.recording import geometry, layout, scene, skeleton
 from sim.recording import paths as p
 from sim.recording.readback import read_recording
@@ -248,7 +248,7 @@ def test_layout_is_built_for_a_lipm_run_and_with_tracking(lipm_run):
 @pytest.fixture(scope="module")
 def full_run(tmp_path_factory):
     """A 0.5 s Talos forward walk in MuJoCo, its recording, and the recording read back."""
-    from sim.robot_loop import simulate_full
+    from sim.runs.full import simulate_full
 
     scenario = dataclasses.replace(scenarios.load("forward"), duration_s=0.5)
     result = simulate_full(scenario, BasisChoice("pulse").build(16))

@@ -10,9 +10,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from sim import robot as robot_module
-from sim.physics import SCENE_PATH, load_model
-from sim.robot import REPO_ROOT, RobotDataNotFound, load_robot, share_dir, urdf_path
+from sim.robot import model as robot_module
+from sim.world.physics import SCENE_PATH, load_model
+from sim.robot.model import REPO_ROOT, RobotDataNotFound, load_robot, share_dir, urdf_path
 
 SEED = 20240603
 

@@ -10,15 +10,15 @@ import numpy as np
 import pytest
 
 from sim import scenario as scenarios
-from sim.control import ControlConfig
-from sim.mpc.basis_choice import BasisChoice
-from sim.mpc.qp import DenseQpSolver
-from sim.perturbations import ModelErrors, Push, perturb_model
-from sim.physics import Physics
-from sim.results import summarise
-from sim.robot_loop import simulate_full
-from sim.run import RunOptions, execute
-from sim.wbc.ik import WholeBodyIk
+from sim.controller.config import ControlConfig
+from sim.planner.basis_choice import BasisChoice
+from sim.planner.qp import DenseQpSolver
+from sim.world.perturbations import ModelErrors, Push, perturb_model
+from sim.world.physics import Physics
+from sim.runs.results import summarise
+from sim.runs.full import simulate_full
+from sim.cli.run import RunOptions, execute
+from sim.controller.ik import WholeBodyIk
 
 RERUN = Path(sys.executable).parent / "rerun"
 PULSE = BasisChoice("pulse")
@@ -163,7 +163,7 @@ def test_the_cli_exits_1_and_says_so_when_the_robot_falls(tmp_path):
 def test_moving_the_swing_foot_with_the_dcm_error_survives_a_push_the_stabiliser_cannot():
     """300 N for 0.1 s to the right at mid single support (on the left foot).
 
-    Bisection (python -m sim.robustness): the stabiliser alone fell from 262 N on, with
+    Bisection (python -m sim.bench.robustness): the stabiliser alone fell from 262 N on, with
     the step adjustment the robot survived every force tried from 200 N to 362 N but 375 N.
     """
     push = Push(time_s=2.75, duration_s=0.1, force_n=(0.0, -300.0, 0.0))

@@ -1,6 +1,6 @@
 import numpy as np
 
-from sim.mpc.steps import LEFT, RIGHT, GaitTiming, SupportSchedule, count_steps
+from sim.planner.steps import LEFT, RIGHT, GaitTiming, SupportSchedule, count_steps
 
 
 def test_four_seconds_of_walking_take_four_steps_and_a_closing_step():

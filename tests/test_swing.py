@@ -1,6 +1,6 @@
 import numpy as np
 
-from sim.wbc.swing import SwingConfig, SwingFoot, evaluate, quintic
+from sim.controller.swing import SwingConfig, SwingFoot, evaluate, quintic
 
 
 def test_quintic_meets_its_boundary_conditions():

@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 
 from sim import scenario as scenarios
-from sim.control import ControlConfig
-from sim.mpc.basis_choice import BasisChoice
-from sim.results import summarise
-from sim.robot_loop import simulate_full
-from sim.wbc.stabiliser import StabiliserConfig
+from sim.controller.config import ControlConfig
+from sim.planner.basis_choice import BasisChoice
+from sim.runs.results import summarise
+from sim.runs.full import simulate_full
+from sim.controller.stabiliser import StabiliserConfig
 
 
 @cache

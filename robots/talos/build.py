@@ -5,7 +5,7 @@ Run ``python robots/talos/build.py`` to regenerate ``talos.xml`` (the robot) and
 The output depends only on the URDF and the parameters below: running it twice gives the same
 bytes, and no absolute path is written. The meshes stay in the installed example-robot-data;
 the files name them relative to its ``robots`` directory (``talos_data/meshes/...``), and the
-loader (:class:`sim.physics.Physics`) gives MuJoCo that directory as ``meshdir`` at load time.
+loader (:class:`sim.world.physics.Physics`) gives MuJoCo that directory as ``meshdir`` at load time.
 
 What the model adds to the URDF:
 
@@ -31,7 +31,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from sim.robot import LEFT_SOLE_FRAME, RIGHT_SOLE_FRAME, ROOT_JOINT, mesh_dir, urdf_path
+from sim.robot.model import LEFT_SOLE_FRAME, RIGHT_SOLE_FRAME, ROOT_JOINT, mesh_dir, urdf_path
 
 HERE = Path(__file__).resolve().parent
 PACKAGE_PREFIX = "package://example-robot-data/robots/"

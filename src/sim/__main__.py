@@ -9,8 +9,8 @@ import sys
 from pathlib import Path
 
 from sim.errors import BadInput, exit_code
-from sim.mpc.basis_choice import AXES, FAMILIES, BasisChoice, load_user_matrix
-from sim.mpc.config import MAX_HORIZON, MIN_HORIZON
+from sim.planner.basis_choice import AXES, FAMILIES, BasisChoice, load_user_matrix
+from sim.planner.config import MAX_HORIZON, MIN_HORIZON
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -111,7 +111,7 @@ def _basis_choice(args: argparse.Namespace) -> BasisChoice:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from sim.run import RunOptions, execute, print_summary
+    from sim.cli.run import RunOptions, execute, print_summary
 
     options = RunOptions(
         scenario=args.scenario,
@@ -131,7 +131,7 @@ def _run(args: argparse.Namespace) -> int:
     result, summary = execute(options)
     print_summary(summary)
     if args.spawn:
-        from sim import record
+        from sim.recording import rrd as record
 
         record.replay(Path(summary["recording"]))
     return 1 if result.fell or result.end != "completed" else 0
@@ -139,7 +139,7 @@ def _run(args: argparse.Namespace) -> int:
 
 def _bench(args: argparse.Namespace) -> int:
     try:
-        from sim import bench
+        from sim.bench import tables as bench
     except ImportError:
         from sim.errors import NotAvailable
 
@@ -150,7 +150,7 @@ def _bench(args: argparse.Namespace) -> int:
 
 
 def _replay(args: argparse.Namespace) -> int:
-    from sim import record
+    from sim.recording import rrd as record
 
     return record.replay(args.file)
 

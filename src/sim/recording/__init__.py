@@ -1,7 +1,7 @@
 """The rerun recording of a run: what is logged where, and reading it back.
 
-``sim.record`` is the entry point (``write_recording``, ``replay``); the modules here
-each log one part of a :class:`~sim.results.RunResult` onto any ``rr.RecordingStream``
+``sim.recording.rrd`` is the entry point (``write_recording``, ``replay``); the modules here
+each log one part of a :class:`~sim.runs.results.RunResult` onto any ``rr.RecordingStream``
 (a file sink today, a live viewer tomorrow):
 
 - :mod:`~sim.recording.paths`: timeline names and entity paths, shared by all.

@@ -6,7 +6,7 @@ trajectory NPZ (rerun wants x-y-z-w: :func:`xyzw`).
 
 import numpy as np
 
-from sim import sensors
+from sim.world import sensors
 
 #: Lift of ground drawings above the floor, so they are not hidden in it [m].
 GROUND_LIFT_M = 1e-3
@@ -76,7 +76,7 @@ def feet_over_time(t_s: np.ndarray, footsteps: np.ndarray, sides: np.ndarray) ->
     Args:
         t_s: (n,) times [s].
         footsteps: (k, 4) t_land, x, y, yaw of the landed footholds.
-        sides: (k,) side of each foothold (0 left, 1 right, as in sim.mpc.steps).
+        sides: (k,) side of each foothold (0 left, 1 right, as in sim.planner.steps).
 
     Returns:
         (n, 2) indices for the left and the right foot; -1 before a foot has landed.

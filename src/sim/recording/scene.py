@@ -24,7 +24,7 @@ from sim.recording.series import (
     sim_times,
     solve_times,
 )
-from sim.results import RunResult
+from sim.runs.results import RunResult
 
 #: Period of the moving 3D drawings (points, frames) [s]; the plots keep every tick.
 #: 100 Hz is smooth in the viewer and writes a tenth of the 1 kHz rows.

@@ -14,7 +14,7 @@ import rerun as rr
 
 from sim.recording import geometry
 from sim.recording import paths as p
-from sim.results import RunResult, heading_velocity
+from sim.runs.results import RunResult, heading_velocity
 
 #: Trajectory keys logged elsewhere or not as series.
 HANDLED = {

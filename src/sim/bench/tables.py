@@ -1,0 +1,207 @@
+"""``python -m sim bench``: the paper's Tables 1-4 and a horizon-scaling table, measured.
+
+Everything runs in one process, the repeats interleaved across the bases
+(``sim.bench.measure``), on the LIPM (``--model lipm``, the paper's own simulation)
+or on Talos in MuJoCo (``--model full``: Tables 1-4 only, with the robot's own columns;
+the horizon scaling is a property of the QP and is measured on the LIPM). Outputs: the
+Bench JSON rows of DESIGN.md, a markdown report on stdout, and PNG figures next to the
+markdown file (``recordings/bench/`` by default; the full model's named ``full_*``) when
+matplotlib is installed.
+"""
+
+import json
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+from sim.bench import plots, report
+from sim.bench.cases import HORIZONS, QUICK_HORIZONS, scaling_cases, table_cases
+from sim.bench.measure import measure, stderr_progress
+from sim.bench.rows import build_rows
+from sim.errors import BadInput
+
+REPO_ROOT = Path(__file__).resolve().parents[3]
+DEFAULT_PLOT_DIR = REPO_ROOT / "recordings" / "bench"
+TABLE_REPEATS = 20
+SCALING_REPEATS = 10
+SCALING_BUDGET_S = 8.0  # wall time after which a scaling case is not repeated
+SCALING_TIMEOUT_S = 10.0  # a scaling run still going after this is abandoned
+QUICK_TIMEOUT_S = 3.0
+# full model: ~3 s wall per 6 s run, 12 runs per repeat (Table 4's two controllers share
+# a run); the errors need one run (deterministic), the solve times get the repeats
+FULL_TABLE_REPEATS = 10
+FULL_BUDGET_S = 480.0  # no repeat is started that would end later (under 10 min in all)
+FULL_QUICK_TABLES = ("4",)  # both controllers
+FULL_QUICK_DURATION_S = 2.0
+SCALING_NOTE_FULL = (
+    "Not run on the full robot: the horizon scaling is a property of the QP, measured on the "
+    "LIPM (`python -m sim bench --model lipm`)."
+)
+
+
+def _check_writable(path: Path | None) -> None:
+    if path is not None:
+        from sim.cli.run import check_writable
+
+        check_writable(Path(path))
+
+
+def _machine() -> str:
+    load = (
+        f", load average {os.getloadavg()[0]:.1f} at the end" if hasattr(os, "getloadavg") else ""
+    )
+    return f"{platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}{load}"
+
+
+def _end_progress(progress) -> None:
+    if progress is stderr_progress and sys.stderr.isatty():
+        sys.stderr.write("\n")
+
+
+def run_full(quick: bool = False, progress=stderr_progress) -> tuple[list, list[dict], dict]:
+    """Tables 1-4 on Talos in MuJoCo; returns the pools, the rows and the run's settings.
+
+    ``quick``: Table 4 only (both controllers), one run per basis of 2 s.
+    """
+    cases = (
+        table_cases("full", FULL_QUICK_TABLES, FULL_QUICK_DURATION_S)
+        if quick
+        else table_cases("full")
+    )
+    repeats = 1 if quick else FULL_TABLE_REPEATS
+    start = time.perf_counter()
+    pools = list(measure(cases, repeats, total_budget_s=FULL_BUDGET_S, progress=progress).values())
+    _end_progress(progress)
+    settings = {
+        "model": "full",
+        "table_repeats": min(p.repeats for p in pools),
+        "requested_repeats": repeats,
+        "budget_s": FULL_BUDGET_S,
+        "duration_s": FULL_QUICK_DURATION_S if quick else None,
+        "wall_time_s": time.perf_counter() - start,
+        "machine": _machine(),
+    }
+    return pools, build_rows(pools), settings
+
+
+def run(quick: bool = False, progress=stderr_progress) -> tuple[list, list[dict], dict]:
+    """Measure every table on the LIPM; returns the pools, the rows and the run's settings."""
+    table_repeats = 1 if quick else TABLE_REPEATS
+    scaling_repeats = 1 if quick else SCALING_REPEATS
+    horizons = QUICK_HORIZONS if quick else HORIZONS
+    start = time.perf_counter()
+    tables = measure(table_cases(), table_repeats, progress=progress)
+    scaling = measure(
+        scaling_cases(horizons),
+        scaling_repeats,
+        budget_s=SCALING_BUDGET_S,
+        keep_trajectories=False,
+        timeout_s=QUICK_TIMEOUT_S if quick else SCALING_TIMEOUT_S,
+        progress=progress,
+    )
+    _end_progress(progress)
+    pools = list(tables.values()) + list(scaling.values())
+    settings = {
+        "model": "lipm",
+        "table_repeats": table_repeats,
+        "scaling_repeats": scaling_repeats,
+        "scaling_budget_s": SCALING_BUDGET_S,
+        "scaling_timeout_s": QUICK_TIMEOUT_S if quick else SCALING_TIMEOUT_S,
+        "horizons": list(horizons),
+        "wall_time_s": time.perf_counter() - start,
+        "machine": _machine(),
+    }
+    return pools, build_rows(pools), settings
+
+
+def _header(settings: dict, quick: bool) -> str:
+    return (
+        "## Benchmark: basis-function MPC on the LIPM (`python -m sim bench"
+        + (" --quick" if quick else "")
+        + "`)\n\n"
+        f"Tables 1-4: {settings['table_repeats']} closed-loop runs per row, interleaved across "
+        f"the bases, every solve pooled (60 per run). Scaling: up to {settings['scaling_repeats']} "
+        f"runs per row (none after {settings['scaling_budget_s']:g} s of runs; a run is abandoned "
+        f"after {settings['scaling_timeout_s']:g} s). Solve = proxsuite "
+        "calls only (the position QP; for the orientation rows the yaw QP); cycle = build + both "
+        "QPs, the whole MPC step. Time saving = (median - pulse median) / pulse median, from the "
+        "medians shown. Error = velocity error in the steady window 1.6-4.0 s (DESIGN.md). "
+        f"Machine: {settings['machine']}; wall time {settings['wall_time_s']:.1f} s."
+    )
+
+
+def _header_full(settings: dict, quick: bool) -> str:
+    shortened = (
+        f" Quick: Table 4 only, scenarios cut to {settings['duration_s']:g} s."
+        if settings["duration_s"]
+        else ""
+    )
+    return (
+        "## Benchmark: basis-function MPC on the full robot, Talos in MuJoCo "
+        "(`python -m sim bench --model full" + (" --quick" if quick else "") + "`)\n\n"
+        f"Tables 1-4: {settings['table_repeats']} closed-loop runs per row (of "
+        f"{settings['requested_repeats']} asked; none started past {settings['budget_s']:g} s), "
+        "interleaved across the bases, every solve pooled (10 per simulated second); the "
+        "orientation rows come from the Table 4 runs. The generator re-plans at 10 Hz from its own "
+        "reference state, the stabiliser and the whole-body IK close the loop at 1 kHz. "
+        "Solve = proxsuite calls only (the position QP; for the orientation rows the yaw QP); "
+        "cycle = build + both QPs. Time saving = (median - pulse median) / pulse median. "
+        "Error = velocity error of the measured CoM in the measured heading frame from 1.6 s "
+        "to the command's end (DESIGN.md); it and the robot's columns come from the first run "
+        "(runs are deterministic). "
+        "Realtime × = simulated / wall time of the loop (median over runs); IK tick = "
+        "whole-body IK per 1 kHz tick (median over all ticks); worst ZMP margin = least "
+        "distance of the measured ZMP inside the support polygon (negative: outside); stance "
+        "slip = largest drift of a planned-stance sole; tilt = largest base tilt."
+        f"{shortened} Machine: {settings['machine']}; wall time {settings['wall_time_s']:.1f} s."
+    )
+
+
+def main(
+    model: str = "lipm",
+    json_path: Path | str | None = None,
+    markdown_path: Path | str | None = None,
+    quick: bool = False,
+) -> int:
+    """Run the benchmark and write its outputs; returns the exit code.
+
+    Args:
+        model: ``lipm`` (the paper's LIPM simulation) or ``full`` (Talos in MuJoCo; no
+            scaling table).
+        json_path: write the rows (a JSON list) here.
+        markdown_path: write the markdown report here; the PNGs go beside it.
+        quick: one repeat; lipm: horizons 16 and 32 only; full: Table 4 only, 2 s runs
+            (checks the structure, seconds).
+
+    A run in which the robot falls is reported in its row (``fell``); the exit code is
+    still 0: the benchmark itself completed.
+    """
+    if model not in ("lipm", "full"):
+        raise BadInput(f"unknown model {model!r}; choose from lipm, full")
+    json_path = None if json_path is None else Path(json_path)
+    markdown_path = None if markdown_path is None else Path(markdown_path)
+    for path in (json_path, markdown_path):
+        _check_writable(path)
+
+    if model == "full":
+        pools, rows, settings = run_full(quick)
+        text = report.markdown(rows, _header_full(settings, quick), SCALING_NOTE_FULL)
+    else:
+        pools, rows, settings = run(quick)
+        text = report.markdown(rows, _header(settings, quick))
+    print(text)
+    if markdown_path is not None:
+        markdown_path.write_text(text)
+    if json_path is not None:
+        json_path.write_text(json.dumps(rows, indent=2) + "\n")
+    plot_dir = markdown_path.parent if markdown_path is not None else DEFAULT_PLOT_DIR
+    if plots.available():
+        written = plots.write_all(pools, rows, plot_dir, "full_" if model == "full" else "")
+        print(f"plots: {', '.join(str(p) for p in written)}", file=sys.stderr)
+    else:
+        print(
+            "plots skipped: matplotlib is not installed (pip install 'sim[plots]')", file=sys.stderr
+        )
+    return 0

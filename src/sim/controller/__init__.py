@@ -1,0 +1,1 @@
+"""The 1 kHz walking controller: references, estimator, stabiliser, whole-body IK."""

@@ -1,0 +1,37 @@
+"""How the 1 kHz loop closes on the pattern generator (scenario table ``[control]``)."""
+
+import math
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class ControlConfig:
+    """Loop-level choices of a full-model run.
+
+    Attributes:
+        replan_dcm_threshold_m: when the estimated DCM is further than this from the
+            reference at an MPC sample, the generator re-plans from the estimated CoM
+            state instead of its own reference, so it can move the next footholds
+            (push recovery). Below it the plan stays smooth and noise-free, as in
+            lipm_walking_controller. ``inf``: always from the reference.
+        step_dcm_gain: step adjustment: while a foot swings, its foothold moves by this
+            times the estimated DCM error beyond ``step_dcm_deadband_m`` (per axis), and
+            the plan is solved again with the foothold held there. The plan keeps
+            starting from its own reference, so the stabiliser goes on correcting the
+            DCM error with the ankles while the step catches what they cannot. 0: off.
+            With 2 (1 and 3 tried) the largest push survived rose in all four directions
+            of ``python -m sim.bench.robustness`` (right 25 -> 35 N·s).
+        step_dcm_deadband_m: DCM error per axis the stabiliser is left to correct alone
+            [m]. 0.03: unpushed forward and turning walks never exceed it (unchanged); with
+            0.02 they did and walked slightly further from the command.
+        step_reach_m_s: the adjusted foothold stays within this speed times the swing's
+            remaining horizontal travel time of where the foot was heading, so the plan
+            puts it where the foot can still get to [m/s].
+        estimation: ``odometry`` (encoders, IMU, sole forces) or ``ground_truth``.
+    """
+
+    replan_dcm_threshold_m: float = math.inf
+    step_dcm_gain: float = 2.0
+    step_dcm_deadband_m: float = 0.03
+    step_reach_m_s: float = 0.5
+    estimation: str = "odometry"

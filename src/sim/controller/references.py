@@ -1,0 +1,141 @@
+"""Reference interpolation at 1 kHz between MPC solves.
+
+From the latest plan: the CoM (position, velocity, acceleration) under the plan's first
+jerk, the LIPM's ZMP, the waist yaw; and from the support sequence: where each foot is,
+flat on its foothold or swinging toward the planned one (re-targeted at every solve, the
+target frozen by the MPC shortly before touchdown).
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from sim.planner.lipm import GRAVITY_M_S2
+from sim.planner.plan import Plan
+from sim.planner.steps import LEFT, SupportSchedule
+from sim.controller.swing import SwingConfig, SwingFoot
+
+
+@dataclass
+class WalkReference:
+    """What the 1 kHz layer should track at one instant (world frame, SI units).
+
+    Attributes:
+        com: (3, 3) CoM position, velocity, acceleration (rows) in x, y, z (columns).
+        zmp: (2,) ZMP of the reference.
+        waist_yaw: waist yaw [rad].
+        sole_pose: (2, 4) left/right sole x, y, z, yaw.
+        sole_velocity: (2, 4) their rates.
+        in_contact: (2,) left/right foot planned on the ground.
+    """
+
+    com: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
+    zmp: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    waist_yaw: float = 0.0
+    sole_pose: np.ndarray = field(default_factory=lambda: np.zeros((2, 4)))
+    sole_velocity: np.ndarray = field(default_factory=lambda: np.zeros((2, 4)))
+    in_contact: np.ndarray = field(default_factory=lambda: np.ones(2, dtype=bool))
+
+
+class ReferenceInterpolator:
+    """Turns the 10 Hz plan into 1 kHz references.
+
+    Args:
+        schedule: the run's support sequence.
+        com_height_m: constant CoM height [m].
+        footholds: (n_footholds, 3) initial footholds (the two initial feet used).
+        swing: swing-foot shape.
+    """
+
+    def __init__(
+        self,
+        schedule: SupportSchedule,
+        com_height_m: float,
+        footholds: np.ndarray,
+        swing: SwingConfig | None = None,
+    ):
+        self.schedule = schedule
+        self.com_height_m = com_height_m
+        self.swing_config = swing or SwingConfig()
+        self.footholds = np.array(footholds, dtype=float)
+        self.reference = WalkReference()
+        self.reference.com[0, 2] = com_height_m
+        self._plan_t = 0.0
+        self._com_state = np.zeros((3, 2))
+        self._jerk = np.zeros(2)
+        self._yaw_state = np.zeros(3)
+        self._yaw_jerk = 0.0
+        self._swing: SwingFoot | None = None
+        self._swing_foothold = -1
+        # each side's footholds in landing order, and which of them the foot is on
+        self._side_footholds = {side: np.flatnonzero(schedule.sides == side) for side in (0, 1)}
+        self._stance = {0: 0, 1: 0}
+
+    def on_plan(self, t: float, plan: Plan, com_state: np.ndarray, yaw_state: np.ndarray) -> None:
+        """Take a new plan made at time t from the given reference state."""
+        self._plan_t = t
+        self._com_state = com_state.copy()
+        self._jerk = plan.com_jerk[0].copy()
+        self._yaw_state = yaw_state.copy()
+        self._yaw_jerk = float(plan.yaw.jerk[0])
+        self.footholds = plan.footholds.copy()
+        if self._swing is not None:
+            self._swing.retarget(t, self.footholds[self._swing_foothold])
+
+    def at(self, t: float) -> WalkReference:
+        """The references at time t (the returned object is reused: copy what you keep)."""
+        ref = self.reference
+        tau = t - self._plan_t
+        # the cubic under a constant jerk (lipm.integrate), written out: this runs at 1 kHz
+        c, v, a = self._com_state
+        j = self._jerk
+        com = ref.com
+        com[0, :2] = c + tau * (v + tau * (a / 2.0 + tau * j / 6.0))
+        com[1, :2] = v + tau * (a + tau * j / 2.0)
+        com[2, :2] = a + tau * j
+        ref.zmp[:] = com[0, :2] - self.com_height_m / GRAVITY_M_S2 * com[2, :2]
+        yaw, yaw_rate, yaw_acc = self._yaw_state
+        ref.waist_yaw = float(
+            yaw + tau * (yaw_rate + tau * (yaw_acc / 2.0 + tau * self._yaw_jerk / 6.0))
+        )
+        self._update_feet(t)
+        return ref
+
+    def _update_feet(self, t: float) -> None:
+        ref = self.reference
+        swinging = self.schedule.swing_foothold(t)
+        if swinging != self._swing_foothold:
+            self._swing = None
+            if swinging >= 0:
+                j = swinging - 1  # the step that lands this foothold
+                start = self.footholds[swinging - 2]
+                self._swing = SwingFoot(
+                    self.swing_config,
+                    float(self.schedule.lift_times_s[j - 1]),
+                    float(self.schedule.land_times_s[swinging]),
+                    start,
+                )
+                self._swing.retarget(t, self.footholds[swinging])
+            self._swing_foothold = swinging
+        for side in (LEFT, 1 - LEFT):
+            if self._swing is not None and self.schedule.sides[swinging] == side:
+                pose, velocity, _ = self._swing.horizontal(t)
+                z, dz = self._swing.height(t)
+                ref.sole_pose[side] = (pose[0], pose[1], z, pose[2])
+                ref.sole_velocity[side] = (velocity[0], velocity[1], dz, velocity[2])
+                ref.in_contact[side] = False
+            else:
+                foothold = self._stance_foothold(t, side)
+                x, y, yaw = self.footholds[foothold]
+                ref.sole_pose[side] = (x, y, 0.0, yaw)
+                ref.sole_velocity[side] = 0.0
+                ref.in_contact[side] = True
+
+    def _stance_foothold(self, t: float, side: int) -> int:
+        """The last foothold of ``side`` that has landed by time t (time only moves on)."""
+        order = self._side_footholds[side]
+        k = self._stance[side]
+        while k + 1 < len(order) and self.schedule.land_times_s[order[k + 1]] <= t + 1e-9:
+            k += 1
+        self._stance[side] = k
+        return int(order[k])

@@ -1,0 +1,306 @@
+"""Linear constraints of the position QP: CoP (eq. 10) and footholds (eq. 11).
+
+The CoP stays in the support polygon; footholds stay inside the kinematic hull of the
+stance foot.
+
+Both are rotated by yaws that the orientation QP fixed beforehand, which is what keeps
+them linear (section 3.4.1). Together they are double-sided rows ``l <= C z <= u`` over
+the position QP's variables z = [c_x, c_y, F_x, F_y].
+
+Both kinds of row have one form. Row r holds
+
+    lo_r <= cos θ_r (X_r z + a_r) + sin θ_r (Y_r z + b_r) <= hi_r
+
+with θ_r a yaw (a weighted yaw of the footholds the CoP box stands on, or the yaw of a
+step's stance foot), X_r and Y_r fixed rows over z, and a_r, b_r linear in what the
+solve knows: the CoM state and the fixed footholds, stacked in a vector q. Each builder
+(``cop_rows``, ``foot_rows``) returns that form once per horizon layout (a
+:class:`RowBlock`); :class:`RotatedRows` stacks the blocks and, per solve, rotates C
+only when a yaw changed (never, when walking straight) and turns the caller's [a; b]
+into bounds with a handful of whole-array operations.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim.planner.steps import LEFT, HorizonLayout
+
+
+@dataclass(frozen=True)
+class SupportPolygon:
+    """The region the CoP must stay in around a foot centre, in the foot's frame.
+
+    Attributes:
+        sole_length_m: sole patch length along the foot [m].
+        sole_width_m: sole patch width [m].
+        margin_m: distance kept from the sole edges [m].
+    """
+
+    sole_length_m: float = 0.208
+    sole_width_m: float = 0.124
+    margin_m: float = 0.02
+
+    @property
+    def half_extents_m(self) -> tuple[float, float]:
+        """Half length and half width of the CoP box [m]."""
+        return (
+            self.sole_length_m / 2.0 - self.margin_m,
+            self.sole_width_m / 2.0 - self.margin_m,
+        )
+
+
+@dataclass(frozen=True)
+class FootHull:
+    """Where the swing foot may land, in the frame of the stance foot (eq. 11).
+
+    The lateral bounds are for a left foot landing beside a right stance foot; they are
+    mirrored for a right foot. Sidewalking advances both feet by (width_max - width_min)
+    every two steps, which caps the lateral speed at that over two step durations.
+
+    Attributes:
+        forward_min_m: furthest backward step [m].
+        forward_max_m: furthest forward step [m].
+        width_min_m: smallest distance between the foot centres [m].
+        width_max_m: largest distance between the foot centres [m].
+        max_step_yaw_rad: largest yaw change of a foot relative to the stance foot [rad].
+        stance_width_m: distance between the feet standing (the closing step's target) [m].
+        closing_tolerance_m: how far the closing step may land from the standing stance [m].
+    """
+
+    forward_min_m: float = -0.15
+    forward_max_m: float = 0.22
+    width_min_m: float = 0.15
+    width_max_m: float = 0.48
+    max_step_yaw_rad: float = 0.4
+    stance_width_m: float = 0.17
+    closing_tolerance_m: float = 0.02
+
+    def bounds(self, side: int, closing: bool) -> tuple[np.ndarray, np.ndarray]:
+        """Lower and upper bounds on (forward, lateral) of a foot landing on ``side``."""
+        if closing:
+            tol = self.closing_tolerance_m
+            lo = np.array([-tol, self.stance_width_m - tol])
+            hi = np.array([tol, self.stance_width_m + tol])
+        else:
+            lo = np.array([self.forward_min_m, self.width_min_m])
+            hi = np.array([self.forward_max_m, self.width_max_m])
+        if side != LEFT:
+            lo, hi = np.array([lo[0], -hi[1]]), np.array([hi[0], -lo[1]])
+        return lo, hi
+
+
+@dataclass(frozen=True)
+class StateColumns:
+    """Where the known quantities of a solve sit in the vector q that a and b are linear in.
+
+    q[2 d + a] is derivative d of the CoM along axis a (``com.ravel()`` of the (3, 2)
+    state), and q[fixed_start + 2 j + a] is axis a of the j-th fixed involved foothold.
+
+    Attributes:
+        n: len(q).
+        fixed_start: index of the first fixed foothold's x in q.
+    """
+
+    n: int
+    fixed_start: int
+
+
+@dataclass(frozen=True)
+class RowBlock:
+    """Rows ``lo <= cos θ (X z + a) + sin θ (Y z + b) <= hi``, θ = A yaw, a = E_a q, b = E_b q.
+
+    Attributes:
+        x: X, (n_rows, n_z).
+        y: Y, (n_rows, n_z).
+        a: E_a, (n_rows, len(q)).
+        b: E_b, (n_rows, len(q)).
+        angle: A, (n_rows, n_involved): each row's yaw from the involved footholds' yaws.
+        lower: lo, (n_rows,).
+        upper: hi, (n_rows,).
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    a: np.ndarray
+    b: np.ndarray
+    angle: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+
+
+def cop_rows(
+    weights: np.ndarray,
+    free: np.ndarray,
+    cop_x: np.ndarray,
+    cop_y: np.ndarray,
+    cop_state: np.ndarray,
+    polygon: SupportPolygon,
+    columns: StateColumns,
+) -> RowBlock:
+    """Eq. (10): the CoP inside the box of the footholds it stands on, along then across.
+
+    In the box's frame, rotated by the weighted yaw θ of its footholds:
+    ``|R(θ)ᵀ (Z - centre)| <= half extents``, with Z = Z0 + P_z Φ c, Z0 = S x̂ and
+    centre = W_fixed p_fixed + W_free F. With X = [P_zΦ_x, 0, -W_free, 0],
+    Y = [0, P_zΦ_y, 0, -W_free] and (e_x, e_y) = Z0 - W_fixed p_fixed, the rows along
+    the foot are (X, Y, e_x, e_y) and those across it (Y, -X, e_y, -e_x).
+
+    Args:
+        weights: (n_rows, n_involved) centre weights of the constrained samples.
+        free: bool per involved foothold.
+        cop_x: P_zΦ_x, (n_rows, n_x): the CoP's map from c_x.
+        cop_y: P_zΦ_y, (n_rows, n_y).
+        cop_state: S, (n_rows, 3): the CoP's map from one axis's CoM state.
+        polygon: the CoP box.
+        columns: the layout of q.
+    """
+    n_rows, n_x, n_y = weights.shape[0], cop_x.shape[1], cop_y.shape[1]
+    w_free, w_fixed = weights[:, free], weights[:, ~free]
+    m = w_free.shape[1]
+    x = np.zeros((n_rows, n_x + n_y + 2 * m))
+    y = np.zeros_like(x)
+    x[:, :n_x] = cop_x
+    x[:, n_x + n_y : n_x + n_y + m] = -w_free
+    y[:, n_x : n_x + n_y] = cop_y
+    y[:, n_x + n_y + m :] = -w_free
+    e = [np.zeros((n_rows, columns.n)) for _ in range(2)]  # (e_x, e_y) over q
+    for axis, e_axis in enumerate(e):
+        e_axis[:, axis:6:2] = cop_state
+        e_axis[:, columns.fixed_start + axis :: 2] = -w_fixed
+    hx, hy = polygon.half_extents_m
+    half = np.concatenate([np.full(n_rows, hx), np.full(n_rows, hy)])
+    return RowBlock(
+        x=np.vstack([x, y]),
+        y=np.vstack([y, -x]),
+        a=np.vstack([e[0], e[1]]),
+        b=np.vstack([e[1], -e[0]]),
+        angle=np.vstack([weights, weights]),
+        lower=-half,
+        upper=half,
+    )
+
+
+def foot_rows(
+    layout: HorizonLayout,
+    sides,
+    n_coefficients: int,
+    hull: FootHull,
+    closing_foothold: int,
+    columns: StateColumns,
+) -> RowBlock:
+    """Eq. (11): every free foothold inside the hull of its stance foot.
+
+    ``lo <= R(θ_p)ᵀ (f_i - f_p) <= hi``, f_p free (in z) or fixed (in q); two rows per
+    free foothold, along then across, in the order of the free columns of z: row 2 j
+    along is (X, Y, a, b) = (f_x - f_p,x, f_y - f_p,y, -p_x, -p_y) with the free parts
+    in X, Y and the fixed ones in a, b; across is (Y, -X, b, -a).
+
+    Args:
+        layout: the horizon's footholds.
+        sides: side (LEFT/RIGHT) of every foothold of the run.
+        n_coefficients: n_x + n_y, the jerk coefficients before the footholds in z.
+        hull: the kinematic hull.
+        closing_foothold: index of the last foothold (it lands beside the stance foot).
+        columns: the layout of q.
+    """
+    free = layout.footholds[layout.free_positions]
+    fixed = layout.footholds[layout.fixed_positions]
+    m, n_involved = len(free), len(layout.footholds)
+    column = {int(i): c for c, i in enumerate(free)}
+    fixed_index = {int(i): j for j, i in enumerate(fixed)}
+    position = {int(i): c for c, i in enumerate(layout.footholds)}
+    n_z = n_coefficients + 2 * m
+    along_x, along_y = np.zeros((m, n_z)), np.zeros((m, n_z))
+    along_a, along_b = np.zeros((m, columns.n)), np.zeros((m, columns.n))
+    angle = np.zeros((m, n_involved))
+    for j, p in enumerate(layout.predecessor[layout.free_positions].tolist()):
+        along_x[j, n_coefficients + j] = 1.0
+        along_y[j, n_coefficients + m + j] = 1.0
+        if p in column:
+            along_x[j, n_coefficients + column[p]] = -1.0
+            along_y[j, n_coefficients + m + column[p]] = -1.0
+        else:
+            along_a[j, columns.fixed_start + 2 * fixed_index[p]] = -1.0
+            along_b[j, columns.fixed_start + 2 * fixed_index[p] + 1] = -1.0
+        angle[j, position[p]] = 1.0
+    bounds = [hull.bounds(int(sides[i]), closing=i == closing_foothold) for i in free]
+    lo = np.array([b[0] for b in bounds]).reshape(m, 2)
+    hi = np.array([b[1] for b in bounds]).reshape(m, 2)
+
+    def interleave(along: np.ndarray, across: np.ndarray) -> np.ndarray:
+        rows = np.empty((2 * m, *along.shape[1:]))
+        rows[0::2], rows[1::2] = along, across
+        return rows
+
+    return RowBlock(
+        x=interleave(along_x, along_y),
+        y=interleave(along_y, -along_x),
+        a=interleave(along_a, along_b),
+        b=interleave(along_b, -along_a),
+        angle=interleave(angle, angle),
+        lower=lo.ravel(),
+        upper=hi.ravel(),
+    )
+
+
+class RotatedRows:
+    """Row blocks stacked into (C, l, u) for proxsuite, filled in per solve.
+
+    Args:
+        blocks: the row blocks, in the order of the rows of C.
+    """
+
+    def __init__(self, blocks: list[RowBlock]):
+        self._x = np.vstack([b.x for b in blocks])
+        self._y = np.vstack([b.y for b in blocks])
+        self._angle_map = np.vstack([b.angle for b in blocks])
+        self._lo = np.concatenate([b.lower for b in blocks])
+        self._hi = np.concatenate([b.upper for b in blocks])
+        #: [E_a; E_b]: the caller computes [a; b] = offset_map q (with its own products)
+        self.offset_map = np.vstack([b.a for b in blocks] + [b.b for b in blocks])
+        n_rows = self._x.shape[0]
+        self.n_rows = n_rows
+        self.c = self._x.copy()  # rotated for zero yaws: C = X
+        self.lower = np.empty(n_rows)
+        self.upper = np.empty(n_rows)
+        self._scratch = np.empty_like(self._x)
+        self._angle_key = np.zeros(n_rows).tobytes()
+        self._cos = np.ones(n_rows)
+        self._sin = np.zeros(n_rows)
+        self._offset = np.zeros(n_rows)
+
+    def update(self, yaw_involved: np.ndarray, offsets: np.ndarray) -> None:
+        """Write C, l and u for this solve.
+
+        Args:
+            yaw_involved: yaw of each involved foothold [rad].
+            offsets: [a; b] of every row, ``offset_map @ q`` [m].
+        """
+        angle = self._angle_map @ yaw_involved
+        key = angle.tobytes()  # comparing bytes costs a tenth of np.array_equal here
+        if key != self._angle_key:
+            self._angle_key = key
+            np.cos(angle, out=self._cos)
+            np.sin(angle, out=self._sin)
+            np.multiply(self._cos[:, None], self._x, out=self.c)
+            self.c += np.multiply(self._sin[:, None], self._y, out=self._scratch)
+        n_rows, offset = self.n_rows, self._offset
+        np.multiply(self._cos, offsets[:n_rows], out=offset)
+        offset += self._sin * offsets[n_rows:]
+        np.subtract(self._lo, offset, out=self.lower)
+        np.subtract(self._hi, offset, out=self.upper)
+
+    def hold(self, row: int, predecessor_xy: np.ndarray, target_xy: np.ndarray) -> None:
+        """Turn the foot rows ``row`` (along) and ``row + 1`` (across) into equalities.
+
+        Call after ``update``. The foothold is held at ``R(θ_p)ᵀ (target - p)``, clipped
+        to its hull, in the frame of its stance foot p, which the caller must have checked
+        is fixed (a free p would move with the held foothold).
+        """
+        c, s = self._cos[row], self._sin[row]
+        dx, dy = np.asarray(target_xy, dtype=float) - np.asarray(predecessor_xy, dtype=float)
+        rows = slice(row, row + 2)
+        local = np.clip((c * dx + s * dy, -s * dx + c * dy), self._lo[rows], self._hi[rows])
+        self.lower[rows] = local - self._offset[rows]
+        self.upper[rows] = local - self._offset[rows]

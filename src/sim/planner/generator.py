@@ -1,0 +1,428 @@
+"""The walking pattern generator: the yaw QP, then the position QP (eq. 7-11), every T.
+
+Variables of the position QP: z = [c_x, c_y, F_x, F_y], the jerk coefficients of both
+CoM axes (U_x = Φ_x c_x, U_y = Φ_y c_y) and the free footholds. The generator never
+asks which basis it has: everything it needs from one is Φ.
+
+Eq. (7), per axis a, with Z the CoP, V the CoM velocity and W the layout's weights:
+
+    α/2 ||V_a - V_ref,a||² + β/2 ||Z_a - (W_fixed p_a + W_free F_a)||² + γ/2 ||Φ_a c_a||²
+
+is a QP (eq. 8) whose coefficient blocks ``H_cc`` depend on the basis only, and whose
+whole Hessian, gradient map and constraint structure depend on the basis and the
+horizon's layout only. Both are condensed once, at construction (a ``_HorizonQp`` per
+layout of the run); a solve fills in the state, the command and the yaws.
+
+A solve is a few whole-array products, because at N_p = 16 a small numpy operation
+costs about as much as the arithmetic of the whole QP: the gradient and every
+constraint offset come out of one product of a small per-layout map with what the solve
+knows (the CoM state and the fixed footholds), plus one product of a map shared by all
+layouts with the rotated command; the plan's jerks, states and CoPs come out of one
+product per axis with the solved coefficients.
+"""
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim.errors import BadInput
+from sim.planner.basis import shift_operator
+from sim.planner.config import GeneratorConfig, MpcWeights, mean_window_samples
+from sim.planner.constraints import RotatedRows, StateColumns, cop_rows, foot_rows
+from sim.planner.lipm import Lipm
+from sim.planner.orientation import OrientationQp, YawLimits, YawPlan
+from sim.planner.plan import Bases, Plan, SolveStats
+from sim.planner.qp import DenseQpSolver, QpResult
+from sim.planner.steps import HorizonLayout, SupportSchedule
+
+
+@dataclass
+class _HorizonQp:
+    """The position QP at one layout, condensed: everything but the state's share.
+
+    ``affine[β] @ known`` gives [g; the rows' offsets] except the command's share of g,
+    with known = [com.ravel(), fixed footholds xy (row-major)]: a small map, as the
+    command's share is the same at every layout (``PatternGenerator._command_gradient``).
+
+    Index arrays into ``footholds.ravel()`` ((n_footholds, 3) x, y, yaw) read and write
+    the footholds with one call each.
+    """
+
+    layout: HorizonLayout
+    n_variables: int  # n_x + n_y + 2 free footholds
+    hessian: dict[float, np.ndarray]  # per CoP weight β
+    affine: dict[float, np.ndarray]  # [K; offset map] per β
+    known: np.ndarray
+    rows: RotatedRows  # CoP rows, then two foot rows per free foothold
+    n_cop_rows: int
+    yaw_limits: YawLimits
+    land: np.ndarray  # per involved foothold, its landing sample clipped at 0
+    free: np.ndarray  # foothold indices of the free footholds
+    fixed_xy: np.ndarray  # index of the fixed involved footholds' x, y (row-major)
+    free_xy: np.ndarray  # index of the free footholds' x's, then their y's (as in z)
+    involved_yaw: np.ndarray  # index of the involved footholds' yaws
+    # the first horizon sample after the last landing. The command is held over the
+    # horizon (a joystick's), but the schedule stands from there; followed there, the
+    # horizon-mean velocity term asked for the lost speed earlier, and the last step
+    # before a stop was 11 % fast (forward, LIPM: +4.9 % over the steady window; +3.7 %
+    # with a zero command there; zero from the last step's lift instead: -4.3 %)
+    stand_from: int
+
+
+def followed_command(velocity_ref: np.ndarray, stand_from: int) -> np.ndarray:
+    """The command the generator follows: ``velocity_ref``, zero from sample ``stand_from``.
+
+    ``stand_from`` is ``SupportSchedule.first_standing_sample(k)``. A copy only when a
+    non-zero command is cut.
+    """
+    if stand_from < len(velocity_ref) and velocity_ref[stand_from:].any():
+        velocity_ref = velocity_ref.copy()
+        velocity_ref[stand_from:] = 0.0
+    return velocity_ref
+
+
+def _coefficient_hessian(phi, p_v, p_z, p_mean, n_mean: int, w: MpcWeights, beta: float):
+    """Eq. (8)'s coefficient block of one axis, Φᵀ M Φ, at CoP weight β.
+
+    Eq. (7)'s velocity, jerk and CoP terms plus the horizon-mean velocity term; P_v, P_z
+    map the jerks to the sampled velocities and CoPs, ``p_mean`` to the mean velocity.
+    """
+    pv_phi, pz_phi, mean_phi = p_v @ phi, p_z @ phi, p_mean @ phi
+    return (
+        w.velocity * pv_phi.T @ pv_phi
+        + w.mean_velocity * n_mean * np.outer(mean_phi, mean_phi)
+        + w.jerk * phi.T @ phi
+        + beta * pz_phi.T @ pz_phi
+    )
+
+
+def _orthonormalising(h_cc: np.ndarray) -> np.ndarray:
+    """T such that Tᵀ H_cc T = I: Φ T has an identity coefficient Hessian.
+
+    ``H_cc = L Lᵀ`` (eq. 8's coefficient block at the walking CoP weight), T = L⁻ᵀ: the
+    QP in d = T⁻¹ c plans the same jerks U = Φ c = (Φ T) d. The condensed LIPM makes
+    H_cc badly conditioned, more so the longer the horizon (2.8e4 at N_p = 16, 2.8e7 at
+    64), and proxsuite's iterations grow with it: forward walking at N_p = 64 took 16
+    (pulse) and 34 (Laguerre) a solve, and at 128 both hit the iteration cap in 9 solves
+    of 10. In these coordinates it takes 3 to 5 at any horizon, with the same plans.
+    """
+    return np.linalg.inv(np.linalg.cholesky(h_cc)).T
+
+
+class PatternGenerator:
+    """Basis-function linear MPC for walking (the paper's WPG).
+
+    Args:
+        config: model, gait, constraint, weight and solver parameters.
+        bases: Φ for the x, y and yaw jerks; each must span N_p samples.
+        schedule: the run's support sequence.
+    """
+
+    def __init__(self, config: GeneratorConfig, bases: Bases, schedule: SupportSchedule):
+        for axis in ("x", "y", "yaw"):
+            basis = getattr(bases, axis)
+            if basis.horizon != config.horizon:
+                from sim.errors import BasisError
+
+                raise BasisError(
+                    f"the {axis} basis spans {basis.horizon} samples; the horizon has "
+                    f"{config.horizon}"
+                )
+        self.config = config
+        self.bases = bases
+        self.schedule = schedule
+        self.lipm = Lipm(config.com_height_m, config.period_s, config.horizon)
+        self.solver = DenseQpSolver(config.solver)
+        w = config.weights
+        self.orientation = OrientationQp(
+            self.lipm, bases.yaw, w.yaw_rate, w.yaw_jerk, config.hull.max_step_yaw_rad, self.solver
+        )
+        s_v, p_v = self.lipm.velocity
+        s_z, p_z = self.lipm.cop
+        self._s_v, self._s_z = s_v, s_z
+        # DCM ξ = c + ċ / ω at the end of the horizon (terminal constraint)
+        s_p, p_p = self.lipm.position
+        omega = self.lipm.omega
+        s_dcm_end = s_p[-1] + s_v[-1] / omega
+        p_dcm_end = p_p[-1] + p_v[-1] / omega
+        # the constrained CoP samples (and the terminal DCM): Z0 = S_con x̂
+        self._cop_samples = np.arange(min(config.horizon, config.cop_samples))
+        s_con = s_z[self._cop_samples]
+        self._s_con = np.vstack([s_con, s_dcm_end]) if config.terminal_dcm else s_con
+        # mean CoM velocity over the window's samples: a row over the state and over U
+        n_p = config.horizon
+        self._n_mean = n_mean = mean_window_samples(config)
+        self._s_mean = s_v[:n_mean].mean(axis=0)
+        p_mean = p_v[:n_mean].mean(axis=0)
+        self._axes = []
+        self._phi, shifts = [], []  # per axis, in the QP's coordinates
+        for basis in (bases.x, bases.y):
+            phi = basis.matrix
+            if config.cost_orthonormal:
+                phi = phi @ _orthonormalising(
+                    _coefficient_hessian(phi, p_v, p_z, p_mean, n_mean, w, w.cop)
+                )
+            self._phi.append(phi)
+            shifts.append(shift_operator(phi))
+            pv_phi, pz_phi = p_v @ phi, p_z @ phi
+            mean_phi = p_mean @ phi
+            h_cc = {
+                cop: _coefficient_hessian(phi, p_v, p_z, p_mean, n_mean, w, cop)
+                for cop in (w.cop, w.cop_at_rest)
+            }
+            pz_con = pz_phi[self._cop_samples]
+            if config.terminal_dcm:
+                pz_con = np.vstack([pz_con, p_dcm_end @ phi])
+            self._axes.append((phi, pv_phi, pz_phi, h_cc, mean_phi, pz_con))
+        self._n_x = bases.x.n_inputs
+        self._n_c = self._n_x + bases.y.n_inputs
+        self._shift = np.zeros((self._n_c, self._n_c))  # both axes' shift_operator
+        self._shift[: self._n_x, : self._n_x] = shifts[0]
+        self._shift[self._n_x :, self._n_x :] = shifts[1]
+        # the plan, [jerk; (c, ċ, c̈) per sample; CoP] (5 N_p rows, an axis per column),
+        # is traj_state @ x̂ plus, per axis, traj_coefficients @ c (eq. 2)
+        s, p = self.lipm.state_maps
+        s_states, p_states = s.reshape(-1, 3), p.reshape(-1, n_p)
+        self._traj_state = np.vstack([np.zeros((n_p, 3)), s_states, s_z])
+        self._traj_coefficients = [np.vstack([phi, p_states @ phi, p_z @ phi]) for phi in self._phi]
+        # the command rotated by the planned yaws, [cos θ v; sin θ v], and its share of g
+        self._command = np.zeros((2, n_p, 2))
+        self._command_map = self._command_gradient()
+        self._previous: Plan | None = None
+        self._previous_x: np.ndarray | None = None
+        self._replaced: tuple[Plan | None, np.ndarray | None] = (None, None)
+        # from this sample on every horizon sample is in the final double support
+        end_s = schedule.end_of_walking_s + config.timing.final_transfer_s
+        self._last_layout_k = max(0, math.ceil(end_s / config.period_s - 1e-9))
+        self._horizons = [self._condense(k) for k in range(self._last_layout_k + 1)]
+
+    def solve(
+        self,
+        k: int,
+        com: np.ndarray,
+        yaw_state: np.ndarray,
+        footholds: np.ndarray,
+        velocity_ref: np.ndarray,
+        hold: tuple[int, np.ndarray] | None = None,
+    ) -> Plan:
+        """Plan from the state at sample k.
+
+        Solving again at the same sample (e.g. with a foothold held) warm-starts from the
+        same previous plan as the first solve did.
+
+        Args:
+            k: sample index (t = k T).
+            com: (3, 2) CoM position/velocity/acceleration, x and y columns.
+            yaw_state: waist (θ, θ̇, θ̈).
+            footholds: (n_footholds, 3) x, y, yaw of every foothold; the landed and frozen
+                ones are used as given, the free ones only as a warm start.
+            velocity_ref: (N_p, 3) reference (v_x, v_y, ω_z) at the horizon samples, in the
+                robot's heading frame [m/s, m/s, rad/s]. It is taken as zero at the samples
+                after the schedule's last landing, where the plan stands (see
+                ``_HorizonQp.stand_from``).
+            hold: (foothold, x y): keep that free foothold at this world position, or at
+                the point of its kinematic hull nearest to it [m]. Its stance foot must
+                have landed (a swing foot's target).
+        """
+        start = time.perf_counter()
+        if footholds.ndim != 2 or footholds.shape[1] != 3:
+            raise BadInput(f"footholds must be (n_footholds, 3) x, y, yaw; got {footholds.shape}")
+        if self._previous is not None and self._previous.k == k:
+            self._previous, self._previous_x = self._replaced
+        self._replaced = (self._previous, self._previous_x)
+        qp = self._horizons[min(k, self._last_layout_k)]
+        layout = qp.layout
+        velocity_ref = followed_command(velocity_ref, qp.stand_from)
+        warm = self._warm_start(k)
+        yaw = self.orientation.solve(
+            yaw_state,
+            velocity_ref[:, 2],
+            qp.yaw_limits,
+            footholds[:, 2],
+            None if warm is None else warm[0],
+        )
+        # a free foothold takes the waist yaw at its landing
+        yaw_involved = np.where(layout.free, yaw.yaw[qp.land], footholds.take(qp.involved_yaw))
+        h, g = self._position_qp(qp, com, yaw, yaw_involved, footholds, velocity_ref, hold)
+        x0 = None
+        if warm is not None:  # primal only: shifted multipliers cost more than they saved
+            x0 = np.concatenate((warm[1], footholds.take(qp.free_xy)))
+        rows = qp.rows
+        result = self.solver.solve(h, g, rows.c, rows.lower, rows.upper, x0)
+        feasible = result.solved and yaw.result.solved
+        if not feasible and self._previous_x is not None and x0 is not None:
+            result.x = x0  # keep the previous plan, shifted by one sample
+        plan = self._plan(k, com, yaw, qp, yaw_involved, footholds, result, start, feasible)
+        self._previous = plan
+        self._previous_x = result.x
+        return plan
+
+    def _condense(self, k: int) -> _HorizonQp:
+        """Everything of the position QP at sample k that the state does not change."""
+        layout = self.schedule.layout(k)
+        n_fixed = len(layout.fixed_positions)
+        columns = StateColumns(n=6 + 2 * n_fixed, fixed_start=6)
+        weights = layout.weights[self._cop_samples]
+        if self.config.terminal_dcm:  # the last DCM is held in the last support region
+            weights = np.vstack([weights, layout.weights[-1]])
+        (*_, pz_x), (*_, pz_y) = self._axes
+        cop = cop_rows(weights, layout.free, pz_x, pz_y, self._s_con, self.config.polygon, columns)
+        closing = self.schedule.n_footholds - 1 if self.schedule.n_steps else -1
+        feet = foot_rows(layout, self.schedule.sides, self._n_c, self.config.hull, closing, columns)
+        rows = RotatedRows([cop, feet])
+        hessian, affine = {}, {}
+        for beta in (self.config.weights.cop, self.config.weights.cop_at_rest):
+            hessian[beta], gradient_map = self._cost(layout, beta)
+            affine[beta] = np.vstack([gradient_map, rows.offset_map])
+
+        def flat(footholds: np.ndarray, column: int) -> np.ndarray:
+            return 3 * np.asarray(footholds, dtype=int) + column
+
+        free = layout.footholds[layout.free]
+        fixed = layout.footholds[~layout.free]
+        return _HorizonQp(
+            layout=layout,
+            n_variables=self._n_c + 2 * len(layout.free_positions),
+            hessian=hessian,
+            affine=affine,
+            known=np.zeros(columns.n),
+            rows=rows,
+            n_cop_rows=cop.x.shape[0],
+            yaw_limits=self.orientation.limits(layout),
+            land=np.clip(layout.land_sample, 0, None),
+            free=free,
+            fixed_xy=np.column_stack([flat(fixed, 0), flat(fixed, 1)]).ravel(),
+            free_xy=np.concatenate([flat(free, 0), flat(free, 1)]),
+            involved_yaw=flat(layout.footholds, 2),
+            stand_from=self.schedule.first_standing_sample(k),
+        )
+
+    def _cost(self, layout: HorizonLayout, beta: float) -> tuple[np.ndarray, np.ndarray]:
+        """Eq. (7)-(8) at one layout: the Hessian H and the gradient's known-vector map K.
+
+        g = K [com.ravel(); fixed footholds xy, row-major] plus the command's share,
+        ``_command_gradient`` (which no layout changes).
+        """
+        wts, n_mean = self.config.weights, self._n_mean
+        w_free = layout.weights[:, layout.free]
+        w_fixed = layout.weights[:, ~layout.free]
+        m, n_fixed = w_free.shape[1], w_fixed.shape[1]
+        n = self._n_c + 2 * m
+        h = np.zeros((n, n))
+        k_map = np.zeros((n, 6 + 2 * n_fixed))
+        h_ff = beta * w_free.T @ w_free + 1e-9 * np.eye(m)
+        col = 0
+        for a, (phi, pv_phi, pz_phi, h_cc, mean_phi, _) in enumerate(self._axes):
+            cs = slice(col, col + phi.shape[1])
+            fs = slice(self._n_c + a * m, self._n_c + (a + 1) * m)
+            h[cs, cs] = h_cc[beta]
+            h_cf = -beta * pz_phi.T @ w_free
+            h[cs, fs], h[fs, cs], h[fs, fs] = h_cf, h_cf.T, h_ff
+            state = slice(a, 6, 2)  # x̂ of axis a in com.ravel()
+            k_map[cs, state] = (
+                wts.velocity * pv_phi.T @ self._s_v
+                + wts.mean_velocity * n_mean * np.outer(mean_phi, self._s_mean)
+                + beta * pz_phi.T @ self._s_z
+            )
+            k_map[fs, state] = -beta * w_free.T @ self._s_z
+            fixed = slice(6 + a, None, 2)  # the fixed footholds' a, row-major
+            k_map[cs, fixed] = -beta * pz_phi.T @ w_fixed
+            k_map[fs, fixed] = beta * w_free.T @ w_fixed
+            col += phi.shape[1]
+        return h, k_map
+
+    def _command_gradient(self) -> np.ndarray:
+        """The command's share of g's coefficient rows, a map from [cos θ v; sin θ v].
+
+        Over the world-frame command it is -α Vᵀ v_ref - α_mean n mean(v_ref) mean(V)
+        (eq. 7 and the horizon-mean velocity term, over the window's n samples: n mean =
+        sum); the columns are then spread over cos θ v and sin θ v ((N_p, 2) each,
+        row-major), as v_world,x = cos θ v_x - sin θ v_y, v_world,y = sin θ v_x + cos θ v_y.
+        """
+        wts, n_p, n_mean = self.config.weights, self.config.horizon, self._n_mean
+        world = np.zeros((self._n_c, 2 * n_p))  # over [v_world,x; v_world,y]
+        col = 0
+        for a, (phi, pv_phi, _, _, mean_phi, _) in enumerate(self._axes):
+            cs = slice(col, col + phi.shape[1])
+            world[cs, a * n_p : (a + 1) * n_p] = -wts.velocity * pv_phi.T
+            world[cs, a * n_p : a * n_p + n_mean] -= wts.mean_velocity * mean_phi[:, None]
+            col += phi.shape[1]
+        world_x, world_y = world[:, :n_p], world[:, n_p:]
+        spread = np.zeros((self._n_c, 2, n_p, 2))
+        spread[:, 0, :, 0], spread[:, 0, :, 1] = world_x, world_y
+        spread[:, 1, :, 0], spread[:, 1, :, 1] = world_y, -world_x
+        return spread.reshape(self._n_c, 4 * n_p)
+
+    def _position_qp(
+        self, qp: _HorizonQp, com, yaw: YawPlan, yaw_involved, footholds, velocity_ref, hold
+    ):
+        """Fill the gradient and the constraint rows of this solve; (H, g)."""
+        wts = self.config.weights
+        beta = wts.cop if np.count_nonzero(velocity_ref) else wts.cop_at_rest
+        known = qp.known
+        known[:6] = com.ravel()
+        known[6:] = footholds.take(qp.fixed_xy)
+        g_and_offsets = qp.affine[beta] @ known
+        n = qp.n_variables
+        # the heading-frame command, to be rotated into the world by the planned waist yaw
+        command = velocity_ref[:, :2]
+        np.multiply(np.cos(yaw.yaw)[:, None], command, out=self._command[0])
+        np.multiply(np.sin(yaw.yaw)[:, None], command, out=self._command[1])
+        g_and_offsets[: self._n_c] += self._command_map @ self._command.ravel()
+        qp.rows.update(yaw_involved, g_and_offsets[n:])
+        if hold is not None:
+            foothold, xy = hold
+            j = np.flatnonzero(qp.free == foothold)
+            if j.size:
+                j = int(j[0])
+                stance = int(qp.layout.predecessor[qp.layout.free_positions[j]])
+                if stance in qp.free:
+                    raise ValueError(f"foothold {foothold}'s stance foot is not fixed yet")
+                qp.rows.hold(qp.n_cop_rows + 2 * j, footholds[stance, :2], xy)
+        return qp.hessian[beta], g_and_offsets[:n]
+
+    def _warm_start(self, k: int):
+        """The previous coefficients shifted by one sample, if the last solve was k - 1."""
+        prev = self._previous
+        if prev is None or prev.k != k - 1 or not self.config.solver.warm_start:
+            return None
+        return (
+            self.bases.yaw.shift @ prev.yaw.coefficients,
+            self._shift @ self._previous_x[: self._n_c],
+        )
+
+    def _plan(
+        self, k, com, yaw, qp: _HorizonQp, yaw_involved, footholds, result: QpResult, start, ok
+    ):
+        x, n_x, n_c, n_p = result.x, self._n_x, self._n_c, self.config.horizon
+        trajectory = self._traj_state @ com
+        trajectory[:, 0] += self._traj_coefficients[0] @ x[:n_x]
+        trajectory[:, 1] += self._traj_coefficients[1] @ x[n_x:n_c]
+        jerk = trajectory[:n_p]
+        states = trajectory[n_p : 4 * n_p].reshape(n_p, 3, 2)
+        zmp = trajectory[4 * n_p :]
+        planned = np.array(footholds, dtype=float, order="C")  # so that ravel is a view
+        planned.ravel()[qp.free_xy] = x[n_c:]
+        planned.ravel()[qp.involved_yaw] = yaw_involved
+        cycle_ms = (time.perf_counter() - start) * 1e3
+        n_var = result.x.shape[0]
+        return Plan(
+            k=k,
+            com_jerk=jerk,
+            com=states,
+            zmp=zmp,
+            yaw=yaw,
+            footholds=planned,
+            stats=SolveStats(
+                cycle_ms=cycle_ms,
+                solver_ms=result.solve_ms + yaw.result.solve_ms,
+                iterations=result.iterations,
+                yaw_iterations=yaw.result.iterations,
+                n_variables=n_var,
+                n_constraints=result.z.shape[0],
+                status=result.status,
+                feasible=ok,
+            ),
+        )

@@ -1,0 +1,101 @@
+"""The rerun recording of a run (``.rrd``), and opening one again.
+
+``write_recording`` logs a :class:`~sim.runs.results.RunResult` on two timelines:
+``sim_time`` (the 1 kHz trajectory) and ``mpc_time`` (the 10 Hz solves). Every series
+is sent as whole columns (``send_columns``), never one call per tick. What is logged
+where is in :mod:`sim.recording.paths`; the layout the viewer opens on in
+:mod:`sim.recording.layout`.
+
+The recording goes through an explicit ``rr.RecordingStream`` (no global state), so the
+same :func:`log_run` can feed a live sink (``rec.spawn()``, ``rec.connect_grpc()``)
+instead of a file. Nothing here opens a network port.
+"""
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import rerun as rr
+
+from sim.recording import layout, paths, readback, scene, series
+from sim.runs.results import RunResult
+
+
+def log_run(rec: rr.RecordingStream, result: RunResult) -> None:
+    """Log everything of ``result`` onto ``rec``, whatever its sink.
+
+    Args:
+        rec: an open recording stream.
+        result: the run; its trajectory's robot arrays are logged if present.
+    """
+    series.log_run_info(rec, result)
+    scene.log_scene(rec, result)
+    series.log_trajectory_series(rec, result)
+    series.log_solves(rec, result)
+
+
+def recording_name(result: RunResult) -> str:
+    """``<scenario>-<basis>-<model>``, the recording's name in the viewer."""
+    scenario = getattr(result.scenario, "name", str(result.scenario))
+    return f"{scenario}-{result.basis}-{result.model}"
+
+
+def write_recording(result: RunResult, path: Path) -> None:
+    """Write the run's recording, with its default blueprint, to an ``.rrd`` file.
+
+    Args:
+        result: the run.
+        path: the file to write (its folder is created).
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    rec = rr.RecordingStream(paths.APPLICATION_ID, send_properties=True)
+    try:
+        rec.save(path, default_blueprint=layout.for_trajectory(result.trajectory))
+        rec.send_recording_name(recording_name(result))
+        log_run(rec, result)
+        rec.flush()
+    finally:
+        rec.disconnect()  # closes the file sink and writes the footer
+
+
+def has_display() -> bool:
+    """A graphical session is there to show a viewer window."""
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def viewer_executable() -> str | None:
+    """The ``rerun`` viewer of this environment, else the one on PATH."""
+    beside = Path(sys.executable).parent / "rerun"
+    if beside.is_file() and os.access(beside, os.X_OK):
+        return str(beside)
+    return shutil.which("rerun")
+
+
+def replay(path: Path) -> int:
+    """Open a recording: in the viewer if there is a display, else print its summary.
+
+    The file is read first in both cases, so a bad file fails the same way everywhere.
+    The viewer's own server is bound to 127.0.0.1 on a free port.
+
+    Returns:
+        0 (the exit code).
+
+    Raises:
+        BadInput: the file is missing, not ``.rrd`` or not a readable recording.
+    """
+    path = Path(path)
+    contents = readback.read_recording(path)
+    viewer = viewer_executable() if has_display() else None
+    if viewer is not None:
+        subprocess.Popen(
+            [viewer, "--bind", "127.0.0.1", "--new", str(path)], start_new_session=True
+        )
+        print(f"opened {path} in the rerun viewer")
+        return 0
+    if has_display():
+        print("no rerun viewer found; the recording's summary instead:", file=sys.stderr)
+    print("\n".join(readback.summary_lines(path, contents)))
+    return 0

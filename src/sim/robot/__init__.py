@@ -1,0 +1,1 @@
+"""The robot: its Pinocchio model and its MuJoCo files."""

@@ -1,0 +1,1 @@
+"""One run closed on a model: the LIPM, Talos walking, Talos standing; and its results."""

@@ -1,0 +1,244 @@
+"""Full-body walking: the walking controller driving Talos in MuJoCo at 1 kHz.
+
+The simulation side of a run: the world (pushes, a robot that differs from the
+controller's model, noisy and late sensors), the log, and how the run ends. A run that
+falls, is interrupted (Ctrl-C) or raises still returns everything logged so far, with
+``end`` saying how it ended, so its summary and recording are written.
+"""
+
+import sys
+import time
+
+import numpy as np
+
+from sim.world import sensors
+from sim.planner.plan import Bases
+from sim.planner.steps import LEFT, RIGHT, SupportSchedule
+from sim.world.perturbations import SensorChannel, perturb_model
+from sim.world.physics import Physics
+from sim.recording.meshes import body_meshes
+from sim.runs.results import RunResult
+from sim.robot.model import load_robot
+from sim.scenario.spec import Scenario
+from sim.controller.walking import WalkingController
+from sim.controller.stabiliser import StabiliserConfig
+
+_TRAJECTORY = {
+    "t": (),
+    "base_pos": (3,),
+    "base_quat": (4,),
+    "com": (3,),
+    "com_vel": (3,),
+    "com_ref": (3,),
+    "com_estimate": (3,),
+    "zmp": (2,),
+    "zmp_ref": (2,),
+    "zmp_desired": (2,),
+    "left_sole": (3,),
+    "right_sole": (3,),
+    "left_sole_ref": (3,),
+    "right_sole_ref": (3,),
+    "left_force": (3,),
+    "right_force": (3,),
+    "contact": (2,),
+    "contact_ref": (2,),
+    "waist_yaw_ref": (),
+    "dcm_error": (2,),
+    "com_offset": (2,),
+    "foot_tilt": (4,),
+    "foot_height": (2,),
+    "zmp_margin": (),
+    "push_force": (3,),
+}
+
+
+def simulate_full(
+    scenario: Scenario,
+    bases: Bases,
+    basis_label: str = "",
+    stabiliser: StabiliserConfig | None = None,
+    progress: bool = False,
+    seed: int = 0,
+) -> RunResult:
+    """Walk a scenario with the humanoid in MuJoCo.
+
+    Args:
+        scenario: command, parameters and perturbations.
+        bases: Φ for the x, y and yaw jerks.
+        basis_label: name for the summary.
+        stabiliser: feedback gains (default: on, default gains).
+        progress: print a progress line to stderr every simulated second.
+        seed: seed of the sensor noise; the same seed gives the same run bit for bit.
+    """
+    robot = load_robot()
+    physics = Physics(robot)
+    perturb_model(physics.model, scenario.model_errors)
+    dt = physics.config.control_period_s
+    controller = WalkingController(robot, scenario, bases, dt, stabiliser)
+    channel = SensorChannel(scenario.model_errors, seed)
+    controller.start(
+        physics.sole_position("left").copy(), physics.joint_positions(), physics.base_quaternion()
+    )
+    n_ticks = int(round(scenario.duration_s / dt))
+    log = {key: np.zeros((n_ticks, *shape)) for key, shape in _TRAJECTORY.items()}
+    ik_us = np.zeros(n_ticks)
+    bodies = np.arange(1, physics.model.nbody)
+    link_poses = np.zeros((n_ticks, len(bodies), 7))  # x y z qw qx qy qz, for the 3D view
+    push_force = np.zeros(3)
+    use_truth = scenario.control.estimation == "ground_truth"
+    polygons = _SupportPolygons(physics)
+    end = "completed"
+    n_logged = 0
+    start = time.perf_counter()
+    try:
+        for n in range(n_ticks):
+            t = n * dt
+            joints, quat, wrenches = channel.read(
+                physics.joint_positions(), physics.base_quaternion(), physics.foot_wrenches()
+            )
+            truth = (physics.com_position(), physics.com_velocity()) if use_truth else None
+            q = controller.tick(t, joints, quat, wrenches, truth)
+            ik_us[n] = controller.ik_us
+            push_force[:] = 0.0
+            for push in scenario.pushes:
+                if push.active(t):
+                    push_force += push.force_n
+            physics.apply_base_force(push_force)
+            physics.step(q[7:])
+            _log_tick(log, n, t + dt, physics, controller, push_force, polygons)
+            link_poses[n, :, :3] = physics.data.xpos[bodies]
+            link_poses[n, :, 3:] = physics.data.xquat[bodies]
+            n_logged = n + 1
+            if progress and n_logged % 1000 == 0:
+                print(f"  t = {t + dt:4.1f} s / {scenario.duration_s:g} s", file=sys.stderr)
+            if physics.has_fallen():
+                end = "fell"
+                break
+    except KeyboardInterrupt:
+        end = "interrupted"
+    except Exception as error:  # noqa: BLE001 - the run's data is kept, the error reported
+        end = f"error: {type(error).__name__}: {error}"
+    wall = time.perf_counter() - start
+    trajectory = _trajectory(log, n_logged, controller.schedule, controller.footholds, dt)
+    trajectory["link_poses"] = link_poses[:n_logged]
+    trajectory["link_names"] = np.array([physics.model.body(int(i)).name for i in bodies])
+    extra = walking_metrics(trajectory) if n_logged else {}
+    extra["replans_from_measured"] = controller.replans_from_measured
+    extra["step_adjustments"] = controller.step_adjustments
+    extra["pushes"] = [
+        {"time_s": p.time_s, "force_n": list(p.force_n), "impulse_n_s": p.impulse_n_s}
+        for p in scenario.pushes
+    ]
+    if end == "fell":
+        extra["fell_at_s"] = n_logged * dt
+    return RunResult(
+        scenario=scenario,
+        basis=basis_label,
+        model="full",
+        fell=end == "fell",
+        end=end,
+        sim_time_s=n_logged * dt,
+        wall_time_s=wall,
+        trajectory=trajectory,
+        plans=controller.plans,
+        schedule=controller.schedule,
+        bases=bases,
+        ik_tick_us=ik_us[:n_logged],
+        extra=extra,
+        link_meshes=body_meshes(physics.model),
+    )
+
+
+def _log_tick(
+    log, n, t, physics: Physics, controller: WalkingController, push_force, polygons
+) -> None:
+    ref, correction = controller.reference, controller.correction
+    wrenches = physics.foot_wrenches()
+    log["t"][n] = t
+    log["base_pos"][n] = physics.base_position()
+    log["base_quat"][n] = physics.base_quaternion()
+    log["com"][n] = physics.com_position()
+    log["com_vel"][n] = physics.com_velocity()
+    log["com_ref"][n] = ref.com[0]
+    log["com_estimate"][n] = controller.com_estimate
+    log["zmp"][n] = physics.zmp()
+    log["zmp_ref"][n] = ref.zmp
+    log["zmp_desired"][n] = correction.zmp_desired
+    log["left_sole"][n] = physics.sole_position("left")
+    log["right_sole"][n] = physics.sole_position("right")
+    log["left_sole_ref"][n] = ref.sole_pose[LEFT, :3]
+    log["right_sole_ref"][n] = ref.sole_pose[RIGHT, :3]
+    log["left_force"][n] = wrenches[LEFT, :3]
+    log["right_force"][n] = wrenches[RIGHT, :3]
+    log["contact"][n] = physics.contacts()
+    log["contact_ref"][n] = ref.in_contact
+    log["waist_yaw_ref"][n] = ref.waist_yaw
+    log["dcm_error"][n] = correction.dcm_error
+    log["com_offset"][n] = correction.com_offset
+    log["foot_tilt"][n] = correction.foot_tilt.ravel()
+    log["foot_height"][n] = correction.foot_height
+    log["push_force"][n] = push_force
+    log["zmp_margin"][n] = polygons.zmp_margin(n)
+
+
+class _SupportPolygons:
+    """The measured ZMP's distance inside the support polygon, tick by tick.
+
+    The polygon (a convex hull, in Python) is rebuilt when the contacts change and every
+    10 ms otherwise: feet in contact do not move in that time.
+    """
+
+    def __init__(self, physics: Physics):
+        self.physics = physics
+        self._contacts = None
+        self._built_at = -10
+        self._polygon = np.zeros((0, 2))
+
+    def zmp_margin(self, n: int) -> float:
+        """[m], negative outside, -inf with no foot on the ground."""
+        contacts = tuple(self.physics.contacts())
+        if contacts != self._contacts or n - self._built_at >= 10:
+            self._polygon = self.physics.support_polygon().copy()
+            self._contacts, self._built_at = contacts, n
+        if not len(self._polygon):
+            return -np.inf
+        return sensors.polygon_margin_m(self.physics.zmp(), self._polygon)
+
+
+def _trajectory(log, n_logged: int, schedule: SupportSchedule, footholds, dt: float) -> dict:
+    trajectory = {key: values[:n_logged] for key, values in log.items()}
+    # the heading is the measured base yaw (IMU), unwrapped
+    trajectory["waist_yaw"] = (
+        np.unwrap(sensors.yaw_rad(trajectory["base_quat"])) if n_logged else np.zeros(0)
+    )
+    trajectory["contact"] = trajectory["contact"].astype(bool)
+    trajectory["contact_ref"] = trajectory["contact_ref"].astype(bool)
+    landed = schedule.land_times_s <= n_logged * dt + 1e-9
+    trajectory["footsteps"] = np.column_stack([schedule.land_times_s, footholds])[landed]
+    trajectory["footstep_side"] = schedule.sides[landed]
+    return trajectory
+
+
+def walking_metrics(trajectory: dict[str, np.ndarray]) -> dict:
+    """Base height/tilt range, worst ZMP excursion, worst stance-foot slip."""
+    tilt = np.array([sensors.tilt_rad(q) for q in trajectory["base_quat"][::10]])
+    slip = 0.0
+    for side, key in ((LEFT, "left_sole"), (RIGHT, "right_sole")):
+        planned = trajectory["contact_ref"][:, side]
+        soles = trajectory[key][:, :2]
+        # planned-contact intervals; slip = drift from where the foot was 50 ms after landing
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], planned.astype(int), [0]])))
+        for a, b in zip(edges[::2], edges[1::2], strict=True):
+            settle = min(a + 50, b - 1)
+            if b - settle > 1:
+                drift = np.linalg.norm(soles[settle:b] - soles[settle], axis=1)
+                slip = max(slip, float(drift.max()))
+    margin = trajectory["zmp_margin"]
+    finite = margin[np.isfinite(margin)]
+    base_z = trajectory["base_pos"][:, 2]
+    return {
+        "base_height_m": [float(base_z.min()), float(base_z.max())],
+        "max_tilt_deg": float(np.degrees(tilt.max())) if tilt.size else None,
+        "worst_zmp_margin_m": float(finite.min()) if finite.size else None,
+        "max_stance_slip_m": slip,
+    }

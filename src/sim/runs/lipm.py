@@ -1,0 +1,119 @@
+"""The paper's own simulation: the pattern generator's loop closed on the LIPM itself.
+
+Every T the generator plans from the LIPM's state; the first jerk of the plan is applied
+for T; the state is advanced exactly. The trajectory is logged at 1 kHz from the exact
+cubic CoM motion between samples.
+"""
+
+import time
+
+import numpy as np
+
+from sim.planner.generator import PatternGenerator
+from sim.planner.lipm import GRAVITY_M_S2, integrate
+from sim.planner.plan import Bases
+from sim.planner.steps import LEFT, SupportSchedule, walking_schedule
+from sim.runs.results import RunResult
+from sim.scenario.spec import Scenario
+
+LOG_PERIOD_S = 0.001
+#: ``RunResult.end`` of a run stopped by ``simulate_lipm``'s ``wall_limit_s``
+WALL_LIMIT_END = "wall time limit"
+
+
+def initial_footholds(schedule: SupportSchedule, stance_width_m: float) -> np.ndarray:
+    """Footholds (x, y, yaw) for a robot standing at the origin facing +x.
+
+    The future footholds get a nominal guess beside their predecessor; the generator
+    only uses it to start its first solve.
+    """
+    footholds = np.zeros((schedule.n_footholds, 3))
+    for i, side in enumerate(schedule.sides):
+        footholds[i, 1] = stance_width_m / 2.0 * (1.0 if side == LEFT else -1.0)
+    return footholds
+
+
+def simulate_lipm(
+    scenario: Scenario, bases: Bases, basis_label: str = "", wall_limit_s: float | None = None
+) -> RunResult:
+    """Run a scenario on the LIPM.
+
+    Args:
+        scenario: the command and the generator's parameters.
+        bases: Φ for the x, y and yaw jerks.
+        basis_label: name for the summary.
+        wall_limit_s: stop once the loop has run this long (wall time, checked between
+            solves); the result then ends :data:`WALL_LIMIT_END` and covers the samples
+            done [s].
+    """
+    config = scenario.config
+    period = config.period_s
+    schedule = walking_schedule(
+        config.timing, scenario.walking_from_s, scenario.walking_until_s, period, config.horizon
+    )
+    generator = PatternGenerator(config, bases, schedule)
+    footholds = initial_footholds(schedule, config.hull.stance_width_m)
+    com = np.zeros((3, 2))
+    yaw = np.zeros(3)
+    n_samples = int(round(scenario.duration_s / period))
+    per_sample = int(round(period / LOG_PERIOD_S))
+    taus = np.arange(per_sample) * LOG_PERIOD_S
+    n_log = n_samples * per_sample
+    log_com = np.empty((n_log, 3, 2))
+    log_yaw = np.empty((n_log, 3))
+    log_zmp_ref = np.empty((n_log, 2))
+    plans = []
+    end = "completed"
+    start = time.perf_counter()
+    for k in range(n_samples):
+        if wall_limit_s is not None and time.perf_counter() - start > wall_limit_s:
+            end, n_samples = WALL_LIMIT_END, k
+            break
+        velocity_ref = scenario.horizon_command(k, config.horizon)
+        plan = generator.solve(k, com, yaw, footholds, velocity_ref)
+        plans.append(plan)
+        footholds = plan.footholds
+        rows = slice(k * per_sample, (k + 1) * per_sample)
+        log_com[rows] = integrate(com, plan.com_jerk[0], taus)
+        log_yaw[rows] = integrate(yaw, plan.yaw.jerk[0], taus)
+        # the plan's CoP reference between samples: linear between its sampled CoPs
+        zmp_now = com[0] - config.com_height_m / GRAVITY_M_S2 * com[2]
+        log_zmp_ref[rows] = zmp_now + np.outer(taus / period, plan.zmp[0] - zmp_now)
+        com = integrate(com, plan.com_jerk[0], [period])[0]
+        yaw = integrate(yaw, plan.yaw.jerk[0], [period])[0]
+    wall = time.perf_counter() - start
+    n_log = n_samples * per_sample
+    log_com, log_yaw, log_zmp_ref = log_com[:n_log], log_yaw[:n_log], log_zmp_ref[:n_log]
+
+    t = np.arange(n_log) * LOG_PERIOD_S
+    h = config.com_height_m
+    com_pos = np.column_stack([log_com[:, 0, 0], log_com[:, 0, 1], np.full(n_log, h)])
+    zmp = log_com[:, 0, :] - h / GRAVITY_M_S2 * log_com[:, 2, :]
+    contact = np.array([schedule.in_contact(ti) for ti in t])
+    landed = schedule.land_times_s <= n_samples * period + 1e-9
+    footsteps = np.column_stack([schedule.land_times_s, footholds])[landed]
+    trajectory = {
+        "t": t,
+        "com": com_pos,
+        "com_ref": com_pos.copy(),
+        "com_vel": np.column_stack([log_com[:, 1, 0], log_com[:, 1, 1], np.zeros(n_log)]),
+        "zmp": zmp,
+        "zmp_ref": log_zmp_ref,
+        "waist_yaw": log_yaw[:, 0],
+        "footsteps": footsteps,
+        "footstep_side": schedule.sides[landed],
+        "contact": contact,
+    }
+    return RunResult(
+        scenario=scenario,
+        basis=basis_label,
+        model="lipm",
+        fell=False,
+        end=end,
+        sim_time_s=n_samples * period,
+        wall_time_s=wall,
+        trajectory=trajectory,
+        plans=plans,
+        schedule=schedule,
+        bases=bases,
+    )

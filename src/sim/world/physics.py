@@ -1,0 +1,322 @@
+"""Talos in MuJoCo: one 1 kHz control tick at a time, with its sensors read as a robot would.
+
+:class:`Physics` loads ``robots/talos/scene.xml``, takes joint position targets in Pinocchio's
+joint order (``Robot.actuated_joint_names``), steps the physics, and reads the state and the
+sensors back in world-frame SI units:
+
+- base pose from the free joint (position) and the IMU (orientation), joint state;
+- per foot, the ground reaction wrench from the sole force/torque sensor (world frame, about
+  the sole frame's origin), the centre of pressure, and whether the foot is in contact;
+- the net ZMP on the ground z = 0.
+
+Timing: after a tick, positions (base, CoM, soles) are those at the end of the tick; the force
+sensors and the accelerometer hold the wrench of the tick's last physics step (the force that
+acted over it), as a real sensor's last sample would.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from sim.world import sensors
+from sim.errors import BadInput, SimError
+from sim.robot.model import REPO_ROOT, Robot, load_robot, mesh_dir
+
+SCENE_PATH = REPO_ROOT / "robots" / "talos" / "scene.xml"
+SIDES = ("left", "right")
+
+
+@dataclass(frozen=True)
+class PhysicsConfig:
+    """Parameters of the simulation (the model's own live in ``robots/talos/build.py``).
+
+    Attributes:
+        scene_path: the MJCF scene to load.
+        control_period_s: duration of one control tick (several physics steps if the
+            scene's timestep is shorter).
+        contact_force_threshold_n: a foot is in contact above this normal ground force.
+        fall_base_height_m: the robot has fallen when its base is lower than this
+            (half-sitting: 1.02 m).
+        fall_tilt_deg: ... or when its base tilts more than this from the vertical.
+    """
+
+    scene_path: Path = SCENE_PATH
+    control_period_s: float = 0.001
+    contact_force_threshold_n: float = 20.0
+    fall_base_height_m: float = 0.6
+    fall_tilt_deg: float = 45.0
+
+
+def load_model(scene_path: Path = SCENE_PATH) -> mujoco.MjModel:
+    """Compile the scene, resolving its meshes in the installed example-robot-data.
+
+    The MJCF names meshes relative to example-robot-data's ``robots`` directory; MuJoCo has
+    prefixed them with the including file's directory, which is replaced here.
+
+    Raises:
+        SimError: if the scene is missing or does not compile.
+    """
+    if not scene_path.is_file():
+        raise SimError(f"{scene_path} is missing: run `python robots/talos/build.py`")
+    spec = mujoco.MjSpec.from_file(str(scene_path))
+    robot_dir = scene_path.resolve().parent
+    for mesh in spec.meshes:
+        file = Path(mesh.file)
+        relative = file.relative_to(robot_dir) if file.is_relative_to(robot_dir) else file
+        mesh.file = str(mesh_dir() / relative)
+    try:
+        return spec.compile()
+    except ValueError as error:
+        raise SimError(f"cannot compile {scene_path}: {error}") from error
+
+
+def _sensor_slice(model: mujoco.MjModel, name: str) -> slice:
+    sensor = model.sensor(name)
+    return slice(int(sensor.adr[0]), int(sensor.adr[0] + sensor.dim[0]))
+
+
+class Physics:
+    """Talos standing on a floor in MuJoCo, stepped one control tick at a time.
+
+    Arrays returned by the readers are internal buffers, overwritten by the next call:
+    copy what you keep.
+    """
+
+    def __init__(self, robot: Robot | None = None, config: PhysicsConfig = PhysicsConfig()):
+        self.robot = robot if robot is not None else load_robot()
+        self.config = config
+        self.model = load_model(config.scene_path)
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self.substeps = round(config.control_period_s / m.opt.timestep)
+        if (
+            self.substeps < 1
+            or abs(self.substeps * m.opt.timestep - config.control_period_s) > 1e-12
+        ):
+            raise BadInput(
+                f"control period {config.control_period_s} s is not a multiple of the "
+                f"timestep {m.opt.timestep} s"
+            )
+        mj_joints = tuple(m.joint(i).name for i in range(1, m.njnt))
+        if mj_joints != self.robot.mujoco_actuated_joint_names:
+            raise SimError(f"{config.scene_path} does not match the Pinocchio model's joints")
+        pin_index = {name: i for i, name in enumerate(self.robot.actuated_joint_names)}
+        # ctrl[i] = target[ctrl_from_target[i]]: the actuators drive joints, by name
+        self._ctrl_from_target = np.array(
+            [pin_index[m.joint(m.actuator_trnid[i, 0]).name] for i in range(m.nu)]
+        )
+        self._base_body = m.body("base_link").id
+        self._sole_sites = np.array([m.site(f"{side}_sole").id for side in SIDES])
+        self._sole_weight_n = np.array(
+            [m.body_mass[m.site_bodyid[s]] * sensors.GRAVITY_M_S2 for s in self._sole_sites]
+        )
+        self._sole_corners = np.stack([self._box_corners(f"{side}_sole_box") for side in SIDES])
+        self._force = [_sensor_slice(m, f"{side}_sole_force") for side in SIDES]
+        self._torque = [_sensor_slice(m, f"{side}_sole_torque") for side in SIDES]
+        self._imu_quat = _sensor_slice(m, "imu_orientation")
+        self._imu_gyro = _sensor_slice(m, "imu_gyro")
+        self._imu_accelerometer = _sensor_slice(m, "imu_accelerometer")
+        # buffers the readers write into
+        self._q = np.zeros(self.robot.model.nq)
+        self._v = np.zeros(self.robot.model.nv)
+        self._rotation = np.zeros(9)
+        self._wrenches = np.zeros((2, 6))
+        self._cops = np.zeros((2, 3))
+        self._zmp = np.zeros(2)
+        self._contact = np.zeros(2, dtype=bool)
+        self._corners_world = np.zeros((2, 4, 3))
+        self._tick = 0  # control ticks since reset; the contact readers cache per tick
+        self._contact_tick = -1
+        self.reset()
+
+    def _box_corners(self, geom_name: str) -> np.ndarray:
+        """Bottom corners of a sole box in its sole site's frame (4, 3), counter-clockwise."""
+        geom = self.model.geom(geom_name)
+        centre, half = geom.pos, geom.size
+        signs = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], dtype=float)
+        corners = np.zeros((4, 3))
+        corners[:, :2] = centre[:2] + signs * half[:2]
+        corners[:, 2] = centre[2] - half[2]
+        return corners
+
+    # --- driving -------------------------------------------------------------------------
+
+    @property
+    def time_s(self) -> float:
+        """Simulated time since the last reset (s)."""
+        return float(self.data.time)
+
+    def reset(self, q: np.ndarray | None = None, v: np.ndarray | None = None) -> None:
+        """Restart at rest or from a given state, the joint targets held at ``q``.
+
+        Args:
+            q: configuration, Pinocchio order (default: half-sitting on the ground).
+            v: velocity, Pinocchio order (default: zero).
+        """
+        q = self.robot.q_half_sitting if q is None else np.asarray(q, dtype=float)
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[:] = self.robot.mujoco_from_pinocchio_q(q)
+        if v is not None:
+            self.data.qvel[:] = self.robot.mujoco_from_pinocchio_v(q, v)
+        self.set_joint_targets(q[7:])
+        mujoco.mj_forward(self.model, self.data)
+        self._tick, self._contact_tick = 0, -1
+
+    def set_joint_targets(self, q_joints: np.ndarray) -> None:
+        """Joint position targets (rad), in Pinocchio order (``Robot.actuated_joint_names``)."""
+        np.take(q_joints, self._ctrl_from_target, out=self.data.ctrl)
+
+    def apply_base_force(self, force_n: np.ndarray) -> None:
+        """Push the base at its CoM with a world-frame force (N) until changed (zero stops)."""
+        self.data.xfrc_applied[self._base_body, :3] = force_n
+
+    def step(self, q_joints: np.ndarray | None = None) -> None:
+        """Advance one control tick, optionally setting new joint targets first."""
+        if q_joints is not None:
+            self.set_joint_targets(q_joints)
+        model, data = self.model, self.data
+        for _ in range(self.substeps):
+            mujoco.mj_step(model, data)
+        # bring positions and position sensors (IMU orientation) to the end of the tick
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_comPos(model, data)
+        mujoco.mj_sensorPos(model, data)
+        self._tick += 1
+
+    # --- state ---------------------------------------------------------------------------
+
+    def q(self) -> np.ndarray:
+        """Configuration in Pinocchio order (base quaternion x y z w)."""
+        return np.take(self.data.qpos, self.robot.q_pinocchio_from_mujoco, out=self._q)
+
+    def v(self) -> np.ndarray:
+        """Velocity in Pinocchio order (base twist in the base frame)."""
+        np.take(self.data.qvel, self.robot.v_pinocchio_from_mujoco, out=self._v)
+        mujoco.mju_quat2Mat(self._rotation, self.data.qpos[3:7])
+        self._v[:3] = self._rotation.reshape(3, 3).T @ self.data.qvel[:3]
+        return self._v
+
+    def base_position(self) -> np.ndarray:
+        """Base (``base_link``) origin in the world frame (m)."""
+        return self.data.qpos[:3]
+
+    def base_quaternion(self) -> np.ndarray:
+        """Base orientation from the IMU, world from base, w x y z."""
+        return self.data.sensordata[self._imu_quat]
+
+    def base_linear_velocity(self) -> np.ndarray:
+        """Base origin velocity in the world frame (m/s)."""
+        return self.data.qvel[:3]
+
+    def base_angular_velocity(self) -> np.ndarray:
+        """Base angular velocity from the IMU gyro, base frame (rad/s)."""
+        return self.data.sensordata[self._imu_gyro]
+
+    def base_acceleration(self) -> np.ndarray:
+        """IMU accelerometer, base frame (m/s^2; reads +g upward at rest)."""
+        return self.data.sensordata[self._imu_accelerometer]
+
+    def base_tilt_rad(self) -> float:
+        """Angle of the base's z axis from the vertical, from the IMU (rad)."""
+        return sensors.tilt_rad(self.base_quaternion())
+
+    def joint_positions(self) -> np.ndarray:
+        """Joint angles (rad), Pinocchio order."""
+        return self.q()[7:]
+
+    def joint_velocities(self) -> np.ndarray:
+        """Joint velocities (rad/s), Pinocchio order."""
+        return self.v()[6:]
+
+    def com_position(self) -> np.ndarray:
+        """Whole-body centre of mass in the world frame (m)."""
+        return self.data.subtree_com[self._base_body]
+
+    def com_velocity(self) -> np.ndarray:
+        """Whole-body CoM velocity in the world frame (m/s), as of the tick's last substep."""
+        mujoco.mj_comVel(self.model, self.data)
+        mujoco.mj_subtreeVel(self.model, self.data)
+        return self.data.subtree_linvel[self._base_body]
+
+    def sole_position(self, side: str) -> np.ndarray:
+        """World position of a sole frame (``left`` or ``right``), as Pinocchio's (m)."""
+        return self.data.site_xpos[self._sole_sites[SIDES.index(side)]]
+
+    # --- contact -------------------------------------------------------------------------
+
+    def _update_contact(self) -> None:
+        """Compute the feet's wrenches, CoPs, the ZMP and contacts once per tick."""
+        if self._contact_tick == self._tick:
+            return
+        data, threshold = self.data, self.config.contact_force_threshold_n
+        for i, site in enumerate(self._sole_sites):
+            sensors.ground_wrench_world(
+                data.site_xmat[site].reshape(3, 3),
+                data.sensordata[self._force[i]],
+                data.sensordata[self._torque[i]],
+                self._sole_weight_n[i],
+                self._wrenches[i],
+            )
+            sensors.cop_world(data.site_xpos[site], self._wrenches[i], threshold, self._cops[i])
+        sensors.zmp_on_ground(
+            data.site_xpos[self._sole_sites], self._wrenches, threshold, self._zmp
+        )
+        np.greater(self._wrenches[:, 2], threshold, out=self._contact)
+        self._contact_tick = self._tick
+
+    def foot_wrenches(self) -> np.ndarray:
+        """Ground reaction on each foot from its F/T sensor, (2, 6) left/right.
+
+        Rows are ``[force (N), torque (N m)]`` in the world frame, the torque about the sole
+        frame's origin.
+        """
+        self._update_contact()
+        return self._wrenches
+
+    def foot_cops(self) -> np.ndarray:
+        """Measured centre of pressure of each foot, world frame (2, 3) (NaN if unloaded)."""
+        self._update_contact()
+        return self._cops
+
+    def zmp(self) -> np.ndarray:
+        """Measured net ZMP on the ground z = 0, world frame (2,) (NaN in the air)."""
+        self._update_contact()
+        return self._zmp
+
+    def contacts(self) -> np.ndarray:
+        """Whether each foot (left, right) pushes on the ground harder than the threshold."""
+        self._update_contact()
+        return self._contact
+
+    def sole_corners(self) -> np.ndarray:
+        """World positions of the sole boxes' bottom corners, (2, 4, 3) left/right."""
+        data = self.data
+        for i, site in enumerate(self._sole_sites):
+            np.matmul(
+                self._sole_corners[i],
+                data.site_xmat[site].reshape(3, 3).T,
+                out=self._corners_world[i],
+            )
+            self._corners_world[i] += data.site_xpos[site]
+        return self._corners_world
+
+    def support_polygon(self) -> np.ndarray:
+        """Convex hull of the soles in contact, on the ground (k, 2), counter-clockwise.
+
+        Empty (0, 2) when no foot is in contact.
+        """
+        in_contact = self.contacts()
+        if not in_contact.any():
+            return np.zeros((0, 2))
+        return sensors.convex_hull(self.sole_corners()[in_contact].reshape(-1, 3)[:, :2])
+
+    def has_fallen(self) -> bool:
+        """Whether the base is lower or more tilted than the config's fall thresholds."""
+        return bool(
+            self.data.qpos[2] < self.config.fall_base_height_m
+            or np.degrees(self.base_tilt_rad()) > self.config.fall_tilt_deg
+        )
