@@ -4,8 +4,8 @@ import json
 
 import pytest
 
-from sim.bench import tables as bench
 from sim.__main__ import main as cli
+from sim.bench import tables as bench
 from sim.bench.cases import BASES, QUICK_HORIZONS, TABLES, Case
 from sim.bench.measure import Pool, measure, run_case
 from sim.bench.report import table_markdown

@@ -5,10 +5,10 @@ import dataclasses
 import numpy as np
 import pytest
 
-from sim.recording import figure
 from sim import scenario as scenarios
 from sim.errors import BadInput
 from sim.planner.basis_choice import BasisChoice
+from sim.recording import figure
 from sim.runs.full import simulate_full
 
 INSTANT_S = 0.75  # inside a 1 s walk

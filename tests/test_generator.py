@@ -6,12 +6,12 @@ import pytest
 
 from sim import scenario as scenarios
 from sim.errors import BadInput
-from sim.runs.lipm import simulate_lipm
 from sim.planner.basis import laguerre, pulse
 from sim.planner.basis_choice import BasisChoice
 from sim.planner.constraints import SupportPolygon
 from sim.planner.generator import PatternGenerator
 from sim.planner.plan import Bases
+from sim.runs.lipm import simulate_lipm
 from sim.runs.results import summarise
 
 SCENARIOS = ("forward", "sidewalk", "turn")

@@ -4,8 +4,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from sim.world.physics import load_model
 from sim.recording import meshes
+from sim.world.physics import load_model
 
 
 @pytest.fixture(scope="module")

@@ -5,10 +5,10 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from sim.world import sensors
+from sim import maths
 from sim.bench.physics import measure_tick_us
-from sim.world.physics import Physics
 from sim.runs.stand import TRAJECTORY_SHAPES, run_stand
+from sim.world.physics import Physics
 
 
 @pytest.fixture(scope="module")
@@ -136,11 +136,11 @@ def test_same_inputs_give_bit_identical_results(physics):
 
 
 def test_polygon_margin_signs():
-    square = sensors.convex_hull(np.array([[0, 0], [1, 0], [1, 1], [0, 1], [0.5, 0.5]]))
+    square = maths.convex_hull(np.array([[0, 0], [1, 0], [1, 1], [0, 1], [0.5, 0.5]]))
     assert len(square) == 4
-    assert sensors.polygon_margin_m(np.array([0.5, 0.5]), square) == pytest.approx(0.5)
-    assert sensors.polygon_margin_m(np.array([0.9, 0.5]), square) == pytest.approx(0.1)
-    assert sensors.polygon_margin_m(np.array([1.2, 0.5]), square) == pytest.approx(-0.2)
+    assert maths.polygon_margin_m(np.array([0.5, 0.5]), square) == pytest.approx(0.5)
+    assert maths.polygon_margin_m(np.array([0.9, 0.5]), square) == pytest.approx(0.1)
+    assert maths.polygon_margin_m(np.array([1.2, 0.5]), square) == pytest.approx(-0.2)
 
 
 def test_bench_reports_tick_cost():

@@ -8,15 +8,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sim.recording import rrd as record
 from sim import scenario as scenarios
 from sim.__main__ import main
 from sim.errors import BadInput
-from sim.runs.lipm import simulate_lipm
 from sim.planner.basis_choice import BasisChoice
 from sim.recording import geometry, layout, scene, skeleton
 from sim.recording import paths as p
+from sim.recording import rrd as record
 from sim.recording.readback import read_recording
+from sim.runs.lipm import simulate_lipm
 
 RERUN = Path(sys.executable).parent / "rerun"
 

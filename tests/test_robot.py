@@ -11,8 +11,8 @@ import pinocchio as pin
 import pytest
 
 from sim.robot import model as robot_module
-from sim.world.physics import SCENE_PATH, load_model
 from sim.robot.model import REPO_ROOT, RobotDataNotFound, load_robot, share_dir, urdf_path
+from sim.world.physics import SCENE_PATH, load_model
 
 SEED = 20240603
 

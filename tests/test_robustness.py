@@ -10,15 +10,15 @@ import numpy as np
 import pytest
 
 from sim import scenario as scenarios
+from sim.cli.run import RunOptions, execute
 from sim.controller.config import ControlConfig
+from sim.controller.ik import WholeBodyIk
 from sim.planner.basis_choice import BasisChoice
 from sim.planner.qp import DenseQpSolver
+from sim.runs.full import simulate_full
+from sim.runs.results import summarise
 from sim.world.perturbations import ModelErrors, Push, perturb_model
 from sim.world.physics import Physics
-from sim.runs.results import summarise
-from sim.runs.full import simulate_full
-from sim.cli.run import RunOptions, execute
-from sim.controller.ik import WholeBodyIk
 
 RERUN = Path(sys.executable).parent / "rerun"
 PULSE = BasisChoice("pulse")

@@ -8,10 +8,10 @@ import pytest
 
 from sim import scenario as scenarios
 from sim.controller.config import ControlConfig
-from sim.planner.basis_choice import BasisChoice
-from sim.runs.results import summarise
-from sim.runs.full import simulate_full
 from sim.controller.stabiliser import StabiliserConfig
+from sim.planner.basis_choice import BasisChoice
+from sim.runs.full import simulate_full
+from sim.runs.results import summarise
 
 
 @cache

@@ -24,11 +24,11 @@ import numpy as np
 
 from sim import scenario as scenarios
 from sim.bench.cases import Case
-from sim.runs.lipm import WALL_LIMIT_END, initial_footholds, simulate_lipm
 from sim.planner.generator import followed_command
-from sim.planner.lipm import Lipm, integrate
+from sim.planner.lipm import Lipm
 from sim.planner.orientation import OrientationQp
 from sim.planner.qp import DenseQpSolver
+from sim.runs.lipm import WALL_LIMIT_END, initial_footholds, simulate_lipm
 from sim.runs.results import RunResult, summarise
 from sim.scenario.spec import Scenario
 
@@ -300,7 +300,6 @@ def resolve_yaw_qps(result: RunResult) -> tuple[list[float], list[int], list[boo
     w = config.weights
     qp = OrientationQp(lipm, basis, w.yaw_rate, w.yaw_jerk, config.hull.max_step_yaw_rad, solver)
     footholds = initial_footholds(result.schedule, config.hull.stance_width_m)
-    state = np.zeros(3)
     ms, iterations, solved = [], [], []
     gap = 0.0
     previous = None
@@ -308,7 +307,7 @@ def resolve_yaw_qps(result: RunResult) -> tuple[list[float], list[int], list[boo
         command = scenario.horizon_command(k, horizon)
         rate_ref = followed_command(command, result.schedule.first_standing_sample(k))[:, 2]
         limits = qp.limits(result.schedule.layout(k))
-        h, g, c, lower, upper = qp.problem(state, rate_ref, limits, footholds[:, 2])
+        h, g, c, lower, upper = qp.problem(plan.start_yaw, rate_ref, limits, footholds[:, 2])
         x0 = None if previous is None else basis.shift @ previous
         if c.shape[0] == 0:  # proxsuite needs a row; an always-true one costs nothing
             c, lower, upper = np.zeros((1, basis.n_inputs)), np.array([-1.0]), np.array([1.0])
@@ -319,6 +318,5 @@ def resolve_yaw_qps(result: RunResult) -> tuple[list[float], list[int], list[boo
         if out.solved and plan.stats.feasible:
             gap = max(gap, float(np.max(np.abs(out.x - plan.yaw.coefficients))))
         previous = plan.yaw.coefficients
-        state = integrate(state, plan.yaw.jerk[0], [period])[0]
         footholds = plan.footholds
     return ms, iterations, solved, gap

@@ -22,8 +22,8 @@ from pathlib import Path
 from sim import scenario as scenarios
 from sim.controller.config import ControlConfig
 from sim.planner.basis_choice import BasisChoice
-from sim.world.perturbations import ModelErrors, Push
 from sim.runs.results import summarise
+from sim.world.perturbations import ModelErrors, Push
 
 PUSH_TIME_S = 2.75
 PUSH_DURATION_S = 0.1
@@ -58,8 +58,8 @@ MODEL_ERRORS = {
 
 def walk(force_n: tuple[float, float, float], controller: str, errors: ModelErrors) -> dict:
     """One forward walk with a push (zero force: none) and model errors; its summary."""
-    from sim.runs.full import simulate_full
     from sim.controller.stabiliser import StabiliserConfig
+    from sim.runs.full import simulate_full
 
     stabilised, control = CONTROLLERS[controller]
     scenario = dataclasses.replace(

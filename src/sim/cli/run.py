@@ -6,9 +6,9 @@ from pathlib import Path
 
 from sim import scenario as scenarios
 from sim.errors import BadInput
-from sim.runs.lipm import simulate_lipm
 from sim.planner.basis_choice import BasisChoice
 from sim.planner.config import MAX_HORIZON, MIN_HORIZON
+from sim.runs.lipm import simulate_lipm
 from sim.runs.results import RunResult, summarise, write_summary, write_trajectory
 
 REPO_ROOT = Path(__file__).resolve().parents[3]
@@ -114,8 +114,8 @@ def _run_full(scenario, bases, options: RunOptions) -> RunResult:
     perturbed = bool(scenario.pushes) or not scenario.model_errors.nominal
     if scenario.walking_until_s > 0.0 or perturbed:
         # walking, or standing while pushed or perturbed: the walking controller balances
-        from sim.runs.full import simulate_full
         from sim.controller.stabiliser import StabiliserConfig
+        from sim.runs.full import simulate_full
 
         return simulate_full(
             scenario,

@@ -7,13 +7,13 @@ CoM in the world. When the other foot takes more load it becomes the anchor wher
 kinematics see it. The CoM velocity is the filtered finite difference of the estimate.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
 
+from sim.maths import yaw_of_rotation
 from sim.robot.model import Robot
-from sim.world.sensors import yaw_of_rotation
 
 
 @dataclass(frozen=True)
@@ -25,6 +25,19 @@ class EstimatorConfig:
     """
 
     velocity_filter_hz: float = 30.0
+
+
+@dataclass
+class ComEstimate:
+    """Where the controller believes the CoM is (world frame).
+
+    Attributes:
+        position_m: (3,) CoM position [m].
+        velocity_m_s: (3,) CoM velocity [m/s].
+    """
+
+    position_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    velocity_m_s: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
 
 class ComEstimator:

@@ -33,10 +33,10 @@ import numpy as np
 import pinocchio as pin
 from proxsuite import proxqp
 
-from sim.errors import BadInput
-from sim.robot.model import Robot
-from sim.world.sensors import yaw_of_rotation
 from sim.controller.ik_targets import IkConfig, IkTargets
+from sim.errors import BadInput
+from sim.maths import yaw_of_rotation
+from sim.robot.model import Robot
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _UNBOUNDED = 1e10  # a box bound proxsuite treats as none

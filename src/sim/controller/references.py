@@ -1,19 +1,20 @@
-"""Reference interpolation at 1 kHz between MPC solves.
+"""The walk reference at 1 kHz, between the walker's 10 Hz solves.
 
-From the latest plan: the CoM (position, velocity, acceleration) under the plan's first
-jerk, the LIPM's ZMP, the waist yaw; and from the support sequence: where each foot is,
-flat on its foothold or swinging toward the planned one (re-targeted at every solve, the
-target frozen by the MPC shortly before touchdown).
+From the walker: the CoM (position, velocity, acceleration) and the waist yaw under the
+committed plan's first jerk (:meth:`sim.planner.walker.Walker.com_at`), and the LIPM's
+ZMP of that CoM. From the support sequence and the footholds: where each foot is, flat
+on its foothold or swinging toward the planned one (re-targeted at every solve; the
+generator freezes the target shortly before touchdown).
 """
 
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from sim.planner.lipm import GRAVITY_M_S2
-from sim.planner.plan import Plan
-from sim.planner.steps import LEFT, SupportSchedule
 from sim.controller.swing import SwingConfig, SwingFoot
+from sim.maths import GRAVITY_M_S2
+from sim.planner.steps import LEFT
+from sim.planner.walker import Walker
 
 
 @dataclass
@@ -38,66 +39,43 @@ class WalkReference:
 
 
 class ReferenceInterpolator:
-    """Turns the 10 Hz plan into 1 kHz references.
+    """Turns the walker's 10 Hz plan into 1 kHz references.
 
     Args:
-        schedule: the run's support sequence.
-        com_height_m: constant CoM height [m].
-        footholds: (n_footholds, 3) initial footholds (the two initial feet used).
+        walker: the planner, whose committed plan and footholds are followed.
         swing: swing-foot shape.
     """
 
-    def __init__(
-        self,
-        schedule: SupportSchedule,
-        com_height_m: float,
-        footholds: np.ndarray,
-        swing: SwingConfig | None = None,
-    ):
-        self.schedule = schedule
-        self.com_height_m = com_height_m
+    def __init__(self, walker: Walker, swing: SwingConfig | None = None):
+        self.walker = walker
+        self.schedule = schedule = walker.schedule
+        self.com_height_m = walker.config.com_height_m
         self.swing_config = swing or SwingConfig()
-        self.footholds = np.array(footholds, dtype=float)
         self.reference = WalkReference()
-        self.reference.com[0, 2] = com_height_m
-        self._plan_t = 0.0
-        self._com_state = np.zeros((3, 2))
-        self._jerk = np.zeros(2)
-        self._yaw_state = np.zeros(3)
-        self._yaw_jerk = 0.0
+        self.reference.com[0, 2] = self.com_height_m
+        self._com_xy = self.reference.com[:, :2]  # a view: the walker writes the x, y columns
         self._swing: SwingFoot | None = None
         self._swing_foothold = -1
         # each side's footholds in landing order, and which of them the foot is on
         self._side_footholds = {side: np.flatnonzero(schedule.sides == side) for side in (0, 1)}
         self._stance = {0: 0, 1: 0}
 
-    def on_plan(self, t: float, plan: Plan, com_state: np.ndarray, yaw_state: np.ndarray) -> None:
-        """Take a new plan made at time t from the given reference state."""
-        self._plan_t = t
-        self._com_state = com_state.copy()
-        self._jerk = plan.com_jerk[0].copy()
-        self._yaw_state = yaw_state.copy()
-        self._yaw_jerk = float(plan.yaw.jerk[0])
-        self.footholds = plan.footholds.copy()
+    @property
+    def footholds(self) -> np.ndarray:
+        """(n_footholds, 3) the footholds of the committed plan."""
+        return self.walker.footholds
+
+    def on_plan(self, t: float) -> None:
+        """Follow the plan the walker committed to at time t: re-target the swing foot."""
         if self._swing is not None:
             self._swing.retarget(t, self.footholds[self._swing_foothold])
 
     def at(self, t: float) -> WalkReference:
         """The references at time t (the returned object is reused: copy what you keep)."""
         ref = self.reference
-        tau = t - self._plan_t
-        # the cubic under a constant jerk (lipm.integrate), written out: this runs at 1 kHz
-        c, v, a = self._com_state
-        j = self._jerk
-        com = ref.com
-        com[0, :2] = c + tau * (v + tau * (a / 2.0 + tau * j / 6.0))
-        com[1, :2] = v + tau * (a + tau * j / 2.0)
-        com[2, :2] = a + tau * j
-        ref.zmp[:] = com[0, :2] - self.com_height_m / GRAVITY_M_S2 * com[2, :2]
-        yaw, yaw_rate, yaw_acc = self._yaw_state
-        ref.waist_yaw = float(
-            yaw + tau * (yaw_rate + tau * (yaw_acc / 2.0 + tau * self._yaw_jerk / 6.0))
-        )
+        com = self.walker.com_at(t, self._com_xy)
+        ref.zmp[:] = com[0] - self.com_height_m / GRAVITY_M_S2 * com[2]
+        ref.waist_yaw = self.walker.yaw_at(t)
         self._update_feet(t)
         return ref
 

@@ -25,7 +25,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim.planner.lipm import GRAVITY_M_S2
+from sim.controller.estimator import ComEstimate
+from sim.controller.references import WalkReference
+from sim.maths import GRAVITY_M_S2
 
 
 @dataclass(frozen=True)
@@ -127,29 +129,26 @@ class Stabiliser:
 
     def update(
         self,
-        com_ref: np.ndarray,
-        com_vel_ref: np.ndarray,
-        zmp_ref: np.ndarray,
-        com: np.ndarray,
-        com_vel: np.ndarray,
-        soles: np.ndarray,
-        planned_contact: np.ndarray,
+        reference: WalkReference,
+        estimate: ComEstimate,
         wrenches: np.ndarray,
-        zmp_measured: np.ndarray,
+        zmp_measured: np.ndarray | None = None,
     ) -> StabiliserOutput:
         """One tick.
 
         Args:
-            com_ref: reference CoM x y [m].
-            com_vel_ref: reference CoM velocity x y [m/s].
-            zmp_ref: reference ZMP x y [m].
-            com: estimated CoM x y [m].
-            com_vel: estimated CoM velocity x y [m/s].
-            soles: (2, 4) left/right sole reference x, y, z, yaw.
-            planned_contact: (2,) the plan has the foot on the ground.
+            reference: what the walk should do now (CoM, ZMP, soles, planned contacts).
+            estimate: the estimated CoM and its velocity.
             wrenches: (2, 6) measured ground wrench per foot (world, about the sole origin).
-            zmp_measured: net ZMP from the force sensors [m] (NaN in the air).
+            zmp_measured: net ZMP from the force sensors [m], for the CoM admittance
+                (None or NaN: not measured, e.g. in the air).
+
+        Returns:
+            The corrections (``self.out``, reused at every tick).
         """
+        com_ref, com_vel_ref = reference.com[0, :2], reference.com[1, :2]
+        zmp_ref, soles, planned_contact = reference.zmp, reference.sole_pose, reference.in_contact
+        com, com_vel = estimate.position_m[:2], estimate.velocity_m_s[:2]
         cfg, out, dt = self.config, self.out, self.dt_s
         loaded = (wrenches[:, 2] > cfg.contact_force_n) & planned_contact
         for side in (0, 1):
@@ -219,7 +218,11 @@ class Stabiliser:
             value -= leak * value
             heights[side] = min(height_max, max(-height_max, value))
         # 5. CoM admittance
-        if cfg.com_admittance > 0.0 and np.all(np.isfinite(zmp_measured)):
+        if (
+            cfg.com_admittance > 0.0
+            and zmp_measured is not None
+            and np.all(np.isfinite(zmp_measured))
+        ):
             out.com_offset -= dt * cfg.com_admittance * (out.zmp_desired - zmp_measured)
             np.clip(out.com_offset, -cfg.com_offset_max_m, cfg.com_offset_max_m, out=out.com_offset)
         return out

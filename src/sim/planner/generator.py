@@ -254,7 +254,9 @@ class PatternGenerator:
         feasible = result.solved and yaw.result.solved
         if not feasible and self._previous_x is not None and x0 is not None:
             result.x = x0  # keep the previous plan, shifted by one sample
-        plan = self._plan(k, com, yaw, qp, yaw_involved, footholds, result, start, feasible)
+        plan = self._plan(
+            k, com, yaw_state, yaw, qp, yaw_involved, footholds, result, start, feasible
+        )
         self._previous = plan
         self._previous_x = result.x
         return plan
@@ -394,7 +396,17 @@ class PatternGenerator:
         )
 
     def _plan(
-        self, k, com, yaw, qp: _HorizonQp, yaw_involved, footholds, result: QpResult, start, ok
+        self,
+        k,
+        com,
+        yaw_state,
+        yaw,
+        qp: _HorizonQp,
+        yaw_involved,
+        footholds,
+        result: QpResult,
+        start,
+        ok,
     ):
         x, n_x, n_c, n_p = result.x, self._n_x, self._n_c, self.config.horizon
         trajectory = self._traj_state @ com
@@ -425,4 +437,6 @@ class PatternGenerator:
                 status=result.status,
                 feasible=ok,
             ),
+            start_com=np.array(com, dtype=float),
+            start_yaw=np.array(yaw_state, dtype=float),
         )

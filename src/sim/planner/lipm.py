@@ -12,7 +12,7 @@ from functools import cached_property
 
 import numpy as np
 
-GRAVITY_M_S2 = 9.81
+from sim.maths import GRAVITY_M_S2
 
 
 def step_matrices(period_s: float) -> tuple[np.ndarray, np.ndarray]:
@@ -128,6 +128,28 @@ class Lipm:
         """
         a, b = step_matrices(self.period_s if duration_s is None else duration_s)
         return state @ a.T + jerk * b
+
+
+def state_at(state: np.ndarray, jerk, tau_s: float, out: np.ndarray) -> np.ndarray:
+    """The state reached from ``state`` after ``tau_s`` under a constant jerk, into ``out``.
+
+    The same cubic as :func:`integrate`, for one time and without allocating (it runs at
+    1 kHz), in Horner form; the two forms differ in the last bits of a float.
+
+    Args:
+        state: (3, ...) position, velocity, acceleration (one column per axis).
+        jerk: (...) jerk per axis [m/s³].
+        tau_s: time after the start of the interval [s].
+        out: (3, ...) buffer for the state.
+
+    Returns:
+        ``out``.
+    """
+    c, v, a = state
+    out[0] = c + tau_s * (v + tau_s * (a / 2.0 + tau_s * jerk / 6.0))
+    out[1] = v + tau_s * (a + tau_s * jerk / 2.0)
+    out[2] = a + tau_s * jerk
+    return out
 
 
 def integrate(state: np.ndarray, jerk: np.ndarray, times_s: np.ndarray) -> np.ndarray:

@@ -54,6 +54,8 @@ class Plan:
         yaw: the waist-yaw plan.
         footholds: (n_footholds, 3) x, y, yaw of every foothold of the run, planned or landed.
         stats: cost and outcome.
+        start_com: (3, 2) the CoM state the plan starts from, at t = k T.
+        start_yaw: (3,) the waist-yaw state (θ, θ̇, θ̈) the plan starts from.
     """
 
     k: int
@@ -63,3 +65,5 @@ class Plan:
     yaw: YawPlan
     footholds: np.ndarray
     stats: SolveStats
+    start_com: np.ndarray
+    start_yaw: np.ndarray

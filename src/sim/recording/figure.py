@@ -1,7 +1,7 @@
 """The README's picture: footholds, CoM and ZMP of a run, and Talos mid-stride.
 
-``python -m sim.recording.figure [SCENARIO] [--out FILE.png] [--at SECONDS]`` runs the scenario on the
-full model (pulse basis, the scenario's horizon) and draws one PNG of three panels:
+``python -m sim figure [SCENARIO] [--out FILE.png] [--at SECONDS]`` runs the scenario on
+the full model (pulse basis, the scenario's horizon) and draws one PNG of three panels:
 
 1. the top view: the footholds (left blue, right red), the CoM measured and planned, and
    the ZMP measured from the sole F/T sensors;

@@ -6,7 +6,7 @@ trajectory NPZ (rerun wants x-y-z-w: :func:`xyzw`).
 
 import numpy as np
 
-from sim.world import sensors
+from sim import maths
 
 #: Lift of ground drawings above the floor, so they are not hidden in it [m].
 GROUND_LIFT_M = 1e-3
@@ -111,4 +111,4 @@ def tilt_rad(quat_wxyz: np.ndarray) -> np.ndarray:
     return np.arccos(np.clip(1.0 - 2.0 * (qx**2 + qy**2), -1.0, 1.0))
 
 
-yaw_rad = sensors.yaw_rad  # the stack's one quaternion-to-heading
+yaw_rad = maths.yaw_rad  # the stack's one quaternion-to-heading

@@ -6,22 +6,23 @@ falls, is interrupted (Ctrl-C) or raises still returns everything logged so far,
 ``end`` saying how it ended, so its summary and recording are written.
 """
 
+import dataclasses
 import sys
 import time
 
 import numpy as np
 
-from sim.world import sensors
+from sim import maths
+from sim.controller.stabiliser import StabiliserConfig
+from sim.controller.walking import WalkingController
 from sim.planner.plan import Bases
-from sim.planner.steps import LEFT, RIGHT, SupportSchedule
+from sim.planner.steps import LEFT, RIGHT, SupportSchedule, walking_schedule
+from sim.recording.meshes import body_meshes
+from sim.robot.model import Robot, load_robot
+from sim.runs.results import RunResult
+from sim.scenario.spec import Scenario
 from sim.world.perturbations import SensorChannel, perturb_model
 from sim.world.physics import Physics
-from sim.recording.meshes import body_meshes
-from sim.runs.results import RunResult
-from sim.robot.model import load_robot
-from sim.scenario.spec import Scenario
-from sim.controller.walking import WalkingController
-from sim.controller.stabiliser import StabiliserConfig
 
 _TRAJECTORY = {
     "t": (),
@@ -74,7 +75,7 @@ def simulate_full(
     physics = Physics(robot)
     perturb_model(physics.model, scenario.model_errors)
     dt = physics.config.control_period_s
-    controller = WalkingController(robot, scenario, bases, dt, stabiliser)
+    controller = walking_controller(robot, scenario, bases, dt, stabiliser)
     channel = SensorChannel(scenario.model_errors, seed)
     controller.start(
         physics.sole_position("left").copy(), physics.joint_positions(), physics.base_quaternion()
@@ -149,6 +150,27 @@ def simulate_full(
     )
 
 
+def walking_controller(
+    robot: Robot,
+    scenario: Scenario,
+    bases: Bases,
+    dt_s: float,
+    stabiliser: StabiliserConfig | None = None,
+) -> WalkingController:
+    """The controller of a scenario's walk: its command, gait, gains, on ``robot``."""
+    config = dataclasses.replace(scenario.config, com_height_m=robot.com_height_m)
+    schedule = walking_schedule(
+        config.timing,
+        scenario.walking_from_s,
+        scenario.walking_until_s,
+        config.period_s,
+        config.horizon,
+    )
+    return WalkingController(
+        robot, config, schedule, bases, scenario, dt_s, scenario.control, stabiliser
+    )
+
+
 def _log_tick(
     log, n, t, physics: Physics, controller: WalkingController, push_force, polygons
 ) -> None:
@@ -160,7 +182,7 @@ def _log_tick(
     log["com"][n] = physics.com_position()
     log["com_vel"][n] = physics.com_velocity()
     log["com_ref"][n] = ref.com[0]
-    log["com_estimate"][n] = controller.com_estimate
+    log["com_estimate"][n] = controller.estimate.position_m
     log["zmp"][n] = physics.zmp()
     log["zmp_ref"][n] = ref.zmp
     log["zmp_desired"][n] = correction.zmp_desired
@@ -202,14 +224,14 @@ class _SupportPolygons:
             self._contacts, self._built_at = contacts, n
         if not len(self._polygon):
             return -np.inf
-        return sensors.polygon_margin_m(self.physics.zmp(), self._polygon)
+        return maths.polygon_margin_m(self.physics.zmp(), self._polygon)
 
 
 def _trajectory(log, n_logged: int, schedule: SupportSchedule, footholds, dt: float) -> dict:
     trajectory = {key: values[:n_logged] for key, values in log.items()}
     # the heading is the measured base yaw (IMU), unwrapped
     trajectory["waist_yaw"] = (
-        np.unwrap(sensors.yaw_rad(trajectory["base_quat"])) if n_logged else np.zeros(0)
+        np.unwrap(maths.yaw_rad(trajectory["base_quat"])) if n_logged else np.zeros(0)
     )
     trajectory["contact"] = trajectory["contact"].astype(bool)
     trajectory["contact_ref"] = trajectory["contact_ref"].astype(bool)
@@ -221,7 +243,7 @@ def _trajectory(log, n_logged: int, schedule: SupportSchedule, footholds, dt: fl
 
 def walking_metrics(trajectory: dict[str, np.ndarray]) -> dict:
     """Base height/tilt range, worst ZMP excursion, worst stance-foot slip."""
-    tilt = np.array([sensors.tilt_rad(q) for q in trajectory["base_quat"][::10]])
+    tilt = np.array([maths.tilt_rad(q) for q in trajectory["base_quat"][::10]])
     slip = 0.0
     for side, key in ((LEFT, "left_sole"), (RIGHT, "right_sole")):
         planned = trajectory["contact_ref"][:, side]

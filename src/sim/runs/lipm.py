@@ -9,10 +9,10 @@ import time
 
 import numpy as np
 
-from sim.planner.generator import PatternGenerator
-from sim.planner.lipm import GRAVITY_M_S2, integrate
+from sim.maths import GRAVITY_M_S2
 from sim.planner.plan import Bases
 from sim.planner.steps import LEFT, SupportSchedule, walking_schedule
+from sim.planner.walker import Walker
 from sim.runs.results import RunResult
 from sim.scenario.spec import Scenario
 
@@ -51,10 +51,13 @@ def simulate_lipm(
     schedule = walking_schedule(
         config.timing, scenario.walking_from_s, scenario.walking_until_s, period, config.horizon
     )
-    generator = PatternGenerator(config, bases, schedule)
-    footholds = initial_footholds(schedule, config.hull.stance_width_m)
-    com = np.zeros((3, 2))
-    yaw = np.zeros(3)
+    walker = Walker(
+        config,
+        bases,
+        schedule,
+        initial_footholds(schedule, config.hull.stance_width_m),
+        com_state=np.zeros((3, 2)),
+    )
     n_samples = int(round(scenario.duration_s / period))
     per_sample = int(round(period / LOG_PERIOD_S))
     taus = np.arange(per_sample) * LOG_PERIOD_S
@@ -62,25 +65,20 @@ def simulate_lipm(
     log_com = np.empty((n_log, 3, 2))
     log_yaw = np.empty((n_log, 3))
     log_zmp_ref = np.empty((n_log, 2))
-    plans = []
     end = "completed"
     start = time.perf_counter()
     for k in range(n_samples):
         if wall_limit_s is not None and time.perf_counter() - start > wall_limit_s:
             end, n_samples = WALL_LIMIT_END, k
             break
-        velocity_ref = scenario.horizon_command(k, config.horizon)
-        plan = generator.solve(k, com, yaw, footholds, velocity_ref)
-        plans.append(plan)
-        footholds = plan.footholds
+        com = walker.com_state
+        plan = walker.step(scenario.velocity_at(k * period))
         rows = slice(k * per_sample, (k + 1) * per_sample)
-        log_com[rows] = integrate(com, plan.com_jerk[0], taus)
-        log_yaw[rows] = integrate(yaw, plan.yaw.jerk[0], taus)
+        log_com[rows], log_yaw[rows] = walker.committed_states(taus)
         # the plan's CoP reference between samples: linear between its sampled CoPs
         zmp_now = com[0] - config.com_height_m / GRAVITY_M_S2 * com[2]
         log_zmp_ref[rows] = zmp_now + np.outer(taus / period, plan.zmp[0] - zmp_now)
-        com = integrate(com, plan.com_jerk[0], [period])[0]
-        yaw = integrate(yaw, plan.yaw.jerk[0], [period])[0]
+    footholds, plans = walker.footholds, walker.plans
     wall = time.perf_counter() - start
     n_log = n_samples * per_sample
     log_com, log_yaw, log_zmp_ref = log_com[:n_log], log_yaw[:n_log], log_zmp_ref[:n_log]

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sim.world.sensors import yaw_rad
+from sim.maths import yaw_rad
 
 STEADY_WINDOW_S = 1.6  # two steps in: the steady window starts this long after the command
 

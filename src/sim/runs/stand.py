@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sim.world import sensors
+from sim import maths
 from sim.world.physics import Physics
 
 #: Trajectory keys and the shape of one sample (world frame, SI units).
@@ -80,7 +80,7 @@ def run_stand(duration_s: float = 5.0, physics: Physics | None = None) -> StandR
     physics.reset()
     robot = physics.robot
     targets = robot.q_half_sitting[7:].copy()
-    weight_n = robot.mass_kg * sensors.GRAVITY_M_S2
+    weight_n = robot.mass_kg * maths.GRAVITY_M_S2
     period_s = physics.config.control_period_s
     n_ticks = round(duration_s / period_s)
     last_second = max(0, n_ticks - round(1.0 / period_s))
@@ -105,11 +105,11 @@ def run_stand(duration_s: float = 5.0, physics: Physics | None = None) -> StandR
             force_sum = physics.foot_wrenches()[:, 2].sum()
             force_error = max(force_error, abs(force_sum - weight_n) / weight_n * 100.0)
         if contact.any():
-            margin = min(margin, sensors.polygon_margin_m(log["zmp"][n], physics.support_polygon()))
+            margin = min(margin, maths.polygon_margin_m(log["zmp"][n], physics.support_polygon()))
             soles[:] = physics.sole_corners()[:, :, :2]
             cops = physics.foot_cops()
             for i in np.flatnonzero(contact):
-                foot_margin = min(foot_margin, sensors.polygon_margin_m(cops[i], soles[i]))
+                foot_margin = min(foot_margin, maths.polygon_margin_m(cops[i], soles[i]))
         else:
             margin = foot_margin = -np.inf
         if physics.has_fallen():

@@ -1,8 +1,8 @@
 """Scenarios: what a run is asked to do (a velocity command over time) and with what parameters."""
 
 from sim.scenario.spec import (
-    CommandLimits,
     SCENARIO_DIR,
+    CommandLimits,
     CommandSegment,
     Scenario,
     available,

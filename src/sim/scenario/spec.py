@@ -38,6 +38,7 @@ import numpy as np
 
 from sim.controller.config import ControlConfig
 from sim.errors import ScenarioError
+from sim.planner.command import held_over_horizon
 from sim.planner.config import GeneratorConfig, MpcWeights
 from sim.planner.constraints import FootHull, SupportPolygon
 from sim.planner.steps import GaitTiming
@@ -133,16 +134,16 @@ class Scenario:
             return self
         return dataclasses.replace(self, config=dataclasses.replace(self.config, horizon=horizon))
 
-    def horizon_command(self, sample: int, horizon: int) -> np.ndarray:
-        """The velocity reference the generator sees at sample k: today's command, held.
+    def velocity_at(self, t_s: float) -> np.ndarray:
+        """(3,) the command at time ``t_s``: the rate-limited command of its MPC sample.
 
-        Like a joystick, the generator is not told the future command: previewing the
-        scenario's stop made it slow down a step early (sidewalk: -12 % instead of +2 %).
-
-        Returns:
-            (horizon, 3) the rate-limited command repeated.
+        This makes a scenario a :class:`sim.planner.command.CommandSource`.
         """
-        return np.repeat(self.limited_command(sample)[None, :], horizon, axis=0)
+        return self.limited_command(int(round(t_s / self.config.period_s)))
+
+    def horizon_command(self, sample: int, horizon: int) -> np.ndarray:
+        """(horizon, 3) the command the generator sees at sample k: today's, held."""
+        return held_over_horizon(self.limited_command(sample), horizon)
 
     def limited_command(self, sample: int) -> np.ndarray:
         """The command at MPC sample k (t = k T), rate-limited by ``limits``, (3,)."""

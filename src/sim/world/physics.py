@@ -22,9 +22,10 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from sim.world import sensors
+from sim import maths
 from sim.errors import BadInput, SimError
 from sim.robot.model import REPO_ROOT, Robot, load_robot, mesh_dir
+from sim.world import sensors
 
 SCENE_PATH = REPO_ROOT / "robots" / "talos" / "scene.xml"
 SIDES = ("left", "right")
@@ -112,7 +113,7 @@ class Physics:
         self._base_body = m.body("base_link").id
         self._sole_sites = np.array([m.site(f"{side}_sole").id for side in SIDES])
         self._sole_weight_n = np.array(
-            [m.body_mass[m.site_bodyid[s]] * sensors.GRAVITY_M_S2 for s in self._sole_sites]
+            [m.body_mass[m.site_bodyid[s]] * maths.GRAVITY_M_S2 for s in self._sole_sites]
         )
         self._sole_corners = np.stack([self._box_corners(f"{side}_sole_box") for side in SIDES])
         self._force = [_sensor_slice(m, f"{side}_sole_force") for side in SIDES]
@@ -222,7 +223,7 @@ class Physics:
 
     def base_tilt_rad(self) -> float:
         """Angle of the base's z axis from the vertical, from the IMU (rad)."""
-        return sensors.tilt_rad(self.base_quaternion())
+        return maths.tilt_rad(self.base_quaternion())
 
     def joint_positions(self) -> np.ndarray:
         """Joint angles (rad), Pinocchio order."""
@@ -312,7 +313,7 @@ class Physics:
         in_contact = self.contacts()
         if not in_contact.any():
             return np.zeros((0, 2))
-        return sensors.convex_hull(self.sole_corners()[in_contact].reshape(-1, 3)[:, :2])
+        return maths.convex_hull(self.sole_corners()[in_contact].reshape(-1, 3)[:, :2])
 
     def has_fallen(self) -> bool:
         """Whether the base is lower or more tilted than the config's fall thresholds."""

@@ -1,0 +1,87 @@
+"""Maths every layer shares: g, headings, tilts, rotations, planar hulls.
+
+Quaternions are w-x-y-z, rotations world-from-body, angles in radians, lengths in metres.
+"""
+
+import numpy as np
+
+#: Gravity [m/s²], one value for the whole stack.
+GRAVITY_M_S2 = 9.81
+
+
+def yaw_rad(quat_wxyz: np.ndarray) -> np.ndarray:
+    """Heading (rotation about the world's z) of w-x-y-z quaternions, (..., 4) -> (...) [rad]."""
+    w, x, y, z = np.moveaxis(np.asarray(quat_wxyz), -1, 0)
+    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def yaw_of_rotation(rotation: np.ndarray) -> float:
+    """Heading of a rotation matrix [rad]."""
+    return float(np.arctan2(rotation[1, 0], rotation[0, 0]))
+
+
+def tilt_rad(quat_wxyz: np.ndarray) -> float:
+    """Angle between a frame's z axis and the world's vertical (rad)."""
+    _, x, y, _ = quat_wxyz
+    cos_tilt = 1.0 - 2.0 * (x * x + y * y)
+    return float(np.arccos(min(1.0, max(-1.0, cos_tilt))))
+
+
+def sole_rotation(yaw: float, roll: float, pitch: float, out: np.ndarray) -> np.ndarray:
+    """World-from-sole rotation Rz(yaw) Ry(pitch) Rx(roll), written into ``out``."""
+    cy, sy = np.cos(yaw), np.sin(yaw)
+    cp, sp = np.cos(pitch), np.sin(pitch)
+    cr, sr = np.cos(roll), np.sin(roll)
+    out[:] = (
+        (cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr),
+        (sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr),
+        (-sp, cp * sr, cp * cr),
+    )
+    return out
+
+
+def convex_hull(points: np.ndarray) -> np.ndarray:
+    """Convex hull of 2-D points, counter-clockwise (Andrew's monotone chain).
+
+    Args:
+        points: (n, 2) points.
+
+    Returns:
+        (k, 2) hull vertices, counter-clockwise, no repeated first vertex.
+    """
+    pts = sorted(map(tuple, np.asarray(points, dtype=float)))
+
+    def half(sequence: list[tuple[float, float]]) -> list[tuple[float, float]]:
+        chain: list[tuple[float, float]] = []
+        for p in sequence:
+            while len(chain) >= 2:
+                (ax, ay), (bx, by) = chain[-2], chain[-1]
+                if (bx - ax) * (p[1] - ay) - (by - ay) * (p[0] - ax) > 0.0:
+                    break
+                chain.pop()
+            chain.append(p)
+        return chain
+
+    lower, upper = half(pts), half(pts[::-1])
+    return np.array(lower[:-1] + upper[:-1])
+
+
+def polygon_margin_m(point: np.ndarray, polygon: np.ndarray) -> float:
+    """Signed distance from a point to the edges of a convex polygon (m).
+
+    Positive inside (the distance to the nearest edge), negative outside (the largest
+    violation of an edge's half-plane, a lower bound of the distance near a corner).
+
+    Args:
+        point: (2,) point.
+        polygon: (k, 2) vertices, counter-clockwise.
+    """
+    px, py = float(point[0]), float(point[1])
+    margin = np.inf
+    ax, ay = polygon[-1]
+    for bx, by in polygon:
+        ex, ey = bx - ax, by - ay
+        # outward normal of a counter-clockwise edge: (e_y, -e_x) / |e|
+        margin = min(margin, ((ax - px) * ey - (ay - py) * ex) / np.hypot(ex, ey))
+        ax, ay = bx, by
+    return float(margin)
