@@ -1,4 +1,4 @@
-"""Command line: ``python -m sim run|bench|replay``.
+"""Command line: ``python -m sim run|bench|replay|robustness|figure|bench-ik|bench-physics``.
 
 Exit codes: 0 completed; 1 the robot fell or the run failed; 2 bad input (one line on
 stderr, no traceback).
@@ -86,7 +86,34 @@ def _parser() -> argparse.ArgumentParser:
         "replay", help="open a recording (or summarise it without a display)"
     )
     replay.add_argument("file", type=Path, help="a .rrd file")
+
+    for name, text in _DELEGATED.items():
+        delegated = commands.add_parser(name, help=text[1], add_help=False)
+        delegated.add_argument("arguments", nargs=argparse.REMAINDER, help="its own options")
     return parser
+
+
+#: Commands whose options their own module parses: command -> (module, help).
+_DELEGATED = {
+    "robustness": ("sim.bench.robustness", "largest pushes survived, model errors walked"),
+    "figure": ("sim.recording.figure", "the README's picture of a run (PNG)"),
+    "bench-ik": ("sim.bench.ik", "time the whole-body IK alone"),
+    "bench-physics": ("sim.bench.physics", "time one MuJoCo control tick alone"),
+}
+
+
+def _delegate(args: argparse.Namespace) -> int:
+    import importlib
+    import inspect
+
+    module = importlib.import_module(_DELEGATED[args.command][0])
+    if inspect.signature(module.main).parameters:
+        status = module.main(args.arguments)
+    elif args.arguments:
+        raise BadInput(f"{args.command} takes no options, got {' '.join(args.arguments)}")
+    else:
+        status = module.main()
+    return 0 if status is None else int(status)
 
 
 def _basis_choice(args: argparse.Namespace) -> BasisChoice:
@@ -159,7 +186,8 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit code."""
     args = _parser().parse_args(argv)
     handlers = {"run": _run, "bench": _bench, "replay": _replay}
-    return exit_code(lambda: handlers[args.command](args))
+    handler = handlers.get(args.command, _delegate)
+    return exit_code(lambda: handler(args))
 
 
 if __name__ == "__main__":

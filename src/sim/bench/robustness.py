@@ -162,7 +162,7 @@ def markdown(pushes: list[dict], errors: list[dict]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     """Run everything; print the tables (and write JSON)."""
-    parser = argparse.ArgumentParser(prog="python -m sim.bench.robustness", description=__doc__)
+    parser = argparse.ArgumentParser(prog="python -m sim robustness", description=__doc__)
     parser.add_argument("--json", type=Path, default=None, help="write the rows as JSON")
     parser.add_argument("--iterations", type=int, default=6, help="bisection steps per push")
     args = parser.parse_args(argv)

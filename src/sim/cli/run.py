@@ -7,19 +7,10 @@ from pathlib import Path
 from sim import scenario as scenarios
 from sim.errors import BadInput
 from sim.planner.basis_choice import BasisChoice
-from sim.planner.config import MAX_HORIZON, MIN_HORIZON
-from sim.runs.lipm import simulate_lipm
 from sim.runs.results import RunResult, summarise, write_summary, write_trajectory
+from sim.runs.simulate import check_model, simulate, with_horizon
 
 REPO_ROOT = Path(__file__).resolve().parents[3]
-MODELS = ("lipm", "full")
-
-
-def default_model(scenario: scenarios.Scenario) -> str:
-    """The model a run uses unless told otherwise: the full robot."""
-    return "full"
-
-
 @dataclass(frozen=True)
 class RunOptions:
     """What the user asked for on the command line.
@@ -28,7 +19,7 @@ class RunOptions:
         scenario: a scenario name or a path to a TOML file.
         basis: the basis choice.
         model: ``lipm`` (the LIPM itself), ``full`` (the humanoid in MuJoCo), or None for
-            :func:`default_model`.
+            ``full``.
         horizon: N_p, or None for the scenario's.
         out: the rerun recording to write; None for ``recordings/<scenario>-<basis>.rrd``
             (``-lipm`` added on the LIPM).
@@ -53,13 +44,6 @@ class RunOptions:
     progress: bool = False
 
 
-def with_horizon(scenario: scenarios.Scenario, horizon: int) -> scenarios.Scenario:
-    """The scenario planned over ``horizon`` samples."""
-    if not MIN_HORIZON <= horizon <= MAX_HORIZON:
-        raise BadInput(f"--horizon must be in {MIN_HORIZON}..{MAX_HORIZON}, got {horizon}")
-    return scenario.with_horizon(horizon)
-
-
 def check_writable(path: Path) -> None:
     """Fail before simulating if an output file cannot be written."""
     parent = path.parent if str(path.parent) else Path(".")
@@ -76,13 +60,10 @@ def check_writable(path: Path) -> None:
 
 def execute(options: RunOptions) -> tuple[RunResult, dict]:
     """Validate everything, run, and write the outputs; returns the result and summary."""
-    if options.model is not None and options.model not in MODELS:
-        raise BadInput(f"unknown model {options.model!r}; choose from {', '.join(MODELS)}")
+    model = check_model(options.model or "full")
     scenario = scenarios.load(options.scenario)
     if options.horizon is not None:
         scenario = with_horizon(scenario, options.horizon)
-    model = options.model or default_model(scenario)
-    bases = options.basis.build(scenario.config.horizon)
     out = options.out
     if options.record and out is None:
         # a LIPM run must not overwrite the robot's recording of the same scenario
@@ -92,11 +73,14 @@ def execute(options: RunOptions) -> tuple[RunResult, dict]:
         if path is not None:
             check_writable(Path(path))
 
-    if model == "lipm":
-        result = simulate_lipm(scenario, bases, options.basis.label)
-    else:
-        result = _run_full(scenario, bases, options)
-
+    result = simulate(
+        scenario,
+        options.basis,
+        model,
+        stabiliser=options.stabiliser,
+        seed=options.seed,
+        progress=options.progress,
+    )
     summary = summarise(result)
     if options.summary is not None:
         write_summary(summary, options.summary)
@@ -108,43 +92,6 @@ def execute(options: RunOptions) -> tuple[RunResult, dict]:
         record.write_recording(result, Path(out))
         summary["recording"] = str(out)
     return result, summary
-
-
-def _run_full(scenario, bases, options: RunOptions) -> RunResult:
-    perturbed = bool(scenario.pushes) or not scenario.model_errors.nominal
-    if scenario.walking_until_s > 0.0 or perturbed:
-        # walking, or standing while pushed or perturbed: the walking controller balances
-        from sim.controller.stabiliser import StabiliserConfig
-        from sim.runs.full import simulate_full
-
-        return simulate_full(
-            scenario,
-            bases,
-            options.basis.label,
-            StabiliserConfig(enabled=options.stabiliser),
-            progress=options.progress,
-            seed=options.seed,
-        )
-    from sim.runs.stand import run_stand
-
-    stand = run_stand(scenario.duration_s)
-    return RunResult(
-        scenario=scenario,
-        basis=options.basis.label,
-        model="full",
-        fell=stand.fell,
-        end="fell" if stand.fell else "completed",
-        sim_time_s=stand.sim_time_s,
-        wall_time_s=stand.wall_time_s,
-        trajectory=stand.trajectory,
-        bases=bases,
-        extra={
-            "max_tilt_deg": stand.max_tilt_deg,
-            "force_sum_error_pct": stand.force_sum_error_pct,
-            "zmp_margin_m": stand.cop_margin_m,
-            "foot_cop_margin_m": stand.foot_cop_margin_m,
-        },
-    )
 
 
 #: A steady velocity further than this from its command gets a warning [%].

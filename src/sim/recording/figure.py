@@ -263,7 +263,7 @@ def run(scenario_name: str):
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit code (0 drawn, 1 the run failed, 2 bad input)."""
     parser = argparse.ArgumentParser(
-        prog="python -m sim.recording.figure", description="Draw the README's picture of a run."
+        prog="python -m sim figure", description="Draw the README's picture of a run."
     )
     parser.add_argument("scenario", nargs="?", default="forward", help="name or .toml path")
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="the PNG to write")

@@ -53,6 +53,11 @@ class RunResult:
     extra: dict = field(default_factory=dict)
     link_meshes: dict | None = None
 
+    @property
+    def summary(self) -> dict:
+        """The run's summary (:func:`summarise`): the keys of the summary JSON."""
+        return summarise(self)
+
 
 def heading_velocity(trajectory: dict[str, np.ndarray]) -> np.ndarray:
     """(n, 3) CoM velocity (v_x, v_y) in the heading frame and the yaw rate [m/s, rad/s]."""

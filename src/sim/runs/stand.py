@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from sim import maths
+from sim.runs.results import RunResult
 from sim.world.physics import Physics
 
 #: Trajectory keys and the shape of one sample (world frame, SI units).
@@ -126,4 +127,26 @@ def run_stand(duration_s: float = 5.0, physics: Physics | None = None) -> StandR
         cop_margin_m=float(margin),
         foot_cop_margin_m=float(foot_margin),
         trajectory={key: values[:n_logged] for key, values in log.items()},
+    )
+
+
+def stand_result(scenario, bases, basis_label: str) -> RunResult:
+    """A standing scenario's run as a :class:`RunResult`, with its standing checks as extras."""
+    stand = run_stand(scenario.duration_s)
+    return RunResult(
+        scenario=scenario,
+        basis=basis_label,
+        model="full",
+        fell=stand.fell,
+        end="fell" if stand.fell else "completed",
+        sim_time_s=stand.sim_time_s,
+        wall_time_s=stand.wall_time_s,
+        trajectory=stand.trajectory,
+        bases=bases,
+        extra={
+            "max_tilt_deg": stand.max_tilt_deg,
+            "force_sum_error_pct": stand.force_sum_error_pct,
+            "zmp_margin_m": stand.cop_margin_m,
+            "foot_cop_margin_m": stand.foot_cop_margin_m,
+        },
     )
