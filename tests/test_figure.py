@@ -1,4 +1,4 @@
-"""Tests of sim.recording.figure: the README's picture is drawn, and the meshes stand on the feet."""
+"""Tests of sim.recording.figure: the README picture is drawn; the meshes stand on the feet."""
 
 import dataclasses
 

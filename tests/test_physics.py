@@ -7,7 +7,8 @@ import pytest
 
 from sim import maths
 from sim.bench.physics import measure_tick_us
-from sim.runs.stand import TRAJECTORY_SHAPES, run_stand
+from sim.runs.stand import run_stand
+from sim.runs.trajectory import STAND_SERIES, TICK_SERIES
 from sim.world.physics import Physics
 
 
@@ -54,8 +55,9 @@ def test_measured_cop_is_inside_the_support_polygon(stand):
 def test_trajectory_is_logged_every_tick(stand):
     traj = stand.trajectory
     n = 5000
-    for key, shape in TRAJECTORY_SHAPES.items():
-        assert traj[key].shape == (n, *shape), key
+    assert set(traj) == set(STAND_SERIES)
+    for key in STAND_SERIES:
+        assert traj[key].shape == (n, *TICK_SERIES[key].shape), key
         assert np.isfinite(traj[key]).all(), key
     assert np.allclose(np.diff(traj["t"]), 0.001)
     assert np.allclose(np.linalg.norm(traj["base_quat"], axis=1), 1.0)

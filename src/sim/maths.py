@@ -40,6 +40,18 @@ def sole_rotation(yaw: float, roll: float, pitch: float, out: np.ndarray) -> np.
     return out
 
 
+def rotation_matrix(quat_wxyz: np.ndarray) -> np.ndarray:
+    """The (3, 3) world-from-body rotation of a unit quaternion (w, x, y, z)."""
+    w, x, y, z = np.asarray(quat_wxyz, dtype=np.float64)
+    return np.array(
+        [
+            [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)],
+            [2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)],
+            [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)],
+        ]
+    )
+
+
 def convex_hull(points: np.ndarray) -> np.ndarray:
     """Convex hull of 2-D points, counter-clockwise (Andrew's monotone chain).
 

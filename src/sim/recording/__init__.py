@@ -8,7 +8,7 @@ each log one part of a :class:`~sim.runs.results.RunResult` onto any ``rr.Record
 - :mod:`~sim.recording.geometry`: sole rectangles, support polygons, quaternions (numpy).
 - :mod:`~sim.recording.scene`: the 3D world (CoM, ZMP, feet, support polygon, robot).
 - :mod:`~sim.recording.skeleton`: the robot's kinematic chains, from its link names.
-- :mod:`~sim.recording.meshes`: the robot's visual meshes per body, from the MuJoCo model.
+- :mod:`~sim.world.meshes`: the robot's visual meshes per body, from the MuJoCo model.
 - :mod:`~sim.recording.series`: time series of the 1 kHz trajectory and the 10 Hz solves.
 - :mod:`~sim.recording.layout`: the blueprint the viewer opens on.
 - :mod:`~sim.recording.readback`: an ``.rrd`` file read back and summarised.

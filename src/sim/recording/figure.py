@@ -21,9 +21,9 @@ from pathlib import Path
 import numpy as np
 
 from sim.errors import BadInput, exit_code
+from sim.maths import rotation_matrix
 from sim.planner.steps import LEFT, RIGHT
 from sim.recording import geometry
-from sim.recording.meshes import rotation_matrix
 
 REPO_ROOT = Path(__file__).resolve().parents[3]
 DEFAULT_OUT = REPO_ROOT / "recordings" / "forward.png"
@@ -65,7 +65,7 @@ def placed_meshes(meshes: dict, trajectory: dict, tick: int) -> dict[str, tuple]
     """Each body's mesh in the world at ``tick``.
 
     Args:
-        meshes: body name -> :class:`sim.recording.meshes.BodyMesh` (body frame).
+        meshes: body name -> :class:`sim.world.meshes.BodyMesh` (body frame).
         trajectory: holds ``link_poses`` (n, L, 7: x y z qw qx qy qz) and ``link_names``.
         tick: the row of ``link_poses``.
 

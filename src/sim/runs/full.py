@@ -17,40 +17,13 @@ from sim.controller.stabiliser import StabiliserConfig
 from sim.controller.walking import WalkingController
 from sim.planner.plan import Bases
 from sim.planner.steps import LEFT, RIGHT, SupportSchedule, walking_schedule
-from sim.recording.meshes import body_meshes
 from sim.robot.model import Robot, load_robot
 from sim.runs.results import RunResult
+from sim.runs.trajectory import WALK_SERIES, TrajectoryLog
 from sim.scenario.spec import Scenario
+from sim.world.meshes import body_meshes
 from sim.world.perturbations import SensorChannel, perturb_model
 from sim.world.physics import Physics
-
-_TRAJECTORY = {
-    "t": (),
-    "base_pos": (3,),
-    "base_quat": (4,),
-    "com": (3,),
-    "com_vel": (3,),
-    "com_ref": (3,),
-    "com_estimate": (3,),
-    "zmp": (2,),
-    "zmp_ref": (2,),
-    "zmp_desired": (2,),
-    "left_sole": (3,),
-    "right_sole": (3,),
-    "left_sole_ref": (3,),
-    "right_sole_ref": (3,),
-    "left_force": (3,),
-    "right_force": (3,),
-    "contact": (2,),
-    "contact_ref": (2,),
-    "waist_yaw_ref": (),
-    "dcm_error": (2,),
-    "com_offset": (2,),
-    "foot_tilt": (4,),
-    "foot_height": (2,),
-    "zmp_margin": (),
-    "push_force": (3,),
-}
 
 
 def simulate_full(
@@ -81,7 +54,7 @@ def simulate_full(
         physics.sole_position("left").copy(), physics.joint_positions(), physics.base_quaternion()
     )
     n_ticks = int(round(scenario.duration_s / dt))
-    log = {key: np.zeros((n_ticks, *shape)) for key, shape in _TRAJECTORY.items()}
+    log = TrajectoryLog(n_ticks, WALK_SERIES)
     ik_us = np.zeros(n_ticks)
     bodies = np.arange(1, physics.model.nbody)
     link_poses = np.zeros((n_ticks, len(bodies), 7))  # x y z qw qx qy qz, for the 3D view
@@ -228,13 +201,11 @@ class _SupportPolygons:
 
 
 def _trajectory(log, n_logged: int, schedule: SupportSchedule, footholds, dt: float) -> dict:
-    trajectory = {key: values[:n_logged] for key, values in log.items()}
+    trajectory = log.trimmed(n_logged)
     # the heading is the measured base yaw (IMU), unwrapped
     trajectory["waist_yaw"] = (
         np.unwrap(maths.yaw_rad(trajectory["base_quat"])) if n_logged else np.zeros(0)
     )
-    trajectory["contact"] = trajectory["contact"].astype(bool)
-    trajectory["contact_ref"] = trajectory["contact_ref"].astype(bool)
     landed = schedule.land_times_s <= n_logged * dt + 1e-9
     trajectory["footsteps"] = np.column_stack([schedule.land_times_s, footholds])[landed]
     trajectory["footstep_side"] = schedule.sides[landed]

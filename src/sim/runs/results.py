@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from sim.maths import yaw_rad
+from sim.runs import trajectory
 
 STEADY_WINDOW_S = 1.6  # two steps in: the steady window starts this long after the command
 
@@ -35,7 +36,7 @@ class RunResult:
         ik_tick_us: per-tick IK times (full model only) [µs].
         extra: more summary keys from the model (e.g. standing tilt).
         link_meshes: per ``link_names`` body, its visual mesh in the body frame
-            (:class:`sim.recording.meshes.BodyMesh`), for the recording only; none on the LIPM.
+            (:class:`sim.world.meshes.BodyMesh`), for the recording only; none on the LIPM.
     """
 
     scenario: object
@@ -211,5 +212,6 @@ def write_trajectory(result: RunResult, path: str | Path) -> None:
     """Write the trajectory arrays as an NPZ file."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    trajectory.check(result.trajectory)
     arrays = {k: v for k, v in result.trajectory.items() if k not in RECORDING_ONLY}
     np.savez_compressed(path, **arrays)

@@ -14,19 +14,8 @@ import numpy as np
 
 from sim import maths
 from sim.runs.results import RunResult
+from sim.runs.trajectory import STAND_SERIES, TrajectoryLog
 from sim.world.physics import Physics
-
-#: Trajectory keys and the shape of one sample (world frame, SI units).
-TRAJECTORY_SHAPES = {
-    "t": (),
-    "base_pos": (3,),
-    "base_quat": (4,),
-    "com": (3,),
-    "zmp": (2,),
-    "left_sole": (3,),
-    "right_sole": (3,),
-    "contact": (2,),
-}
 
 
 @dataclass(frozen=True)
@@ -44,7 +33,7 @@ class StandResult:
         cop_margin_m: worst distance of the measured net ZMP inside the support polygon
             (convex hull of the soles in contact) over the run; negative if outside.
         foot_cop_margin_m: worst distance of a loaded foot's CoP inside its own sole.
-        trajectory: per-tick logs, keys as in ``TRAJECTORY_SHAPES``: ``t (n)``,
+        trajectory: per-tick logs, the series of ``sim.runs.trajectory.STAND_SERIES``: ``t (n)``,
             ``base_pos (n, 3)``, ``base_quat (n, 4, w x y z)``, ``com (n, 3)``,
             ``zmp (n, 2)``, ``left_sole (n, 3)``, ``right_sole (n, 3)``,
             ``contact (n, 2)`` (bool, left/right).
@@ -58,13 +47,6 @@ class StandResult:
     cop_margin_m: float
     foot_cop_margin_m: float
     trajectory: dict[str, np.ndarray] = field(repr=False)
-
-
-def _allocate(n_ticks: int) -> dict[str, np.ndarray]:
-    return {
-        key: np.zeros((n_ticks, *shape), dtype=bool if key == "contact" else float)
-        for key, shape in TRAJECTORY_SHAPES.items()
-    }
 
 
 def run_stand(duration_s: float = 5.0, physics: Physics | None = None) -> StandResult:
@@ -85,7 +67,7 @@ def run_stand(duration_s: float = 5.0, physics: Physics | None = None) -> StandR
     period_s = physics.config.control_period_s
     n_ticks = round(duration_s / period_s)
     last_second = max(0, n_ticks - round(1.0 / period_s))
-    log = _allocate(n_ticks)
+    log = TrajectoryLog(n_ticks, STAND_SERIES)
     fell, max_tilt_rad, force_error, margin, foot_margin = False, 0.0, -1.0, np.inf, np.inf
     soles = np.zeros((2, 4, 2))
     n = 0
@@ -126,7 +108,7 @@ def run_stand(duration_s: float = 5.0, physics: Physics | None = None) -> StandR
         force_sum_error_pct=float(force_error) if force_error >= 0.0 else float("nan"),
         cop_margin_m=float(margin),
         foot_cop_margin_m=float(foot_margin),
-        trajectory={key: values[:n_logged] for key, values in log.items()},
+        trajectory=log.trimmed(n_logged),
     )
 
 

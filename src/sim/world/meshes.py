@@ -1,4 +1,4 @@
-"""The robot's visual meshes, one per body, in the body's frame.
+"""The robot's visual meshes as plain arrays, one per body, in the body's frame.
 
 MuJoCo compiles each mesh into its own frame (recentred on the mesh's inertia, axes on
 its principal axes) and moves the geom's ``geom_pos`` / ``geom_quat`` to match. So a
@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
+
+from sim.maths import rotation_matrix
 
 #: The geom group of the visual geoms (robots/talos/build.py).
 VISUAL_GROUP = 2
@@ -57,13 +59,6 @@ def body_meshes(model: mujoco.MjModel) -> dict[str, BodyMesh]:
     for g in visual_geoms(model):
         pieces.setdefault(int(model.geom_bodyid[g]), []).append(_geom_in_body(model, int(g)))
     return {model.body(body).name: _merged(parts) for body, parts in pieces.items()}
-
-
-def rotation_matrix(quat_wxyz: np.ndarray) -> np.ndarray:
-    """The (3, 3) rotation of a unit quaternion (w, x, y, z), as MuJoCo turns it."""
-    rotation = np.zeros(9)
-    mujoco.mju_quat2Mat(rotation, np.asarray(quat_wxyz, dtype=np.float64))
-    return rotation.reshape(3, 3)
 
 
 def _geom_in_body(model: mujoco.MjModel, g: int) -> BodyMesh:

@@ -1,10 +1,10 @@
-"""Tests of sim.recording.meshes: the visual meshes sit where MuJoCo puts its geoms."""
+"""Tests of sim.world.meshes: the visual meshes sit where MuJoCo puts its geoms."""
 
 import mujoco
 import numpy as np
 import pytest
 
-from sim.recording import meshes
+from sim.world import meshes
 from sim.world.physics import load_model
 
 

@@ -1,0 +1,112 @@
+"""The one trajectory schema: every array a run logs, its shape, unit and meaning.
+
+All three loops (the LIPM, Talos walking, Talos standing) log through a
+:class:`TrajectoryLog` of these series, and the results, the recording and the figure
+read the same names. A run logs the series its model has (the LIPM has no robot), and
+the trajectory NPZ holds exactly those. Positions are world frame, SI units;
+quaternions w-x-y-z.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Series:
+    """One logged array.
+
+    Attributes:
+        shape: the shape of one sample (``()`` for a scalar).
+        unit: its unit.
+        meaning: what it is.
+        dtype: ``float`` or ``bool``.
+    """
+
+    shape: tuple[int, ...]
+    unit: str
+    meaning: str
+    dtype: type = float
+
+
+#: Per-tick series, (n, *shape), keyed as in the trajectory NPZ.
+TICK_SERIES: dict[str, Series] = {
+    "t": Series((), "s", "time at the end of the tick"),
+    "base_pos": Series((3,), "m", "base (free-flyer) position, measured"),
+    "base_quat": Series((4,), "1", "base orientation, w x y z, measured"),
+    "com": Series((3,), "m", "CoM, measured (LIPM: the model's)"),
+    "com_vel": Series((3,), "m/s", "CoM velocity, measured (LIPM: the model's)"),
+    "com_ref": Series((3,), "m", "CoM reference of the plan"),
+    "com_estimate": Series((3,), "m", "CoM estimated by the controller (leg odometry)"),
+    "zmp": Series((2,), "m", "ZMP from the F/T sensors (LIPM: the model's CoP)"),
+    "zmp_ref": Series((2,), "m", "ZMP reference of the plan"),
+    "zmp_desired": Series((2,), "m", "ZMP the stabiliser asks for"),
+    "left_sole": Series((3,), "m", "left sole frame origin, measured"),
+    "right_sole": Series((3,), "m", "right sole frame origin, measured"),
+    "left_sole_ref": Series((3,), "m", "left sole reference"),
+    "right_sole_ref": Series((3,), "m", "right sole reference"),
+    "left_force": Series((3,), "N", "ground force on the left foot, world frame"),
+    "right_force": Series((3,), "N", "ground force on the right foot, world frame"),
+    "contact": Series((2,), "1", "left, right foot in contact (measured; LIPM: planned)", bool),
+    "contact_ref": Series((2,), "1", "left, right foot planned on the ground", bool),
+    "waist_yaw": Series((), "rad", "heading: measured base yaw, unwrapped (LIPM: the plan's)"),
+    "waist_yaw_ref": Series((), "rad", "waist yaw reference of the plan"),
+    "dcm_error": Series((2,), "m", "estimated DCM minus the reference's"),
+    "com_offset": Series((2,), "m", "stabiliser's CoM set-point offset"),
+    "foot_tilt": Series((4,), "rad", "stabiliser's left roll, pitch, right roll, pitch"),
+    "foot_height": Series((2,), "m", "stabiliser's left, right sole height offsets"),
+    "zmp_margin": Series((), "m", "measured ZMP's distance inside the support polygon"),
+    "push_force": Series((3,), "N", "external force on the base, world frame"),
+}
+
+#: Per-run arrays that are not one row a tick.
+RUN_ARRAYS: dict[str, str] = {
+    "footsteps": "(k, 4) t_land [s], x [m], y [m], yaw [rad] of each landed foothold",
+    "footstep_side": "(k,) 0 left, 1 right, of each landed foothold",
+    "link_poses": "(n, bodies, 7) x y z [m], qw qx qy qz of every body (recording only)",
+    "link_names": "(bodies,) the bodies of link_poses (recording only)",
+}
+
+#: The series each loop logs.
+LIPM_SERIES = ("t", "com", "com_ref", "com_vel", "zmp", "zmp_ref", "waist_yaw", "contact")
+STAND_SERIES = (
+    "t", "base_pos", "base_quat", "com", "zmp", "left_sole", "right_sole", "contact",
+)  # fmt: skip
+WALK_SERIES = tuple(key for key in TICK_SERIES if key != "waist_yaw")
+
+
+class TrajectoryLog:
+    """Preallocated per-tick arrays of some of :data:`TICK_SERIES`; ``log[key][n] = value``.
+
+    Args:
+        n_samples: the most samples the run can log.
+        keys: the series to log.
+    """
+
+    def __init__(self, n_samples: int, keys: tuple[str, ...]):
+        unknown = set(keys) - set(TICK_SERIES)
+        if unknown:
+            raise KeyError(f"not in the trajectory schema: {sorted(unknown)}")
+        self.arrays = {
+            key: np.zeros((n_samples, *TICK_SERIES[key].shape), dtype=TICK_SERIES[key].dtype)
+            for key in keys
+        }
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        return self.arrays[key]
+
+    def trimmed(self, n_logged: int) -> dict[str, np.ndarray]:
+        """The first ``n_logged`` samples of every series (views)."""
+        return {key: values[:n_logged] for key, values in self.arrays.items()}
+
+
+def check(trajectory: dict[str, np.ndarray]) -> None:
+    """Raise ``KeyError`` for an array the schema does not know, ``ValueError`` for a bad shape."""
+    n = len(trajectory["t"])
+    for key, values in trajectory.items():
+        if key in TICK_SERIES:
+            expected = (n, *TICK_SERIES[key].shape)
+            if values.shape != expected:
+                raise ValueError(f"trajectory {key!r}: shape {values.shape}, expected {expected}")
+        elif key not in RUN_ARRAYS:
+            raise KeyError(f"trajectory {key!r} is not in the trajectory schema")

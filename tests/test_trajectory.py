@@ -1,0 +1,35 @@
+"""Tests of sim.runs.trajectory: every loop logs the one schema."""
+
+import numpy as np
+import pytest
+
+import sim
+from sim.runs import trajectory
+from sim.runs.trajectory import LIPM_SERIES, TICK_SERIES, TrajectoryLog
+
+
+def test_the_lipm_run_logs_the_lipm_series_and_its_footsteps():
+    result = sim.walk("forward", model="lipm")
+    traj = result.trajectory
+    assert set(traj) == set(LIPM_SERIES) | {"footsteps", "footstep_side"}
+    trajectory.check(traj)
+    assert traj["contact"].dtype == bool
+
+
+def test_check_refuses_unknown_arrays_and_bad_shapes():
+    traj = {"t": np.zeros(4), "com": np.zeros((4, 3))}
+    trajectory.check(traj)
+    with pytest.raises(KeyError):
+        trajectory.check({**traj, "comm": np.zeros((4, 3))})
+    with pytest.raises(ValueError):
+        trajectory.check({**traj, "com": np.zeros((4, 2))})
+
+
+def test_a_log_holds_only_schema_series_with_their_shapes_and_types():
+    log = TrajectoryLog(10, ("t", "contact", "foot_tilt"))
+    assert log["foot_tilt"].shape == (10, *TICK_SERIES["foot_tilt"].shape)
+    assert log["contact"].dtype == bool
+    log["t"][:3] = (0.001, 0.002, 0.003)
+    assert log.trimmed(3)["t"].tolist() == [0.001, 0.002, 0.003]
+    with pytest.raises(KeyError):
+        TrajectoryLog(10, ("t", "velocity"))
