@@ -149,7 +149,7 @@ def test_a_noisy_run_repeats_with_its_seed_and_not_with_another(tmp_path):
 def test_the_cli_exits_1_and_says_so_when_the_robot_falls(tmp_path):
     scenario = tmp_path / "shove.toml"
     scenario.write_text(
-        scenarios.SCENARIO_DIR.joinpath("forward.toml").read_text()
+        scenarios.library_path("forward").read_text()
         + "\n[[push]]\ntime_s = 1.0\nduration_s = 0.2\nforce_n = [0.0, 1500.0, 0.0]\n"
     )
     out, summary_path = tmp_path / "f.rrd", tmp_path / "s.json"

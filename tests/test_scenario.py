@@ -1,3 +1,6 @@
+from importlib.resources import files
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -67,6 +70,27 @@ def test_bad_scenarios_say_what_is_wrong(tmp_path, text, message):
 def test_unknown_scenario_names_list_the_available_ones():
     with pytest.raises(ScenarioError, match="available: forward"):
         scenarios.load("moonwalk")
+
+
+def test_every_shipped_scenario_is_found_through_the_package():
+    names = scenarios.available()
+    assert names == ["forward", "push", "sidewalk", "stand", "turn"]
+    package = Path(str(files("sim.scenario"))).resolve()
+    for name in names:
+        path = scenarios.library_path(name)
+        assert path.is_file() and path.resolve().is_relative_to(package)
+        assert scenarios.load(name).name == name
+
+
+def test_library_path_of_an_unknown_name_lists_the_available_ones():
+    with pytest.raises(ScenarioError, match="available: forward, push"):
+        scenarios.library_path("moonwalk")
+
+
+def test_a_user_toml_loads_from_any_directory(tmp_path, monkeypatch):
+    (tmp_path / "mine.toml").write_text(scenarios.library_path("forward").read_text())
+    monkeypatch.chdir(tmp_path)
+    assert scenarios.load("mine.toml").name == "mine"
 
 
 def test_a_missing_file_is_a_scenario_error(tmp_path):

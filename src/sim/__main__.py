@@ -22,7 +22,7 @@ def _parser() -> argparse.ArgumentParser:
 
     run = commands.add_parser("run", help="run a scenario headless and write its outputs")
     run.add_argument(
-        "scenario", help="a name in scenarios/ (forward, sidewalk, turn, stand) or a .toml path"
+        "scenario", help="a shipped scenario (forward, sidewalk, turn, stand, push) or a .toml path"
     )
     run.add_argument(
         "--basis",

@@ -2,10 +2,10 @@
 
 from sim.scenario.spec import (
     CommandLimits,
-    SCENARIO_DIR,
     CommandSegment,
     Scenario,
     available,
+    library_path,
     load,
     parse,
     velocity_limits,
@@ -13,10 +13,10 @@ from sim.scenario.spec import (
 
 __all__ = [
     "CommandLimits",
-    "SCENARIO_DIR",
     "CommandSegment",
     "Scenario",
     "available",
+    "library_path",
     "load",
     "parse",
     "velocity_limits",

@@ -32,6 +32,7 @@ import dataclasses
 import math
 import tomllib
 from dataclasses import dataclass
+from importlib.resources import files
 from pathlib import Path
 
 import numpy as np
@@ -43,7 +44,8 @@ from sim.planner.constraints import FootHull, SupportPolygon
 from sim.planner.steps import GaitTiming
 from sim.world.perturbations import ModelErrors, Push
 
-SCENARIO_DIR = Path(__file__).resolve().parents[3] / "scenarios"
+#: The package folder holding the shipped scenarios (installed as files with the package).
+_LIBRARY = "library"
 
 
 @dataclass(frozen=True)
@@ -173,21 +175,39 @@ class Scenario:
         return out
 
 
+def _library_dir() -> Path:
+    """The folder of the shipped scenario TOMLs, inside the installed package."""
+    return Path(str(files("sim.scenario").joinpath(_LIBRARY)))
+
+
 def available() -> list[str]:
-    """Names of the scenarios shipped in ``scenarios/``."""
-    return sorted(p.stem for p in SCENARIO_DIR.glob("*.toml"))
+    """Names of the scenarios shipped with the package (``sim/scenario/library/``)."""
+    return sorted(p.stem for p in _library_dir().glob("*.toml"))
+
+
+def library_path(name: str) -> Path:
+    """Path of a shipped scenario's TOML file, to read it or copy it as a starting point.
+
+    Args:
+        name: a scenario name, such as ``forward``.
+
+    Raises:
+        ScenarioError: if no shipped scenario has that name (the message lists them).
+    """
+    path = _library_dir() / f"{name}.toml"
+    if not path.is_file():
+        raise ScenarioError(
+            f"unknown scenario {name!r}; available: {', '.join(available())} "
+            "(or give a path to a .toml file)"
+        )
+    return path
 
 
 def load(name_or_path: str) -> Scenario:
     """Load a scenario by name (``forward``) or by path to a TOML file."""
     path = Path(name_or_path)
     if path.suffix != ".toml":
-        path = SCENARIO_DIR / f"{name_or_path}.toml"
-        if not path.is_file():
-            raise ScenarioError(
-                f"unknown scenario {name_or_path!r}; available: {', '.join(available())} "
-                "(or give a path to a .toml file)"
-            )
+        path = library_path(name_or_path)
     if not path.is_file():
         raise ScenarioError(f"scenario file {str(path)!r} does not exist")
     try:
