@@ -1,8 +1,8 @@
 """The Pinocchio model, its half-sitting posture, and its agreement with the MuJoCo model."""
 
 import importlib.metadata
-import importlib.util
 import sys
+from importlib.resources import files
 from pathlib import Path
 
 import mujoco
@@ -10,9 +10,17 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from sim.robot import build_mjcf
 from sim.robot import model as robot_module
 from sim.world.physics import SCENE_PATH, load_model
-from sim.robot.model import REPO_ROOT, RobotDataNotFound, load_robot, share_dir, urdf_path
+from sim.robot.model import (
+    MESH_DIR,
+    ROBOT_DIR,
+    RobotDataNotFound,
+    load_robot,
+    share_dir,
+    urdf_path,
+)
 
 SEED = 20240603
 
@@ -55,7 +63,7 @@ def test_share_dir_found_from_the_installed_distribution():
         importlib.metadata.distribution("example-robot-data").locate_file("")
     ).resolve()
     assert share_dir().resolve().is_relative_to(installed)
-    assert not share_dir().resolve().is_relative_to(REPO_ROOT / "robots")
+    assert not share_dir().resolve().is_relative_to(ROBOT_DIR)
 
 
 def test_missing_robot_data_raises_a_clear_error(monkeypatch):
@@ -144,15 +152,39 @@ def test_velocity_maps_round_trip_and_mean_the_same_motion(robot, mj):
         assert np.allclose(twist[:3], expected.angular, atol=1e-9)
 
 
-def test_build_reproduces_the_committed_mjcf(monkeypatch):
-    script = REPO_ROOT / "robots" / "talos" / "build.py"
-    spec = importlib.util.spec_from_file_location("talos_build", script)
-    build = importlib.util.module_from_spec(spec)
-    monkeypatch.setitem(sys.modules, "talos_build", build)
-    spec.loader.exec_module(build)
-    generated = build.generate()
+def test_build_reproduces_the_committed_mjcf():
+    generated = build_mjcf.generate()
     assert set(generated) == {"talos.xml", "scene.xml"}
     for name, text in generated.items():
-        committed = (script.parent / name).read_text()
-        assert text == committed, f"{name} differs: run `python robots/talos/build.py`"
+        committed = (ROBOT_DIR / name).read_text()
+        assert text == committed, f"{name} differs: run `python -m sim.robot.build_mjcf`"
         assert str(share_dir()) not in text and "/home/" not in text and "/work/" not in text
+
+
+def test_the_packaged_meshes_are_the_urdf_meshes_the_mjcf_uses():
+    sources = build_mjcf.mesh_sources((ROBOT_DIR / "talos.xml").read_text())
+    packaged = {
+        p.relative_to(MESH_DIR).as_posix(): p
+        for p in MESH_DIR.rglob("*")
+        if p.suffix in build_mjcf.MESH_SUFFIXES
+    }
+    assert len(sources) == 41 and set(packaged) == set(sources)
+    for relative, source in sources.items():
+        assert packaged[relative].read_bytes() == source.read_bytes(), relative
+    assert "Apache License" in (MESH_DIR / "LICENSE").read_text()
+    assert "pal-robotics/talos_robot" in (MESH_DIR / "README.md").read_text()
+
+
+def test_stock_mujoco_loads_the_packaged_scene(robot):
+    scene = Path(str(files("sim.robot") / "talos" / "scene.xml"))
+    assert scene == SCENE_PATH and scene.is_file()
+    model = mujoco.MjModel.from_xml_path(str(scene))
+    # MuJoCo writes the fused links' masses with 6 significant digits (torso_2_link
+    # 17.56011 -> 17.5601 kg, the arms' 7th links alike): 0.012 g below Pinocchio's in all
+    assert abs(sum(model.body_mass) - robot.mass_kg) < 2e-5
+    assert sum(model.body_mass) == pytest.approx(90.27, abs=5e-3)
+    assert model.nmesh == 60 and model.nmeshvert == 82786
+    # the meshes come from the package, not from example-robot-data
+    paths = bytes(model.paths).decode().split("\0")
+    mesh_files = [path for path in paths if path]
+    assert mesh_files and all(Path(f).resolve().is_relative_to(MESH_DIR) for f in mesh_files)

@@ -2,7 +2,7 @@
 
 Talos comes from example-robot-data (``talos_data/robots/talos_reduced.urdf``). Pinocchio
 loads it with a free-flyer root joint; MuJoCo loads the MJCF generated from the same URDF by
-``robots/talos/build.py``. Both models hold the same 32 revolute joints, in different orders,
+:mod:`sim.robot.build_mjcf` and shipped in the package (``sim/robot/talos/``). Both models hold the same 32 revolute joints, in different orders,
 and write the base differently:
 
 - Pinocchio ``q = [p (3), quat x y z w (4), joints]``,
@@ -22,6 +22,7 @@ import importlib.metadata
 import sys
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
+from importlib.resources import files
 from pathlib import Path
 
 import numpy as np
@@ -33,10 +34,17 @@ from sim.errors import SimError
 _SHARE_RELATIVE = Path("cmeel.prefix") / "share" / "example-robot-data"
 _URDF_RELATIVE = Path("robots") / "talos_data" / "robots" / "talos_reduced.urdf"
 _SRDF_RELATIVE = Path("robots") / "talos_data" / "srdf" / "talos.srdf"
+_URDF_MESHES_RELATIVE = Path("robots") / "talos_data" / "meshes"
 
+#: The packaged MuJoCo files of Talos (installed as files with the package): ``talos.xml``,
+#: ``scene.xml`` and the ``meshes/`` they use.
+ROBOT_DIR = Path(str(files("sim.robot").joinpath("talos")))
 #: The generated MuJoCo robot, whose joint order defines MuJoCo's order.
-REPO_ROOT = Path(__file__).resolve().parents[3]
-MJCF_PATH = REPO_ROOT / "robots" / "talos" / "talos.xml"
+MJCF_PATH = ROBOT_DIR / "talos.xml"
+#: The robot on a floor, with the physics options: what the simulation loads.
+SCENE_PATH = ROBOT_DIR / "scene.xml"
+#: The packaged meshes (the MJCF's ``meshdir``), copied from example-robot-data.
+MESH_DIR = ROBOT_DIR / "meshes"
 
 LEFT_SOLE_FRAME = "left_sole_link"
 RIGHT_SOLE_FRAME = "right_sole_link"
@@ -87,9 +95,9 @@ def srdf_path() -> Path:
     return share_dir() / _SRDF_RELATIVE
 
 
-def mesh_dir() -> Path:
-    """Directory the MJCF's mesh files are relative to (``talos_data/meshes/...``)."""
-    return share_dir() / "robots"
+def urdf_mesh_dir() -> Path:
+    """The URDF's mesh directory in the installed example-robot-data (the build's source)."""
+    return share_dir() / _URDF_MESHES_RELATIVE
 
 
 def mujoco_joint_names(mjcf_path: Path = MJCF_PATH) -> tuple[str, ...]:
@@ -99,10 +107,10 @@ def mujoco_joint_names(mjcf_path: Path = MJCF_PATH) -> tuple[str, ...]:
         mjcf_path: the generated robot MJCF.
 
     Raises:
-        SimError: if the MJCF is missing (run ``python robots/talos/build.py``).
+        SimError: if the MJCF is missing (run ``python -m sim.robot.build_mjcf``).
     """
     if not mjcf_path.is_file():
-        raise SimError(f"{mjcf_path} is missing: run `python robots/talos/build.py`")
+        raise SimError(f"{mjcf_path} is missing: run `python -m sim.robot.build_mjcf`")
     root = ET.parse(mjcf_path).getroot()
     return tuple(joint.get("name") for joint in root.find("worldbody").iter("joint"))
 
@@ -233,7 +241,7 @@ def _index_maps(pin_names: tuple[str, ...], mj_names: tuple[str, ...]) -> tuple[
     if sorted(pin_names) != sorted(mj_names):
         raise SimError(
             "the Pinocchio and MuJoCo models have different joints: "
-            f"{sorted(set(pin_names) ^ set(mj_names))}; rebuild robots/talos"
+            f"{sorted(set(pin_names) ^ set(mj_names))}; run `python -m sim.robot.build_mjcf`"
         )
     joint_mj_from_pin = np.array([pin_names.index(name) for name in mj_names])
     joint_pin_from_mj = np.argsort(joint_mj_from_pin)

@@ -1,6 +1,6 @@
 """Talos in MuJoCo: one 1 kHz control tick at a time, with its sensors read as a robot would.
 
-:class:`Physics` loads ``robots/talos/scene.xml``, takes joint position targets in Pinocchio's
+:class:`Physics` loads the packaged ``sim/robot/talos/scene.xml``, takes joint position targets in Pinocchio's
 joint order (``Robot.actuated_joint_names``), steps the physics, and reads the state and the
 sensors back in world-frame SI units:
 
@@ -24,15 +24,13 @@ import numpy as np
 
 from sim.world import sensors
 from sim.errors import BadInput, SimError
-from sim.robot.model import REPO_ROOT, Robot, load_robot, mesh_dir
-
-SCENE_PATH = REPO_ROOT / "robots" / "talos" / "scene.xml"
+from sim.robot.model import SCENE_PATH, Robot, load_robot
 SIDES = ("left", "right")
 
 
 @dataclass(frozen=True)
 class PhysicsConfig:
-    """Parameters of the simulation (the model's own live in ``robots/talos/build.py``).
+    """Parameters of the simulation (the model's own live in :mod:`sim.robot.build_mjcf`).
 
     Attributes:
         scene_path: the MJCF scene to load.
@@ -52,24 +50,15 @@ class PhysicsConfig:
 
 
 def load_model(scene_path: Path = SCENE_PATH) -> mujoco.MjModel:
-    """Compile the scene, resolving its meshes in the installed example-robot-data.
-
-    The MJCF names meshes relative to example-robot-data's ``robots`` directory; MuJoCo has
-    prefixed them with the including file's directory, which is replaced here.
+    """Compile the scene as stock MuJoCo does (its ``meshdir`` points at the packaged meshes).
 
     Raises:
         SimError: if the scene is missing or does not compile.
     """
     if not scene_path.is_file():
-        raise SimError(f"{scene_path} is missing: run `python robots/talos/build.py`")
-    spec = mujoco.MjSpec.from_file(str(scene_path))
-    robot_dir = scene_path.resolve().parent
-    for mesh in spec.meshes:
-        file = Path(mesh.file)
-        relative = file.relative_to(robot_dir) if file.is_relative_to(robot_dir) else file
-        mesh.file = str(mesh_dir() / relative)
+        raise SimError(f"{scene_path} is missing: run `python -m sim.robot.build_mjcf`")
     try:
-        return spec.compile()
+        return mujoco.MjModel.from_xml_path(str(scene_path))
     except ValueError as error:
         raise SimError(f"cannot compile {scene_path}: {error}") from error
 
