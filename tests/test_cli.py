@@ -132,3 +132,18 @@ def test_a_command_the_robot_falls_well_short_of_is_warned_about(tmp_path):
     assert "warning: v_x missed its command" in done.stdout
     done = sim("run", "forward", "--model", "lipm", "--no-record")
     assert "warning" not in done.stdout
+
+
+def test_the_default_recording_goes_under_the_working_directory(tmp_path):
+    done = sim("run", "forward", "--model", "lipm", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    recording = tmp_path / "recordings" / "forward-pulse-lipm.rrd"
+    assert recording.is_file() and recording.stat().st_size > 0
+    assert f"recording: {recording}" in done.stdout
+
+
+def test_outputs_follow_the_working_directory(tmp_path, monkeypatch):
+    from sim.recording.outputs import output_dir
+
+    monkeypatch.chdir(tmp_path)
+    assert output_dir() == tmp_path / "recordings"

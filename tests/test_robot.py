@@ -12,7 +12,6 @@ import pytest
 
 from sim.robot import build_mjcf
 from sim.robot import model as robot_module
-from sim.world.physics import SCENE_PATH, load_model
 from sim.robot.model import (
     MESH_DIR,
     ROBOT_DIR,
@@ -21,6 +20,7 @@ from sim.robot.model import (
     share_dir,
     urdf_path,
 )
+from sim.world.physics import SCENE_PATH, load_model
 
 SEED = 20240603
 

@@ -60,7 +60,7 @@ def _parser() -> argparse.ArgumentParser:
         "--out",
         type=Path,
         default=None,
-        help="rerun recording (default recordings/<scenario>-<basis>.rrd; -lipm.rrd on the LIPM)",
+        help="rerun recording (default ./recordings/<scenario>-<basis>.rrd; -lipm.rrd on the LIPM)",
     )
     run.add_argument("--no-record", action="store_true", help="write no rerun recording")
     run.add_argument(

@@ -5,8 +5,8 @@ Everything runs in one process, the repeats interleaved across the bases
 or on Talos in MuJoCo (``--model full``: Tables 1-4 only, with the robot's own columns;
 the horizon scaling is a property of the QP and is measured on the LIPM). Outputs: the
 Bench JSON rows of DESIGN.md, a markdown report on stdout, and PNG figures next to the
-markdown file (``recordings/bench/`` by default; the full model's named ``full_*``) when
-matplotlib is installed.
+markdown file (by default in ``recordings/bench/`` under the working directory; the full
+model's named ``full_*``) when matplotlib is installed.
 """
 
 import json
@@ -21,9 +21,10 @@ from sim.bench.cases import HORIZONS, QUICK_HORIZONS, scaling_cases, table_cases
 from sim.bench.measure import measure, stderr_progress
 from sim.bench.rows import build_rows
 from sim.errors import BadInput
+from sim.recording.outputs import output_dir
 
-REPO_ROOT = Path(__file__).resolve().parents[3]
-DEFAULT_PLOT_DIR = REPO_ROOT / "recordings" / "bench"
+#: Where the plots go without ``--markdown``, under :func:`~sim.recording.outputs.output_dir`.
+PLOT_SUBDIR = "bench"
 TABLE_REPEATS = 20
 SCALING_REPEATS = 10
 SCALING_BUDGET_S = 8.0  # wall time after which a scaling case is not repeated
@@ -196,7 +197,7 @@ def main(
         markdown_path.write_text(text)
     if json_path is not None:
         json_path.write_text(json.dumps(rows, indent=2) + "\n")
-    plot_dir = markdown_path.parent if markdown_path is not None else DEFAULT_PLOT_DIR
+    plot_dir = markdown_path.parent if markdown_path is not None else output_dir() / PLOT_SUBDIR
     if plots.available():
         written = plots.write_all(pools, rows, plot_dir, "full_" if model == "full" else "")
         print(f"plots: {', '.join(str(p) for p in written)}", file=sys.stderr)

@@ -9,9 +9,9 @@ from sim.errors import BadInput
 from sim.runs.lipm import simulate_lipm
 from sim.planner.basis_choice import BasisChoice
 from sim.planner.config import MAX_HORIZON, MIN_HORIZON
+from sim.recording.outputs import output_dir
 from sim.runs.results import RunResult, summarise, write_summary, write_trajectory
 
-REPO_ROOT = Path(__file__).resolve().parents[3]
 MODELS = ("lipm", "full")
 
 
@@ -31,7 +31,7 @@ class RunOptions:
             :func:`default_model`.
         horizon: N_p, or None for the scenario's.
         out: the rerun recording to write; None for ``recordings/<scenario>-<basis>.rrd``
-            (``-lipm`` added on the LIPM).
+            under the working directory (``-lipm`` added on the LIPM).
         summary: where to write the summary JSON, if anywhere.
         trajectory: where to write the trajectory NPZ, if anywhere.
         record: write a rerun recording at all.
@@ -87,7 +87,7 @@ def execute(options: RunOptions) -> tuple[RunResult, dict]:
     if options.record and out is None:
         # a LIPM run must not overwrite the robot's recording of the same scenario
         suffix = "-lipm" if model == "lipm" else ""
-        out = REPO_ROOT / "recordings" / f"{scenario.name}-{options.basis.label}{suffix}.rrd"
+        out = output_dir() / f"{scenario.name}-{options.basis.label}{suffix}.rrd"
     for path in (out if options.record else None, options.summary, options.trajectory):
         if path is not None:
             check_writable(Path(path))

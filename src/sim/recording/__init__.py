@@ -12,4 +12,5 @@ each log one part of a :class:`~sim.runs.results.RunResult` onto any ``rr.Record
 - :mod:`~sim.recording.series`: time series of the 1 kHz trajectory and the 10 Hz solves.
 - :mod:`~sim.recording.layout`: the blueprint the viewer opens on.
 - :mod:`~sim.recording.readback`: an ``.rrd`` file read back and summarised.
+- :mod:`~sim.recording.outputs`: the default output folder, ``./recordings/``.
 """

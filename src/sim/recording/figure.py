@@ -24,9 +24,11 @@ from sim.errors import BadInput, exit_code
 from sim.planner.steps import LEFT, RIGHT
 from sim.recording import geometry
 from sim.recording.meshes import rotation_matrix
+from sim.recording.outputs import output_dir
 
-REPO_ROOT = Path(__file__).resolve().parents[3]
-DEFAULT_OUT = REPO_ROOT / "recordings" / "forward.png"
+#: The PNG written without ``--out``, under the working directory's ``recordings/`` (from the
+#: repository's root: the README's picture).
+DEFAULT_NAME = "forward.png"
 #: The instant the robot is drawn at by default: mid single support on the left foot [s].
 DEFAULT_INSTANT_S = 2.75
 #: Faces of the robot drawn at most (Talos shows about 78k of its 159k to a camera).
@@ -266,7 +268,12 @@ def main(argv: list[str] | None = None) -> int:
         prog="python -m sim.recording.figure", description="Draw the README's picture of a run."
     )
     parser.add_argument("scenario", nargs="?", default="forward", help="name or .toml path")
-    parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="the PNG to write")
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help=f"the PNG to write (default ./recordings/{DEFAULT_NAME})",
+    )
     parser.add_argument(
         "--at", type=float, default=DEFAULT_INSTANT_S, help="when the robot is drawn [s]"
     )
@@ -278,7 +285,8 @@ def main(argv: list[str] | None = None) -> int:
         result = run(args.scenario)
         if result.end != "completed":
             print(f"warning: the run ended: {result.end}", file=sys.stderr)
-        path = draw_figure(result, args.out, args.at)
+        out = args.out if args.out is not None else output_dir() / DEFAULT_NAME
+        path = draw_figure(result, out, args.at)
         print(f"wrote {path} ({time.perf_counter() - start:.1f} s)")
         return 0
 

@@ -7,8 +7,8 @@ the body ``geom_bodyid``, and at ``R(xquat) b + xpos`` in the world: the body po
 trajectory's ``link_poses`` hold places it, as MuJoCo's ``geom_xmat v + geom_xpos`` does.
 
 Only the visual mesh geoms are taken (geom group :data:`VISUAL_GROUP`, class ``visual``
-of ``robots/talos/talos.xml``); collision geoms and visual primitives (Talos: four wrist
-disks and a 1 cm box) are not drawn.
+of the packaged ``sim/robot/talos/talos.xml``); collision geoms and visual primitives (Talos:
+four wrist disks and a 1 cm box) are not drawn.
 """
 
 from dataclasses import dataclass
@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-#: The geom group of the visual geoms (robots/talos/build.py).
+#: The geom group of the visual geoms (sim.robot.build_mjcf).
 VISUAL_GROUP = 2
 
 

@@ -89,8 +89,7 @@ class ModelParams:
 
 
 def urdf_for_mujoco(path: Path) -> str:
-    """The URDF as text MuJoCo can import: mesh paths relative to its mesh directory, visual
-    geoms kept.
+    """The URDF as text MuJoCo can import: mesh paths relative to ``meshes/``, visuals kept.
 
     The ``<robot>`` tag carries namespace declarations, so it is edited as XML, not as text.
 

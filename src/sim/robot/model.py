@@ -2,8 +2,8 @@
 
 Talos comes from example-robot-data (``talos_data/robots/talos_reduced.urdf``). Pinocchio
 loads it with a free-flyer root joint; MuJoCo loads the MJCF generated from the same URDF by
-:mod:`sim.robot.build_mjcf` and shipped in the package (``sim/robot/talos/``). Both models hold the same 32 revolute joints, in different orders,
-and write the base differently:
+:mod:`sim.robot.build_mjcf` and shipped in the package (``sim/robot/talos/``). Both models
+hold the same 32 revolute joints, in different orders, and write the base differently:
 
 - Pinocchio ``q = [p (3), quat x y z w (4), joints]``,
   ``v = [linear velocity in the base frame (3), angular velocity in the base frame (3), joints]``.

@@ -25,6 +25,7 @@ import numpy as np
 from sim.world import sensors
 from sim.errors import BadInput, SimError
 from sim.robot.model import SCENE_PATH, Robot, load_robot
+
 SIDES = ("left", "right")
 
 
