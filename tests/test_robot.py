@@ -158,7 +158,9 @@ def test_build_reproduces_the_committed_mjcf():
     for name, text in generated.items():
         committed = (ROBOT_DIR / name).read_text()
         assert text == committed, f"{name} differs: run `python -m sim.robot.build_mjcf`"
-        assert str(share_dir()) not in text and "/home/" not in text and "/work/" not in text
+        # no absolute path: the files load wherever the package is installed
+        assert str(share_dir()) not in text and 'file="/' not in text
+        assert 'meshdir="/' not in text
 
 
 def test_the_packaged_meshes_are_the_urdf_meshes_the_mjcf_uses():
