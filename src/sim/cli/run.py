@@ -7,10 +7,11 @@ from pathlib import Path
 from sim import scenario as scenarios
 from sim.errors import BadInput
 from sim.planner.basis_choice import BasisChoice
+from sim.recording.outputs import output_dir
 from sim.runs.results import RunResult, summarise, write_summary, write_trajectory
 from sim.runs.simulate import check_model, simulate, with_horizon
 
-REPO_ROOT = Path(__file__).resolve().parents[3]
+
 @dataclass(frozen=True)
 class RunOptions:
     """What the user asked for on the command line.
@@ -22,7 +23,7 @@ class RunOptions:
             ``full``.
         horizon: N_p, or None for the scenario's.
         out: the rerun recording to write; None for ``recordings/<scenario>-<basis>.rrd``
-            (``-lipm`` added on the LIPM).
+            under the working directory (``-lipm`` added on the LIPM).
         summary: where to write the summary JSON, if anywhere.
         trajectory: where to write the trajectory NPZ, if anywhere.
         record: write a rerun recording at all.
@@ -68,7 +69,7 @@ def execute(options: RunOptions) -> tuple[RunResult, dict]:
     if options.record and out is None:
         # a LIPM run must not overwrite the robot's recording of the same scenario
         suffix = "-lipm" if model == "lipm" else ""
-        out = REPO_ROOT / "recordings" / f"{scenario.name}-{options.basis.label}{suffix}.rrd"
+        out = output_dir() / f"{scenario.name}-{options.basis.label}{suffix}.rrd"
     for path in (out if options.record else None, options.summary, options.trajectory):
         if path is not None:
             check_writable(Path(path))

@@ -1,11 +1,11 @@
 """Scenarios: what a run is asked to do (a velocity command over time) and with what parameters."""
 
 from sim.scenario.spec import (
-    SCENARIO_DIR,
     CommandLimits,
     CommandSegment,
     Scenario,
     available,
+    library_path,
     load,
     parse,
     velocity_limits,
@@ -13,10 +13,10 @@ from sim.scenario.spec import (
 
 __all__ = [
     "CommandLimits",
-    "SCENARIO_DIR",
     "CommandSegment",
     "Scenario",
     "available",
+    "library_path",
     "load",
     "parse",
     "velocity_limits",
