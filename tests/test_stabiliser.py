@@ -117,6 +117,10 @@ def test_in_double_support_the_desired_zmp_sets_the_load_ratio_within_0_and_1():
     assert tick(s, zmp_ref=(0.05, -0.05)).left_load_ratio == pytest.approx(0.25)
     assert tick(s, zmp_ref=(0.0, 0.3)).left_load_ratio == 1.0
     assert tick(s, zmp_ref=(0.0, -0.3)).left_load_ratio == 0.0
+    # mid-step, the left foot 0.2 m ahead: the ratio is along the line between the feet
+    staggered = ((0.2, 0.1, 0.0, 0.0), RIGHT_SOLE)
+    assert tick(s, zmp_ref=(0.15, 0.05), soles=staggered).left_load_ratio == pytest.approx(0.75)
+    assert tick(s, zmp_ref=(0.0, 0.1), soles=staggered).left_load_ratio == pytest.approx(0.5)
 
 
 @pytest.mark.parametrize("yaw", [0.0, np.pi / 2])
