@@ -1,5 +1,6 @@
 """`python -m sim bench`: the structure of its rows and outputs (not its timings)."""
 
+import dataclasses
 import json
 
 import pytest
@@ -25,12 +26,20 @@ DESIGN_KEYS = {
 SCALING_KEYS = {"scenario", "horizon", "basis", "inputs", "solve_ms_median", "cycle_ms_median"}
 
 
+#: the quick bench abandons a scaling run after 3 s; on a loaded machine one could, and
+#: its row would have no times to check. The tests give it all the time it needs (the
+#: time limit itself is tested with a limit of 0 s below).
+GENEROUS_TIMEOUT_S = 300.0
+
+
 @pytest.fixture(scope="module")
 def quick(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench")
-    code = bench.main(
-        model="lipm", json_path=out / "bench.json", markdown_path=out / "bench.md", quick=True
-    )
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(bench, "QUICK_TIMEOUT_S", GENEROUS_TIMEOUT_S)
+        code = bench.main(
+            model="lipm", json_path=out / "bench.json", markdown_path=out / "bench.md", quick=True
+        )
     rows = json.loads((out / "bench.json").read_text())
     return code, rows, out
 
@@ -93,9 +102,6 @@ def test_time_saving_is_computed_from_the_measured_medians(quick):
         assert pulse["time_saving_pct"] is None
         for basis in ("haar", "laguerre"):
             row = group[basis]
-            if row["solve_ms_median"] is None or pulse["solve_ms_median"] is None:  # timed out
-                assert row["time_saving_pct"] is None
-                continue
             expected = (
                 (row["solve_ms_median"] - pulse["solve_ms_median"]) / pulse["solve_ms_median"] * 100
             )
@@ -109,10 +115,8 @@ def test_time_saving_is_computed_from_the_measured_medians(quick):
 def test_solve_statistics_are_consistent(quick):
     _, rows, _ = quick
     for row in rows:
-        if row["status"].startswith("timed out"):  # a long-horizon run over its limit: kept
-            assert row["table"] == "scaling" and row["solves"] == 0
-            continue
-        assert row["solves"] > 0
+        assert not row["status"].startswith("timed out"), row
+        assert row["repeats"] == 1 and row["solves"] == 60, row  # 6 s at 10 Hz
         assert 0 <= row["infeasible"] <= row["solves"]
         assert (row["status"] == "feasible") == (row["infeasible"] == 0)
         assert 0 < row["solve_ms_median"] <= row["solve_ms_p90"]
@@ -205,13 +209,42 @@ def test_full_rows_report_the_robot(quick_full):
     for row in rows:
         assert DESIGN_KEYS <= set(row) and row["model"] == "full"
         assert row["fell"] is False and row["fell_at_s"] is None and row["falls"] == 0
-        assert row["runs_agree"] and row["error_spread_pct"] == 0.0  # one run
+        assert row["repeats"] == 1  # quick: one run (see the next test for two)
         assert row["solves"] == 20 and row["infeasible"] == 0  # 2 s at 10 Hz
         assert row["realtime_factor_median"] > 0 and row["ik_tick_us_median"] > 0
         assert row["worst_zmp_margin_mm"] > 0  # the measured ZMP stayed inside the soles
         assert 0 <= row["max_stance_slip_mm"] < 20 and 0 <= row["max_tilt_deg"] < 10
     for row in _rows(rows, "4", "orientation").values():
         assert row["resolve_max_coefficient_gap"] < 1e-2  # the replayed yaw QPs are the loop's
+
+
+def test_two_full_runs_of_a_case_agree():
+    case = Case("1", "forward", "pulse", ("x",), model="full", duration_s=2.0)
+    pools = measure([case], repeats=2, progress=None)
+    (pool,) = pools.values()
+    assert pool.repeats == 2 and pool.fell == [False, False]
+    first, second = pool.velocity_error_pct
+    assert first[0] is not None and first[0] == pytest.approx(second[0], abs=1e-6)
+    (row,) = build_rows([pool])
+    assert row["repeats"] == 2 and row["solves"] == 40
+    assert row["runs_agree"] and row["error_spread_pct"] < 0.05
+
+
+def test_runs_that_differ_do_not_agree():
+    def pool(errors: list) -> Pool:
+        summary = {"velocity_error_pct": errors[0], "velocity_error_pct_whole": [None] * 3}
+        p = Pool(Case("1", "forward", "pulse", ("x",), model="full"), repeats=len(errors))
+        p.solve_ms, p.cycle_ms, p.iterations = [1.0], [2.0], [3]
+        p.feasible, p.qp_variables, p.summary = [True], [29], summary
+        p.fell, p.velocity_error_pct = [False] * len(errors), errors
+        return p
+
+    (row,) = build_rows([pool([[-2.0, None, None], [-2.1, None, None]])])
+    assert row["error_spread_pct"] == pytest.approx(0.1) and not row["runs_agree"]
+    (row,) = build_rows([pool([[-2.0, None, None], [-2.01, None, None]])])
+    assert row["error_spread_pct"] == pytest.approx(0.01) and row["runs_agree"]
+    (row,) = build_rows([pool([[-2.0, None, None], [None, None, None]])])  # one lost its error
+    assert row["error_spread_pct"] == float("inf") and not row["runs_agree"]
 
 
 def test_full_plots_are_prefixed(quick_full):
@@ -245,9 +278,15 @@ def test_a_fall_is_reported_with_its_time():
 
 def test_a_run_over_its_time_limit_is_abandoned_and_reported():
     case = Case("scaling", "forward", "pulse", ("x", "y"), horizon=32)
-    result = run_case(case, wall_limit_s=0.01)
-    assert result.end == WALL_LIMIT_END and len(result.plans) < 60
+    result = run_case(case, wall_limit_s=0.0)  # over it before the first solve ends
+    assert result.end == WALL_LIMIT_END and len(result.plans) <= 1
     assert len(result.trajectory["t"]) == 100 * len(result.plans)
-    pools = measure([case], repeats=2, timeout_s=0.01, progress=None)
-    (row,) = build_rows(list(pools.values()))
-    assert row["status"].startswith("timed out") and row["solve_ms_median"] is None
+    haar = dataclasses.replace(case, family="haar")
+    lines = []
+    pools = measure([case, haar], repeats=2, timeout_s=0.0, progress=lines.append)
+    assert all(pool.timed_out and pool.repeats == 0 for pool in pools.values())
+    assert sum("skipped, timed out before" in line for line in lines) == 2  # not run again
+    rows = {row["basis"]: row for row in build_rows(list(pools.values()))}
+    for row in rows.values():
+        assert row["status"].startswith("timed out") and row["solves"] == 0
+        assert row["solve_ms_median"] is None and row["time_saving_pct"] is None
