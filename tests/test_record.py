@@ -240,9 +240,59 @@ def test_trails_end_at_the_point_and_reach_back():
     np.testing.assert_array_equal(trails[0], np.repeat(xyz[:1], trails.shape[1], axis=0))
 
 
-def test_layout_is_built_for_a_lipm_run_and_with_tracking(lipm_run):
-    assert layout.for_trajectory(lipm_run[0].trajectory) is not None  # LIPM: on the CoM
-    assert layout.blueprint((1.0, 2.0), track=p.BASE) is not None
+def _views(container) -> list:
+    """The views of a blueprint container, depth first."""
+    if hasattr(container, "origin"):
+        return [container]
+    return [view for item in container.contents for view in _views(item)]
+
+
+def _eye(blueprint) -> tuple[list, list, list]:
+    """The 3D view's look target, eye position and tracked entity."""
+    (world,) = [v for v in _views(blueprint.root_container) if v.origin == p.WORLD]
+    eye = world.properties["EyeControls3D"]
+    tracked = [] if eye.tracking_entity is None else eye.tracking_entity.as_arrow_array()
+    return (
+        eye.look_target.as_arrow_array().to_pylist()[0],
+        eye.position.as_arrow_array().to_pylist()[0],
+        list(tracked.to_pylist()) if len(tracked) else [],
+    )
+
+
+def test_the_layout_has_the_world_and_the_plots():
+    views = _views(layout.blueprint().root_container)
+    by_name = {v.name: v for v in views}
+    assert len(by_name) == len(views)  # no two views share a name
+    assert type(by_name["world (z up, m)"]).__name__ == "Spatial3DView"
+    assert by_name["world (z up, m)"].origin == p.WORLD
+    for axis in "xy":
+        plot = by_name[f"{axis}: CoM and ZMP [m]"]
+        assert plot.contents == [f"+ /{p.COM_SERIES}/{axis}/**", f"+ /{p.ZMP_SERIES}/{axis}/**"]
+    assert by_name["MPC solve [ms]"].origin == p.SOLVE_MS
+    assert by_name["MPC status"].origin == p.STATUS
+    assert by_name["run"].origin == p.RUN_INFO and by_name["bases"].origin == p.BASES
+    plotted = {entry for v in views if isinstance(v.contents, list) for entry in v.contents}
+    for entity in (p.ZMP_MARGIN, p.DCM_ERROR, p.WAIST_YAW, p.CONTACT, p.FORCES, p.ITERATIONS):
+        assert f"+ /{entity}/**" in plotted, entity
+
+
+def test_the_3d_view_opens_on_the_start_and_tracks_only_when_asked(lipm_run, full_run):
+    target, eye, tracked = _eye(layout.blueprint((1.0, 2.0), track=p.BASE))
+    np.testing.assert_allclose(target, (1.0, 2.0, layout.LOOK_HEIGHT_M), rtol=1e-6)
+    np.testing.assert_allclose(np.subtract(eye, target), layout.EYE_OFFSET_M, rtol=1e-6)
+    assert tracked == [p.BASE]
+    # a LIPM run opens on its CoM at the start, a full run on its base; neither tracks
+    com = lipm_run[0].trajectory["com"][0]
+    target, _, tracked = _eye(layout.for_trajectory(lipm_run[0].trajectory))
+    np.testing.assert_allclose(target, (com[0], com[1], layout.LOOK_HEIGHT_M), rtol=1e-6)
+    assert tracked == []
+    traj = dict(full_run[0].trajectory)
+    traj["base_pos"] = traj["base_pos"] + (3.0, -4.0, 0.0)  # the base, not the CoM
+    base = traj["base_pos"][0]
+    target, _, _ = _eye(layout.for_trajectory(traj))
+    np.testing.assert_allclose(target[:2], base[:2], rtol=1e-6)
+    target, _, _ = _eye(layout.for_trajectory({}))  # nothing to open on: the origin
+    np.testing.assert_allclose(target, (0.0, 0.0, layout.LOOK_HEIGHT_M), rtol=1e-6)
 
 
 @pytest.fixture(scope="module")
