@@ -146,4 +146,9 @@ def test_polygon_margin_signs():
 def test_bench_reports_tick_cost():
     result = measure_tick_us(n_ticks=20, repeats=2)
     assert result["substeps"] * result["timestep_s"] == pytest.approx(0.001)
-    assert 0.0 < result["tick_us"]["median"] <= result["tick_us"]["p90"] * 1.0001
+    assert result["n_ticks"] == 20 and result["repeats"] == 2
+    per_repeat = result["per_repeat_median_us"]
+    assert len(per_repeat) == 2 and min(per_repeat) > 0.0
+    # the summary is over the repeats' medians (rounded to 0.01 µs in the list)
+    assert result["tick_us"]["median"] == pytest.approx(np.median(per_repeat), abs=0.01)
+    assert result["tick_us"]["p90"] == pytest.approx(np.percentile(per_repeat, 90), abs=0.01)
