@@ -4,11 +4,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from sim.errors import BadInput
-from sim.world.physics import Physics
-from sim.robot.model import load_robot
 from sim.bench.ik import measure_ik_us
 from sim.controller.ik import WholeBodyIk
+from sim.errors import BadInput
+from sim.robot.model import load_robot
+from sim.world.physics import Physics
 
 DT_S = 0.001
 

@@ -13,8 +13,8 @@ import time
 
 import numpy as np
 
-from sim.robot.model import load_robot
 from sim.controller.ik import IkConfig, IkTargets, WholeBodyIk
+from sim.robot.model import load_robot
 
 STRIDE_S = 1.6
 SWING_S = 0.7

@@ -1,11 +1,13 @@
 r"""Whole-body differential inverse kinematics of Talos, one 1 kHz tick at a time.
 
-Every tick turns task targets (CoM, both soles in 6D, torso orientation) into the next
-configuration of a *reference robot*: the IK's own configuration q, integrated as
-q ← q ⊕ v dt, never reset to the measured state (the stabiliser corrects the targets
-instead). Its joints are the position targets of MuJoCo's actuators.
+Every tick turns task targets into the next configuration of a *reference robot*: the IK's
+own configuration q, integrated as q ← q ⊕ v dt, never reset to the measured state (the
+stabiliser corrects the targets instead). Its joints are the position targets of MuJoCo's
+actuators.
 
-The velocity v solves a weighted, damped least-squares problem over the tasks,
+The velocity v solves a weighted, damped least-squares problem over a list of tasks
+(:mod:`sim.controller.ik.tasks`; by default CoM, both soles in 6D, torso orientation and
+posture),
 
 .. math::
 
@@ -16,37 +18,35 @@ The velocity v solves a weighted, damped least-squares problem over the tasks,
 with e_i the task errors (world frame), J_i their Jacobians (Pinocchio, frames in
 ``LOCAL_WORLD_ALIGNED``: linear velocity of the frame's origin and angular velocity, both
 in world axes), v_j the joint velocities and the bounds v^± the joint velocity limits
-tightened so that q + v dt stays within the joint position limits. The problem is strictly
-convex, so when the minimiser of the unconstrained problem (the normal equations, one
-20 x 20 solve) is within the bounds it is the solution; only on the ticks where it is not
-is the box-constrained QP handed to proxsuite. Most ticks of a walk take the first path.
+tightened so that q + v dt stays within the joint position limits
+(:mod:`sim.controller.ik.limits`). The rows of the tasks are stacked, in list order, into
+one matrix. The problem is strictly convex, so when the minimiser of the unconstrained
+problem (the normal equations, one nv x nv solve) is within the bounds it is the solution;
+only on the ticks where it is not is the box-constrained QP handed to proxsuite. Most ticks
+of a walk take the first path.
 
-Only the legs, the torso and the floating base are optimised (20 of 38 DoFs): the arms,
-grippers and head are locked at half-sitting in a reduced Pinocchio model, whose bodies
-keep their masses, so the CoM still counts them. Walking does not need them to move, and
-the reduction halves the kinematics and the linear algebra.
+Only the legs, the torso and the floating base are optimised (20 of 38 DoFs) by default:
+the arms, grippers and head are locked at half-sitting in a reduced Pinocchio model, whose
+bodies keep their masses, so the CoM still counts them. Walking does not need them to move,
+and the reduction halves the kinematics and the linear algebra.
 """
 
 from __future__ import annotations
+
+from collections.abc import Sequence
 
 import numpy as np
 import pinocchio as pin
 from proxsuite import proxqp
 
+from sim.controller.ik.limits import JointVelocityBounds
+from sim.controller.ik.targets import IkConfig, IkTargets
+from sim.controller.ik.tasks import JointTask, Task, default_tasks
 from sim.errors import BadInput
 from sim.robot.model import Robot
 from sim.world.sensors import yaw_of_rotation
-from sim.controller.ik_targets import IkConfig, IkTargets
 
-_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _UNBOUNDED = 1e10  # a box bound proxsuite treats as none
-
-
-def _yaw_rotation(yaw_rad: float, out: np.ndarray) -> np.ndarray:
-    """Write Rz(yaw) into ``out`` (3, 3)."""
-    c, s = np.cos(yaw_rad), np.sin(yaw_rad)
-    out[0, 0], out[0, 1], out[1, 0], out[1, 1] = c, -s, s, c
-    return out
 
 
 def reduced_model(robot: Robot, joint_prefixes: tuple[str, ...]) -> tuple[pin.Model, np.ndarray]:
@@ -78,56 +78,78 @@ class WholeBodyIk:
 
     Args:
         robot: the robot (its model is reduced here; ``robot.data`` is not used).
-        config: gains, weights and limits.
+        config: gains, weights, limits and the joints optimised.
+        tasks: the tasks, in the order their rows are stacked; by default
+            :func:`~sim.controller.ik.tasks.default_tasks` (CoM, left sole, right sole,
+            torso, posture toward half-sitting). Each is bound to the reduced model here.
+            The properties :attr:`com_error_m`, :attr:`left_sole_error`,
+            :attr:`right_sole_error` and :attr:`torso_error_rad` need the tasks of those
+            names, as does :meth:`current_targets` need the sole and torso frames.
+
+    Raises:
+        BadInput: if a task's frame is missing from the model, or two tasks share a name.
     """
 
-    def __init__(self, robot: Robot, config: IkConfig | None = None):
+    def __init__(
+        self,
+        robot: Robot,
+        config: IkConfig | None = None,
+        tasks: Sequence[Task | JointTask] | None = None,
+    ):
         self.robot = robot
         self.config = config = config or IkConfig()
         self.model, self._full_index = reduced_model(robot, config.joint_prefixes)
         self.data = self.model.createData()
         model, c = self.model, config
         nv = model.nv
-        self._left = model.getFrameId(robot.left_sole_frame)
-        self._right = model.getFrameId(robot.right_sole_frame)
-        if not model.existFrame(c.torso_frame):
-            raise BadInput(f"the robot has no frame {c.torso_frame!r} for the torso task")
-        self._torso = model.getFrameId(c.torso_frame)
         # configuration of the reference robot, reduced and full
         self._q = robot.q_half_sitting[self._full_index].copy()
         self._q_full = robot.q_half_sitting.copy()
-        self._q_posture = robot.q_half_sitting[self._full_index][7:].copy()
-        # joint bounds
-        self._q_min = model.lowerPositionLimit[7:].copy()
-        self._q_max = model.upperPositionLimit[7:].copy()
-        self._v_max = c.velocity_limit_scale * model.velocityLimit[6:].copy()
-        self._v_lo = np.zeros(nv - 6)
-        self._v_hi = np.zeros(nv - 6)
-        # stacked tasks: rows 0-2 CoM, 3-8 left sole, 9-14 right sole, 15-17 torso
-        self._jacobian = np.zeros((18, nv))
-        self._task_velocity = np.zeros(18)
-        self._sqrt_weight = np.sqrt(
-            np.concatenate(
-                [
-                    np.full(3, c.com_weight),
-                    np.full(3, c.sole_position_weight),
-                    np.full(3, c.sole_orientation_weight),
-                    np.full(3, c.sole_position_weight),
-                    np.full(3, c.sole_orientation_weight),
-                    np.full(3, c.torso_weight),
-                ]
-            )
-        )
+        if tasks is None:
+            q_posture = robot.q_half_sitting[self._full_index][7:]
+            tasks = default_tasks(c, robot.left_sole_frame, robot.right_sole_frame, q_posture)
+        self.tasks: tuple[Task | JointTask, ...] = tuple(tasks)
+        names = [task.name for task in self.tasks]
+        if len(set(names)) != len(names):
+            raise BadInput(f"two IK tasks share a name: {names}")
+        for task in self.tasks:
+            task.bind(model)
+        self._row_tasks = [task for task in self.tasks if isinstance(task, Task)]
+        joint_tasks = [task for task in self.tasks if isinstance(task, JointTask)]
+        # the stacked rows: each task's slice of the Jacobian, error and task velocity
+        n_rows = sum(task.dim for task in self._row_tasks)
+        self._jacobian = np.zeros((n_rows, nv))
+        self._error = np.zeros(n_rows)
+        self._task_velocity = np.zeros(n_rows)
+        self.rows: dict[str, slice] = {}
+        start = 0
+        for task in self._row_tasks:
+            self.rows[task.name] = slice(start, start + task.dim)
+            start += task.dim
+        self._views = [
+            (task, self._jacobian[self.rows[task.name]], self._error[self.rows[task.name]],
+             self._task_velocity[self.rows[task.name]])
+            for task in self._row_tasks
+        ]  # fmt: skip
+        weights = [task.weight() for task in self._row_tasks]
+        self._sqrt_weight = np.sqrt(np.concatenate(weights)) if weights else np.zeros(0)
+        self._sqrt_weight_column = self._sqrt_weight[:, None]
         self._regulariser = np.full(nv, c.damping)
-        self._regulariser[6:] += c.posture_weight
-        self._error = np.zeros(18)
-        self._weighted_jacobian = np.zeros((18, nv))
+        for task in joint_tasks:
+            self._regulariser[task.dofs] += task.weight()
+        self._weighted_jacobian = np.zeros((n_rows, nv))
         self._hessian = np.zeros((nv, nv))
+        self._hessian_diagonal = self._hessian.reshape(-1)[:: nv + 1]
         self._gradient = np.zeros(nv)
+        self._joint_views = [(task, self._gradient[task.dofs]) for task in joint_tasks]
         self._v = np.zeros(nv)
-        self._rotation_target = np.zeros((3, 3, 3))  # left, right, torso
-        self._rotation_target[:, 2, 2] = 1.0
-        self._rotation_error = np.zeros((3, 3))
+        self._step = np.zeros(nv)
+        self._frames = (
+            model.getFrameId(robot.left_sole_frame),
+            model.getFrameId(robot.right_sole_frame),
+            model.getFrameId(c.torso_frame) if model.existFrame(c.torso_frame) else -1,
+        )
+        self.bounds = JointVelocityBounds(model, c.velocity_limit_scale)
         # the box-constrained QP, for the ticks where a joint bound is active
         self._qp = proxqp.dense.QP(nv, 0, 0, True)
         self._qp.settings.eps_abs = c.qp_eps_abs
@@ -168,8 +190,8 @@ class WholeBodyIk:
     def full_q_index(self) -> np.ndarray:
         """Where the optimised configuration sits in the full q: ``q[full_q_index]``.
 
-        Base (7 entries) then the legs and torso joints; the other entries of :attr:`q`
-        stay at half-sitting.
+        Base (7 entries) then the optimised joints; the other entries of :attr:`q` stay at
+        half-sitting.
         """
         return self._full_index
 
@@ -180,17 +202,23 @@ class WholeBodyIk:
 
     @property
     def jacobian(self) -> np.ndarray:
-        """The last tick's stacked task Jacobian (18, nv) over the reduced model's DoFs.
+        """The last tick's stacked task Jacobian (rows, nv) over the reduced model's DoFs.
 
-        Rows: CoM (3, world), left sole (6), right sole (6), torso angular velocity (3); the
-        soles in ``LOCAL_WORLD_ALIGNED`` (origin velocity, then angular velocity, world axes).
+        Task ``name``'s rows are ``jacobian[rows[name]]``. By default: CoM (3, world), left
+        sole (6), right sole (6), torso angular velocity (3); the soles in
+        ``LOCAL_WORLD_ALIGNED`` (origin velocity, then angular velocity, world axes).
         """
         return self._jacobian
 
     @property
+    def error(self) -> np.ndarray:
+        """The last tick's stacked task errors at the start of the tick (rows,)."""
+        return self._error
+
+    @property
     def com_error_m(self) -> np.ndarray:
         """CoM target minus CoM at the start of the last tick, world frame [m] (3,)."""
-        return self._error[0:3]
+        return self._error[self.rows["com"]]
 
     @property
     def left_sole_error(self) -> np.ndarray:
@@ -198,30 +226,36 @@ class WholeBodyIk:
 
         The rotation is ``log(R_target R^T)``, in world axes.
         """
-        return self._error[3:9]
+        return self._error[self.rows["left_sole"]]
 
     @property
     def right_sole_error(self) -> np.ndarray:
         """Right sole error at the start of the last tick, as :attr:`left_sole_error`."""
-        return self._error[9:15]
+        return self._error[self.rows["right_sole"]]
 
     @property
     def torso_error_rad(self) -> np.ndarray:
         """Torso orientation error at the start of the last tick, world axes [rad] (3,)."""
-        return self._error[15:18]
+        return self._error[self.rows["torso"]]
 
     def current_targets(self, out: IkTargets | None = None) -> IkTargets:
         """Targets that hold the reference robot where it is (zero feedforward).
 
         Args:
             out: targets to overwrite (new ones by default).
+
+        Raises:
+            BadInput: if the model has no frame ``config.torso_frame``.
         """
+        left_id, right_id, torso_id = self._frames
+        if torso_id < 0:
+            raise BadInput(f"the robot has no frame {self.config.torso_frame!r}")
         targets = out if out is not None else IkTargets()
         model, data = self.model, self.data
         pin.framesForwardKinematics(model, data, self._q)
         targets.com_m[:] = pin.centerOfMass(model, data, self._q)
         targets.com_vel_m_s[:] = 0.0
-        left, right = data.oMf[self._left], data.oMf[self._right]
+        left, right = data.oMf[left_id], data.oMf[right_id]
         targets.left_sole_m[:] = left.translation
         targets.left_sole_yaw_rad = yaw_of_rotation(left.rotation)
         targets.left_sole_rotation = None
@@ -230,7 +264,7 @@ class WholeBodyIk:
         targets.right_sole_yaw_rad = yaw_of_rotation(right.rotation)
         targets.right_sole_rotation = None
         targets.right_sole_twist[:] = 0.0
-        targets.torso_yaw_rad = yaw_of_rotation(data.oMf[self._torso].rotation)
+        targets.torso_yaw_rad = yaw_of_rotation(data.oMf[torso_id].rotation)
         targets.torso_yaw_rate_rad_s = 0.0
         return targets
 
@@ -246,71 +280,34 @@ class WholeBodyIk:
             The new configuration (full Pinocchio order; the joint targets are ``q[7:]``).
             It is an internal buffer, overwritten by the next tick: copy what you keep.
         """
-        c, model, data, q = self.config, self.model, self.data, self._q
-        jacobian, error, velocity = self._jacobian, self._error, self._task_velocity
-        # kinematics, once
+        model, data, q, views = self.model, self.data, self._q, self._views
+        # kinematics, once; then every task's Jacobian, errors and task velocities
         pin.computeJointJacobians(model, data, q)
         pin.updateFramePlacements(model, data)
-        jacobian[0:3] = pin.jacobianCenterOfMass(model, data, False)
-        jacobian[3:9] = pin.getFrameJacobian(model, data, self._left, _LWA)
-        jacobian[9:15] = pin.getFrameJacobian(model, data, self._right, _LWA)
-        jacobian[15:18] = pin.getFrameJacobian(model, data, self._torso, _LWA)[3:6]
-        # errors
-        np.subtract(targets.com_m, data.com[0], out=error[0:3])
-        tg = targets
-        self._sole_error(0, tg.left_sole_m, tg.left_sole_yaw_rad, tg.left_sole_rotation)
-        self._sole_error(1, tg.right_sole_m, tg.right_sole_yaw_rad, tg.right_sole_rotation)
-        torso_target = _yaw_rotation(targets.torso_yaw_rad, self._rotation_target[2])
-        np.matmul(torso_target, data.oMf[self._torso].rotation.T, out=self._rotation_error)
-        error[15:18] = pin.log3(self._rotation_error)
-        # task velocities: K e + feedforward (the CoM error clipped)
-        com_error = np.linalg.norm(error[0:3])
-        com_scale = min(1.0, c.com_max_error_m / com_error) if com_error > 0.0 else 1.0
-        np.multiply(error[0:3], c.com_gain * com_scale, out=velocity[0:3])
-        velocity[0:3] += targets.com_vel_m_s
-        np.multiply(error[3:15], c.sole_gain, out=velocity[3:15])
-        velocity[3:9] += targets.left_sole_twist
-        velocity[9:15] += targets.right_sole_twist
-        np.multiply(error[15:18], c.torso_gain, out=velocity[15:18])
-        velocity[17] += targets.torso_yaw_rate_rad_s
-        # normal equations: (Jᵀ W J + R) v = Jᵀ W (K e + ẋ*) + w_p K_p (q_ref - q)
-        weighted = np.multiply(jacobian, self._sqrt_weight[:, None], out=self._weighted_jacobian)
-        hessian = np.matmul(weighted.T, weighted, out=self._hessian)
-        hessian.flat[:: model.nv + 1] += self._regulariser
+        for task, jacobian, _, _ in views:
+            task.jacobian(model, data, jacobian)
+        for task, _, error, _ in views:
+            task.error(model, data, q, targets, error)
+        for task, _, error, velocity in views:
+            task.velocity(error, targets, velocity)
+        # normal equations: (Jᵀ W J + R) v = Jᵀ W (K e + ẋ*) + Σ joint tasks' w u
+        weighted = np.multiply(
+            self._jacobian, self._sqrt_weight_column, out=self._weighted_jacobian
+        )
+        np.matmul(weighted.T, weighted, out=self._hessian)
+        self._hessian_diagonal += self._regulariser
+        velocity = self._task_velocity
         velocity *= self._sqrt_weight
-        gradient = np.matmul(weighted.T, velocity, out=self._gradient)
-        gradient[6:] += (c.posture_weight * c.posture_gain) * (self._q_posture - q[7:])
-        self._update_bounds()
+        np.matmul(weighted.T, velocity, out=self._gradient)
+        for task, gradient in self._joint_views:
+            task.add_gradient(q, targets, gradient)
+        self.bounds.update(q[7:], self.config.dt_s)
         self._solve_velocity()
         # integrate the reference robot
-        q[:] = pin.integrate(model, q, self._v * c.dt_s)
+        np.multiply(self._v, self.config.dt_s, out=self._step)
+        q[:] = pin.integrate(model, q, self._step)
         self._q_full[self._full_index] = q
         return self._q_full
-
-    def _sole_error(
-        self, side: int, position_m: np.ndarray, yaw_rad: float, rotation: np.ndarray | None
-    ) -> None:
-        """Write a sole's 6D error (position, then log(R* Rᵀ)); side 0 is left, 1 right."""
-        out = self._error[3 + 6 * side : 9 + 6 * side]
-        placement = self.data.oMf[self._right if side else self._left]
-        np.subtract(position_m, placement.translation, out=out[0:3])
-        if rotation is None:
-            rotation = _yaw_rotation(yaw_rad, self._rotation_target[side])
-        np.matmul(rotation, placement.rotation.T, out=self._rotation_error)
-        out[3:6] = pin.log3(self._rotation_error)
-
-    def _update_bounds(self) -> None:
-        """Joint velocity bounds: the velocity limits, tightened so q + v dt stays in limits.
-
-        A joint outside its position limits (a reset there) is brought back in at no more
-        than its velocity limit.
-        """
-        dt, q_joints, v_max = self.config.dt_s, self._q[7:], self._v_max
-        np.subtract(self._q_min, q_joints, out=self._v_lo)
-        np.subtract(self._q_max, q_joints, out=self._v_hi)
-        for bound in (self._v_lo, self._v_hi):
-            bound /= dt
-            np.clip(bound, -v_max, v_max, out=bound)
 
     def _solve_velocity(self) -> None:
         """The minimiser of the tick's QP: the normal equations' solution if it is in bounds.
@@ -320,15 +317,15 @@ class WholeBodyIk:
         proxsuite (warm-started from its previous solution, as bounds tend to stay active
         over consecutive ticks).
         """
-        v, v_joints = self._v, self._v[6:]
+        v, v_joints, bounds = self._v, self._v[6:], self.bounds
         v[:] = np.linalg.solve(self._hessian, self._gradient)
-        if ((v_joints >= self._v_lo) & (v_joints <= self._v_hi)).all():
+        if bounds.hold(v_joints):
             self.limits_active = False
             return
         self.limits_active = True
         qp = self._qp
-        self._box_lo[6:] = self._v_lo
-        self._box_hi[6:] = self._v_hi
+        self._box_lo[6:] = bounds.lower
+        self._box_hi[6:] = bounds.upper
         np.negative(self._gradient, out=self._qp_gradient)
         if self._qp_initialised:
             qp.update(
@@ -344,4 +341,4 @@ class WholeBodyIk:
         qp.solve()
         if qp.results.info.status == proxqp.QPSolverOutput.PROXQP_SOLVED:
             v[:] = qp.results.x
-        np.clip(v_joints, self._v_lo, self._v_hi, out=v_joints)
+        bounds.clip(v_joints)

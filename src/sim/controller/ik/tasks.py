@@ -1,0 +1,366 @@
+r"""The tasks of the whole-body IK: one object each, with an error, a Jacobian and a weight.
+
+A :class:`Task` is ``dim`` rows of the IK's weighted least-squares problem,
+
+.. math::
+
+    w \, \| J v - (K e + \dot{x}^*) \|^2,
+
+with e its error (target minus current, world frame), J its Jacobian over the reduced
+model's DoFs (Pinocchio frames in ``LOCAL_WORLD_ALIGNED``: the frame origin's linear
+velocity, then the angular velocity, both in world axes), K e + ẋ* its commanded task
+velocity and w its weight per row. The solver stacks the rows of every task of its list,
+in list order, into one matrix; each tick it calls, on every task, :meth:`Task.jacobian`
+(all tasks), then :meth:`Task.error` (all tasks), then :meth:`Task.velocity`, each writing
+into its own rows of the solver's preallocated buffers (no per-tick allocation here).
+
+A :class:`JointTask` (the posture) acts on joint coordinates directly: its Jacobian is a
+selection of DoFs, so ``JᵀWJ`` is diagonal and the solver adds it to the Hessian's diagonal
+and its term to the gradient instead of stacking rows.
+
+To add a task, subclass :class:`Task` (in any file) and put an instance in the solver's
+task list; a task reading its target from its own attributes needs nothing from
+:class:`~sim.controller.ik.targets.IkTargets`.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+import pinocchio as pin
+
+from sim.controller.ik.targets import IkConfig, IkTargets
+from sim.errors import BadInput
+
+LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+def yaw_rotation(yaw_rad: float, out: np.ndarray) -> np.ndarray:
+    """Write Rz(yaw) into ``out`` (3, 3), whose third row and column must be (0, 0, 1)."""
+    c, s = np.cos(yaw_rad), np.sin(yaw_rad)
+    out[0, 0], out[0, 1], out[1, 0], out[1, 1] = c, -s, s, c
+    return out
+
+
+def frame_id(model: pin.Model, name: str, what: str) -> int:
+    """The id of frame ``name`` in ``model``.
+
+    Raises:
+        BadInput: if the model has no such frame.
+    """
+    if not model.existFrame(name):
+        raise BadInput(f"the robot has no frame {name!r} for the {what} task")
+    return model.getFrameId(name)
+
+
+class Task(ABC):
+    """Rows of the IK's least-squares problem (see the module docstring).
+
+    Attributes:
+        name: what the solver calls the task (``ik.rows[name]``); unique in a task list.
+        dim: number of rows.
+    """
+
+    name: str
+    dim: int
+
+    def bind(self, model: pin.Model) -> None:  # noqa: B027 - optional hook
+        """Look up what the task needs in the solver's (reduced) model, once.
+
+        Raises:
+            BadInput: if the model lacks something the task needs.
+        """
+
+    @abstractmethod
+    def weight(self) -> np.ndarray:
+        """Weight of each row (dim,), cost per squared task velocity (e.g. 1 / (m/s)^2)."""
+
+    @abstractmethod
+    def jacobian(self, model: pin.Model, data: pin.Data, out: np.ndarray) -> None:
+        """Write the task Jacobian (dim, nv) into ``out``.
+
+        Called after ``computeJointJacobians`` and ``updateFramePlacements`` at the tick's
+        start-of-tick configuration.
+        """
+
+    @abstractmethod
+    def error(
+        self, model: pin.Model, data: pin.Data, q: np.ndarray, targets: IkTargets, out: np.ndarray
+    ) -> None:
+        """Write the task error (dim,), target minus current, into ``out``.
+
+        Called after :meth:`jacobian` of every task; ``q`` is the reduced configuration.
+        """
+
+    @abstractmethod
+    def velocity(self, error: np.ndarray, targets: IkTargets, out: np.ndarray) -> None:
+        """Write the commanded task velocity K e + ẋ* (dim,) into ``out``."""
+
+
+class JointTask(ABC):
+    """A task on joint coordinates, folded into the normal equations without rows.
+
+    Its cost is ``Σ_j w_j (v_j - u_j)^2`` over the DoFs :attr:`dofs`, which adds ``w`` to
+    the Hessian's diagonal and ``w u`` to the gradient.
+
+    Attributes:
+        name: what the task is called; unique in a task list.
+        dofs: the DoFs it acts on (a slice of the reduced model's velocity vector).
+    """
+
+    name: str
+    dofs: slice
+
+    def bind(self, model: pin.Model) -> None:  # noqa: B027 - optional hook
+        """Look up what the task needs in the solver's (reduced) model, once."""
+
+    @abstractmethod
+    def weight(self) -> np.ndarray:
+        """Weight of each DoF in :attr:`dofs`, cost per squared velocity [1 / (rad/s)^2]."""
+
+    @abstractmethod
+    def add_gradient(self, q: np.ndarray, targets: IkTargets, out: np.ndarray) -> None:
+        """Add ``w u`` to ``out``, the gradient's entries over :attr:`dofs`."""
+
+
+class ComTask(Task):
+    """Centre of mass position, world frame [m]; its feedforward is ``targets.com_vel_m_s``.
+
+    The error fed back is clipped to ``max_error_m`` in norm, so an unreachable CoM target
+    cannot drag the feet.
+
+    Args:
+        gain: gain K [1/s].
+        weight: weight of each row [1 / (m/s)^2].
+        max_error_m: norm the fed-back error is clipped to [m].
+    """
+
+    name = "com"
+    dim = 3
+
+    def __init__(self, gain: float, weight: float, max_error_m: float):
+        self.gain = gain
+        self.max_error_m = max_error_m
+        self._weight = np.full(3, weight)
+
+    def weight(self) -> np.ndarray:
+        """See :meth:`Task.weight`."""
+        return self._weight
+
+    def jacobian(self, model: pin.Model, data: pin.Data, out: np.ndarray) -> None:
+        """CoM Jacobian; also computes ``data.com[0]``, which :meth:`error` reads."""
+        out[:] = pin.jacobianCenterOfMass(model, data, False)
+
+    def error(
+        self, model: pin.Model, data: pin.Data, q: np.ndarray, targets: IkTargets, out: np.ndarray
+    ) -> None:
+        """``targets.com_m`` minus the CoM [m]."""
+        np.subtract(targets.com_m, data.com[0], out=out)
+
+    def velocity(self, error: np.ndarray, targets: IkTargets, out: np.ndarray) -> None:
+        """K times the clipped error, plus the feedforward [m/s]."""
+        norm = np.linalg.norm(error)
+        scale = min(1.0, self.max_error_m / norm) if norm > 0.0 else 1.0
+        np.multiply(error, self.gain * scale, out=out)
+        out += targets.com_vel_m_s
+
+
+class SoleTask(Task):
+    """A sole's 6D placement: position [m] then orientation [rad], world axes.
+
+    The error is the position difference then ``log(R* Rᵀ)``; the target orientation R* is
+    the targets' ``*_sole_rotation`` when set, else ``Rz(*_sole_yaw_rad)``. The feedforward
+    is ``*_sole_twist``.
+
+    Args:
+        side: ``"left"`` or ``"right"``: which sole, and which fields of the targets.
+        frame: the sole frame's name.
+        gain: gain K of position and orientation [1/s].
+        position_weight: weight of the position rows [1 / (m/s)^2].
+        orientation_weight: weight of the orientation rows [1 / (rad/s)^2].
+    """
+
+    dim = 6
+
+    def __init__(
+        self,
+        side: str,
+        frame: str,
+        gain: float,
+        position_weight: float,
+        orientation_weight: float,
+    ):
+        if side not in ("left", "right"):
+            raise BadInput(f"a sole is 'left' or 'right', not {side!r}")
+        self.name = f"{side}_sole"
+        self.frame = frame
+        self.gain = gain
+        self._left = side == "left"
+        self._weight = np.concatenate([np.full(3, position_weight), np.full(3, orientation_weight)])
+        self._frame_id = -1
+        self._rotation_target = np.zeros((3, 3))
+        self._rotation_target[2, 2] = 1.0
+        self._rotation_error = np.zeros((3, 3))
+
+    def bind(self, model: pin.Model) -> None:
+        """See :meth:`Task.bind`."""
+        self._frame_id = frame_id(model, self.frame, self.name)
+
+    def weight(self) -> np.ndarray:
+        """See :meth:`Task.weight`."""
+        return self._weight
+
+    def jacobian(self, model: pin.Model, data: pin.Data, out: np.ndarray) -> None:
+        """The sole frame's Jacobian (6, nv), ``LOCAL_WORLD_ALIGNED``."""
+        out[:] = pin.getFrameJacobian(model, data, self._frame_id, LWA)
+
+    def error(
+        self, model: pin.Model, data: pin.Data, q: np.ndarray, targets: IkTargets, out: np.ndarray
+    ) -> None:
+        """Position error [m] then rotation error [rad], world axes."""
+        if self._left:
+            position, yaw, rotation = (
+                targets.left_sole_m,
+                targets.left_sole_yaw_rad,
+                targets.left_sole_rotation,
+            )
+        else:
+            position, yaw, rotation = (
+                targets.right_sole_m,
+                targets.right_sole_yaw_rad,
+                targets.right_sole_rotation,
+            )
+        placement = data.oMf[self._frame_id]
+        np.subtract(position, placement.translation, out=out[0:3])
+        if rotation is None:
+            rotation = yaw_rotation(yaw, self._rotation_target)
+        np.matmul(rotation, placement.rotation.T, out=self._rotation_error)
+        out[3:6] = pin.log3(self._rotation_error)
+
+    def velocity(self, error: np.ndarray, targets: IkTargets, out: np.ndarray) -> None:
+        """K e plus the sole's feedforward twist."""
+        np.multiply(error, self.gain, out=out)
+        out += targets.left_sole_twist if self._left else targets.right_sole_twist
+
+
+class TorsoOrientationTask(Task):
+    """Orientation of a trunk frame: roll and pitch 0, yaw ``targets.torso_yaw_rad``.
+
+    The error is ``log(R* Rᵀ)`` in world axes [rad]; the feedforward is the yaw rate
+    ``targets.torso_yaw_rate_rad_s`` about world z.
+
+    Args:
+        frame: the frame's name (``base_link`` is the waist, where the IMU is).
+        gain: gain K [1/s].
+        weight: weight of each row [1 / (rad/s)^2].
+    """
+
+    name = "torso"
+    dim = 3
+
+    def __init__(self, frame: str, gain: float, weight: float):
+        self.frame = frame
+        self.gain = gain
+        self._weight = np.full(3, weight)
+        self._frame_id = -1
+        self._rotation_target = np.zeros((3, 3))
+        self._rotation_target[2, 2] = 1.0
+        self._rotation_error = np.zeros((3, 3))
+
+    def bind(self, model: pin.Model) -> None:
+        """See :meth:`Task.bind`."""
+        self._frame_id = frame_id(model, self.frame, self.name)
+
+    def weight(self) -> np.ndarray:
+        """See :meth:`Task.weight`."""
+        return self._weight
+
+    def jacobian(self, model: pin.Model, data: pin.Data, out: np.ndarray) -> None:
+        """The angular rows (3, nv) of the frame's ``LOCAL_WORLD_ALIGNED`` Jacobian."""
+        out[:] = pin.getFrameJacobian(model, data, self._frame_id, LWA)[3:6]
+
+    def error(
+        self, model: pin.Model, data: pin.Data, q: np.ndarray, targets: IkTargets, out: np.ndarray
+    ) -> None:
+        """Rotation error, world axes [rad]."""
+        target = yaw_rotation(targets.torso_yaw_rad, self._rotation_target)
+        np.matmul(target, data.oMf[self._frame_id].rotation.T, out=self._rotation_error)
+        out[:] = pin.log3(self._rotation_error)
+
+    def velocity(self, error: np.ndarray, targets: IkTargets, out: np.ndarray) -> None:
+        """K e plus the yaw rate about world z [rad/s]."""
+        np.multiply(error, self.gain, out=out)
+        out[2] += targets.torso_yaw_rate_rad_s
+
+
+class PostureTask(JointTask):
+    """Every joint toward a reference posture: ``u = K (q_ref - q)`` [rad/s].
+
+    Settles the redundancy; its weight is small.
+
+    Args:
+        q_reference: reference joint positions (the reduced model's q[7:]) [rad].
+        gain: gain K [1/s].
+        weight: weight per joint [1 / (rad/s)^2].
+    """
+
+    name = "posture"
+
+    def __init__(self, q_reference: np.ndarray, gain: float, weight: float):
+        self.q_reference = np.array(q_reference, dtype=float)
+        self.gain = gain
+        self.dofs = slice(6, 6 + self.q_reference.size)
+        self._weight = np.full(self.q_reference.size, weight)
+        self._scaled_gain = weight * gain
+        self._term = np.zeros(self.q_reference.size)
+
+    def bind(self, model: pin.Model) -> None:
+        """See :meth:`JointTask.bind`.
+
+        Raises:
+            BadInput: if the reference does not have one entry per joint of ``model``.
+        """
+        if self.q_reference.size != model.nq - 7:
+            raise BadInput(
+                f"the posture has {self.q_reference.size} joints, the model {model.nq - 7}"
+            )
+
+    def weight(self) -> np.ndarray:
+        """See :meth:`JointTask.weight`."""
+        return self._weight
+
+    def add_gradient(self, q: np.ndarray, targets: IkTargets, out: np.ndarray) -> None:
+        """Add ``w K (q_ref - q)`` to ``out``."""
+        np.subtract(self.q_reference, q[7:], out=self._term)
+        self._term *= self._scaled_gain
+        out += self._term
+
+
+def default_tasks(
+    config: IkConfig, left_sole_frame: str, right_sole_frame: str, q_posture: np.ndarray
+) -> list[Task | JointTask]:
+    """The walking IK's tasks: CoM, left sole, right sole, torso, posture (in this order).
+
+    Args:
+        config: gains and weights.
+        left_sole_frame: name of the left sole frame.
+        right_sole_frame: name of the right sole frame.
+        q_posture: the posture's reference joint positions (reduced model's q[7:]) [rad].
+    """
+    c = config
+    return [
+        ComTask(c.com_gain, c.com_weight, c.com_max_error_m),
+        SoleTask(
+            "left", left_sole_frame, c.sole_gain, c.sole_position_weight, c.sole_orientation_weight
+        ),
+        SoleTask(
+            "right",
+            right_sole_frame,
+            c.sole_gain,
+            c.sole_position_weight,
+            c.sole_orientation_weight,
+        ),
+        TorsoOrientationTask(c.torso_frame, c.torso_gain, c.torso_weight),
+        PostureTask(q_posture, c.posture_gain, c.posture_weight),
+    ]
