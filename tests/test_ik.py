@@ -5,7 +5,14 @@ import pinocchio as pin
 import pytest
 
 from sim.bench.ik import measure_ik_us
-from sim.controller.ik import WholeBodyIk
+from sim.controller.ik import (
+    IkConfig,
+    JointVelocityBounds,
+    PostureTask,
+    Task,
+    WholeBodyIk,
+    default_tasks,
+)
 from sim.errors import BadInput
 from sim.robot.model import load_robot
 from sim.world.physics import Physics
@@ -177,3 +184,176 @@ def test_bench_reports_a_fast_tick():
     assert 0 < result["tick_us"]["median"] < 1000  # generous: CI machines vary
     assert result["max_com_error_mm"] < 1.0
     assert result["max_sole_position_error_mm"] < 1.0
+
+
+# --- the tasks one by one ----------------------------------------------------------------
+
+
+class HandPositionTask(Task):
+    """A frame's origin pulled to ``target_m`` (world, [m]): a task the walking IK lacks."""
+
+    name = "left_hand"
+    dim = 3
+
+    def __init__(self, frame, gain, weight):
+        self.frame, self.gain = frame, gain
+        self.target_m = np.zeros(3)
+        self._weight = np.full(3, weight)
+
+    def bind(self, model):
+        self._id = model.getFrameId(self.frame)
+
+    def weight(self):
+        return self._weight
+
+    def jacobian(self, model, data, out):
+        out[:] = pin.getFrameJacobian(model, data, self._id, pin.LOCAL_WORLD_ALIGNED)[:3]
+
+    def error(self, model, data, q, targets, out):
+        np.subtract(self.target_m, data.oMf[self._id].translation, out=out)
+
+    def velocity(self, error, targets, out):
+        np.multiply(error, self.gain, out=out)
+
+
+HAND_FRAME = "gripper_left_base_link"
+WITH_LEFT_ARM = IkConfig(joint_prefixes=("leg_", "torso_", "arm_left_"))
+
+
+def task_errors(ik, task, targets, q, data):
+    """The task's error at reduced configuration q, evaluated as the solver does."""
+    pin.computeJointJacobians(ik.model, data, q)
+    pin.updateFramePlacements(ik.model, data)
+    jacobian = np.zeros((task.dim, ik.model.nv))
+    task.jacobian(ik.model, data, jacobian)
+    error = np.zeros(task.dim)
+    task.error(ik.model, data, q, targets, error)
+    return jacobian, error
+
+
+@pytest.mark.parametrize("name", ["com", "left_sole", "right_sole", "torso", "left_hand"])
+def test_each_task_jacobian_is_minus_the_derivative_of_its_error(robot, name):
+    hand = HandPositionTask(HAND_FRAME, gain=10.0, weight=1.0)
+    ik = WholeBodyIk(robot, WITH_LEFT_ARM, tasks=[*default_tasks(robot, WITH_LEFT_ARM), hand])
+    task = next(t for t in ik.tasks if t.name == name)
+    model, data = ik.model, ik.model.createData()
+    rng = np.random.default_rng(1)
+    q = robot.q_half_sitting[ik.full_q_index].copy()
+    q[7:] += rng.uniform(-0.2, 0.2, model.nq - 7)
+    q[:3] += rng.uniform(-0.1, 0.1, 3)
+    q[3:7] = pin.Quaternion(yaw(0.4)).coeffs()  # the waist upright: its target reachable
+    full = robot.q_half_sitting.copy()
+    full[ik.full_q_index] = q
+    ik.reset(full)
+    # targets where the robot is: zero errors, so the rotation errors' derivative is -ω
+    targets = ik.current_targets()
+    pin.framesForwardKinematics(model, data, q)
+    targets.left_sole_rotation = data.oMf[model.getFrameId(robot.left_sole_frame)].rotation.copy()
+    targets.right_sole_rotation = data.oMf[model.getFrameId(robot.right_sole_frame)].rotation.copy()
+    hand.target_m[:] = data.oMf[model.getFrameId(HAND_FRAME)].translation
+    jacobian, error = task_errors(ik, task, targets, q, data)
+    np.testing.assert_allclose(error, 0.0, atol=1e-12)
+    eps = 1e-6
+    numeric = np.zeros_like(jacobian)
+    for k in range(model.nv):
+        dv = np.zeros(model.nv)
+        dv[k] = eps
+        _, plus = task_errors(ik, task, targets, pin.integrate(model, q, dv), data)
+        _, minus = task_errors(ik, task, targets, pin.integrate(model, q, -dv), data)
+        numeric[:, k] = -(plus - minus) / (2 * eps)
+    np.testing.assert_allclose(jacobian, numeric, atol=1e-6)
+    assert np.abs(jacobian).max() > 0.1  # not trivially zero
+
+
+def test_the_default_tasks_stack_in_order(ik):
+    assert [t.name for t in ik.tasks] == ["com", "left_sole", "right_sole", "torso", "posture"]
+    assert ik.rows == {
+        "com": slice(0, 3),
+        "left_sole": slice(3, 9),
+        "right_sole": slice(9, 15),
+        "torso": slice(15, 18),
+    }
+    assert ik.jacobian.shape == (18, ik.model.nv)
+
+
+def test_a_custom_task_added_to_the_list_pulls_the_hand(robot):
+    hand = HandPositionTask(HAND_FRAME, gain=50.0, weight=10.0)
+    plain = WholeBodyIk(robot, WITH_LEFT_ARM)
+    ik = WholeBodyIk(robot, WITH_LEFT_ARM, tasks=[*default_tasks(robot, WITH_LEFT_ARM), hand])
+    assert ik.rows["left_hand"] == slice(18, 21)
+    targets = ik.current_targets()
+    feet = (targets.left_sole_m.copy(), targets.right_sole_m.copy())
+    model, data = ik.model, ik.model.createData()
+    pin.framesForwardKinematics(model, data, ik.q[ik.full_q_index])
+    hand_id = model.getFrameId(HAND_FRAME)
+    start = data.oMf[hand_id].translation.copy()
+    hand.target_m[:] = start + np.array([0.15, 0.0, 0.10])
+    for _ in range(600):
+        q = ik.solve(targets)
+        q_plain = plain.solve(targets)
+    pin.framesForwardKinematics(model, data, q[ik.full_q_index])
+    assert np.linalg.norm(data.oMf[hand_id].translation - hand.target_m) < 2e-3
+    assert np.linalg.norm(ik.error[ik.rows["left_hand"]]) < 2e-3
+    left, right = robot.sole_placements(q)
+    assert np.linalg.norm(left.translation - feet[0]) < 1e-3  # the feet stay
+    assert np.linalg.norm(right.translation - feet[1]) < 1e-3
+    pin.framesForwardKinematics(model, data, q_plain[plain.full_q_index])
+    assert np.linalg.norm(data.oMf[hand_id].translation - start) < 1e-3  # without it, no pull
+    arm = [i for i, n in enumerate(model.names[2:]) if n.startswith("arm_left_")]
+    assert np.abs(q[ik.full_q_index][7:][arm] - q_plain[plain.full_q_index][7:][arm]).max() > 0.1
+
+
+def test_two_tasks_of_one_name_are_refused(robot):
+    tasks = default_tasks(robot, IkConfig())
+    with pytest.raises(BadInput):
+        WholeBodyIk(robot, tasks=[*tasks, tasks[0]])
+
+
+def test_a_missing_frame_is_refused(robot):
+    with pytest.raises(BadInput):
+        WholeBodyIk(robot, IkConfig(torso_frame="no_such_frame"))
+
+
+def test_the_posture_task_picks_its_reference_by_joint_name(robot):
+    ik = WholeBodyIk(robot, WITH_LEFT_ARM)
+    posture = ik.tasks[-1]
+    assert posture.name == "posture" and posture.dofs == slice(6, ik.model.nv)
+    np.testing.assert_array_equal(posture.q_reference, robot.q_half_sitting[ik.full_q_index][7:])
+
+
+def test_velocity_bounds_keep_the_next_step_within_the_position_limits(ik):
+    bounds = JointVelocityBounds(ik.model)
+    dt = 0.001
+    rng = np.random.default_rng(2)
+    span = bounds.q_max - bounds.q_min
+    q = bounds.q_min + span * rng.uniform(0.0, 1.0, span.size)
+    q[0] = bounds.q_min[0] + 1e-5  # near the lower limit: the bound is tighter than v_max
+    q[1] = bounds.q_max[1] + 0.1  # outside: brought back at no more than v_max
+    bounds.update(q, dt)
+    assert np.all(bounds.lower <= bounds.upper)
+    assert np.all(q + bounds.lower * dt >= bounds.q_min - 1e-12)
+    assert np.all(q[2:] + bounds.upper[2:] * dt <= bounds.q_max[2:] + 1e-12)
+    assert bounds.lower[0] == pytest.approx(-1e-5 / dt) and -1e-5 / dt > -bounds.v_max[0]
+    assert bounds.upper[1] == -bounds.v_max[1] == bounds.lower[1]
+    assert np.all(np.abs(bounds.lower) <= bounds.v_max) and np.all(bounds.upper <= bounds.v_max)
+    v = np.full(span.size, 1e3)
+    assert not bounds.hold(v)
+    bounds.clip(v)
+    assert bounds.hold(v)
+    np.testing.assert_array_equal(v, bounds.upper)
+
+
+def test_the_posture_task_alone_drives_the_joints_back_at_its_gain(robot):
+    config = IkConfig()
+    posture = PostureTask(robot.model, robot.q_half_sitting, gain=10.0, weight=1e-3)
+    ik = WholeBodyIk(robot, config, tasks=[posture])
+    assert ik.rows == {} and ik.jacobian.shape == (0, ik.model.nv)
+    full = robot.q_half_sitting.copy()
+    offset = np.random.default_rng(3).uniform(-0.05, 0.05, ik.model.nq - 7)
+    full[ik.full_q_index[7:]] += offset
+    ik.reset(full)
+    ik.solve(ik.current_targets())
+    # v = w K (q_ref - q) / (w + damping): K (q_ref - q) but for the damping's 0.1 %
+    expected = -10.0 * offset * 1e-3 / (1e-3 + config.damping)
+    np.testing.assert_allclose(ik.v[6:], expected, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(ik.v[:6], 0.0, atol=1e-12)

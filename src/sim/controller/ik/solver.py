@@ -106,8 +106,7 @@ class WholeBodyIk:
         self._q = robot.q_half_sitting[self._full_index].copy()
         self._q_full = robot.q_half_sitting.copy()
         if tasks is None:
-            q_posture = robot.q_half_sitting[self._full_index][7:]
-            tasks = default_tasks(c, robot.left_sole_frame, robot.right_sole_frame, q_posture)
+            tasks = default_tasks(robot, c)
         self.tasks: tuple[Task | JointTask, ...] = tuple(tasks)
         names = [task.name for task in self.tasks]
         if len(set(names)) != len(names):

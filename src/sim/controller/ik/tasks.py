@@ -32,6 +32,7 @@ import pinocchio as pin
 
 from sim.controller.ik.targets import IkConfig, IkTargets
 from sim.errors import BadInput
+from sim.robot.model import Robot
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -295,36 +296,51 @@ class TorsoOrientationTask(Task):
 
 
 class PostureTask(JointTask):
-    """Every joint toward a reference posture: ``u = K (q_ref - q)`` [rad/s].
+    """Every optimised joint toward a reference posture: ``u = K (q_ref - q)`` [rad/s].
 
-    Settles the redundancy; its weight is small.
+    Settles the redundancy; its weight is small. The reference is given for the full
+    robot and each optimised joint's entry is picked by name when the task is bound, so the
+    same task serves any choice of optimised joints.
 
     Args:
-        q_reference: reference joint positions (the reduced model's q[7:]) [rad].
+        full_model: the full robot's model, the one ``q_full`` is ordered for.
+        q_full: reference configuration of the full robot (e.g. half-sitting) [rad].
         gain: gain K [1/s].
         weight: weight per joint [1 / (rad/s)^2].
+
+    Attributes:
+        q_reference: the reference of the optimised joints (the reduced q[7:]) [rad], set
+            by :meth:`bind`.
     """
 
     name = "posture"
 
-    def __init__(self, q_reference: np.ndarray, gain: float, weight: float):
-        self.q_reference = np.array(q_reference, dtype=float)
+    def __init__(self, full_model: pin.Model, q_full: np.ndarray, gain: float, weight: float):
         self.gain = gain
-        self.dofs = slice(6, 6 + self.q_reference.size)
-        self._weight = np.full(self.q_reference.size, weight)
+        self._full_model = full_model
+        self._q_full = np.array(q_full, dtype=float)
         self._scaled_gain = weight * gain
-        self._term = np.zeros(self.q_reference.size)
+        self._weight_per_joint = weight
+        self.q_reference = np.zeros(0)
+        self.dofs = slice(6, 6)
+        self._weight = np.zeros(0)
+        self._term = np.zeros(0)
 
     def bind(self, model: pin.Model) -> None:
-        """See :meth:`JointTask.bind`.
+        """Pick the reference of ``model``'s joints (1-DoF each) from the full one.
 
         Raises:
-            BadInput: if the reference does not have one entry per joint of ``model``.
+            BadInput: if a joint of ``model`` is not in the full model.
         """
-        if self.q_reference.size != model.nq - 7:
-            raise BadInput(
-                f"the posture has {self.q_reference.size} joints, the model {model.nq - 7}"
-            )
+        full = self._full_model
+        missing = [name for name in model.names[2:] if not full.existJointName(name)]
+        if missing:
+            raise BadInput(f"the posture's model has no joints {missing}")
+        index = [full.joints[full.getJointId(name)].idx_q for name in model.names[2:]]
+        self.q_reference = self._q_full[index]
+        self.dofs = slice(6, model.nv)
+        self._weight = np.full(model.nv - 6, self._weight_per_joint)
+        self._term = np.zeros(model.nv - 6)
 
     def weight(self) -> np.ndarray:
         """See :meth:`JointTask.weight`."""
@@ -337,30 +353,30 @@ class PostureTask(JointTask):
         out += self._term
 
 
-def default_tasks(
-    config: IkConfig, left_sole_frame: str, right_sole_frame: str, q_posture: np.ndarray
-) -> list[Task | JointTask]:
+def default_tasks(robot: Robot, config: IkConfig) -> list[Task | JointTask]:
     """The walking IK's tasks: CoM, left sole, right sole, torso, posture (in this order).
 
     Args:
+        robot: the robot (its sole frames, and half-sitting as the posture's reference).
         config: gains and weights.
-        left_sole_frame: name of the left sole frame.
-        right_sole_frame: name of the right sole frame.
-        q_posture: the posture's reference joint positions (reduced model's q[7:]) [rad].
     """
     c = config
     return [
         ComTask(c.com_gain, c.com_weight, c.com_max_error_m),
         SoleTask(
-            "left", left_sole_frame, c.sole_gain, c.sole_position_weight, c.sole_orientation_weight
+            "left",
+            robot.left_sole_frame,
+            c.sole_gain,
+            c.sole_position_weight,
+            c.sole_orientation_weight,
         ),
         SoleTask(
             "right",
-            right_sole_frame,
+            robot.right_sole_frame,
             c.sole_gain,
             c.sole_position_weight,
             c.sole_orientation_weight,
         ),
         TorsoOrientationTask(c.torso_frame, c.torso_gain, c.torso_weight),
-        PostureTask(q_posture, c.posture_gain, c.posture_weight),
+        PostureTask(robot.model, robot.q_half_sitting, c.posture_gain, c.posture_weight),
     ]
