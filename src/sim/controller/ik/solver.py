@@ -41,7 +41,8 @@ from proxsuite import proxqp
 
 from sim.controller.ik.limits import JointVelocityBounds
 from sim.controller.ik.targets import IkConfig, IkTargets
-from sim.controller.ik.tasks import JointTask, Task, default_tasks
+from sim.controller.ik.task import JointTask, Task
+from sim.controller.ik.tasks import default_tasks
 from sim.errors import BadInput
 from sim.robot.model import Robot
 from sim.world.sensors import yaw_of_rotation
