@@ -1,6 +1,7 @@
 import numpy as np
 
-from sim.planner.lipm import GRAVITY_M_S2, Lipm, integrate, step_matrices
+from sim.maths import GRAVITY_M_S2
+from sim.planner.lipm import Lipm, integrate, step_matrices
 
 
 def test_condensed_prediction_matches_the_recursion_eq1_eq2():

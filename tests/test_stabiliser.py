@@ -5,8 +5,10 @@ import dataclasses
 import numpy as np
 import pytest
 
+from sim.controller.estimator import ComEstimate
+from sim.controller.references import WalkReference
 from sim.controller.stabiliser import Stabiliser, StabiliserConfig
-from sim.planner.lipm import GRAVITY_M_S2
+from sim.maths import GRAVITY_M_S2
 
 DT = 0.001
 MASS = 90.0
@@ -45,14 +47,18 @@ def tick(
     com_ref, com_vel_ref = np.array([0.02, 0.0]), np.array([0.2, 0.05])
     if wrenches is None:
         wrenches = np.array([wrench(WEIGHT / 2), wrench(WEIGHT / 2)])
+    reference = WalkReference()
+    reference.com[0, :2] = com_ref
+    reference.com[1, :2] = com_vel_ref
+    reference.zmp[:] = zmp_ref
+    reference.sole_pose[:] = soles
+    reference.in_contact[:] = contact
+    estimate = ComEstimate()
+    estimate.position_m[:2] = com_ref + np.array(com_error)
+    estimate.velocity_m_s[:2] = com_vel_ref + np.array(com_vel_error)
     return s.update(
-        com_ref,
-        com_vel_ref,
-        np.array(zmp_ref, dtype=float),
-        com_ref + np.array(com_error),
-        com_vel_ref + np.array(com_vel_error),
-        np.array(soles, dtype=float),
-        np.asarray(contact),
+        reference,
+        estimate,
         np.asarray(wrenches, dtype=float),
         np.array(zmp_measured, dtype=float),
     )
