@@ -1,0 +1,85 @@
+"""Tests of sim.planner.walker: the reference state the LIPM loop and the controller share."""
+
+import numpy as np
+import pytest
+
+from sim import scenario as scenarios
+from sim.planner.basis_choice import BasisChoice
+from sim.planner.lipm import integrate, state_at
+from sim.planner.steps import walking_schedule
+from sim.planner.walker import Walker
+from sim.runs.lipm import initial_footholds, simulate_lipm
+
+
+def make_walker(name="forward"):
+    scenario = scenarios.load(name)
+    config = scenario.config
+    schedule = walking_schedule(
+        config.timing, scenario.walking_from_s, scenario.walking_until_s, config.period_s, 16
+    )
+    footholds = initial_footholds(schedule, config.hull.stance_width_m)
+    walker = Walker(config, BasisChoice().build(16), schedule, footholds, np.zeros((3, 2)))
+    return scenario, walker
+
+
+def test_state_at_is_the_cubic_of_integrate():
+    state = np.array([[0.1, -0.2], [0.3, 0.05], [-1.0, 2.0]])
+    jerk = np.array([4.0, -3.0])
+    out = np.zeros((3, 2))
+    for tau in (0.0, 0.013, 0.1):
+        assert np.allclose(state_at(state, jerk, tau, out), integrate(state, jerk, [tau])[0])
+
+
+def test_a_step_follows_the_plans_first_jerk_for_one_sample():
+    scenario, walker = make_walker()
+    period = walker.period_s
+    for k in range(12):
+        before = walker.com_state.copy()
+        plan = walker.step(scenario.velocity_at(k * period))
+        assert walker.k == k + 1
+        assert np.array_equal(plan.start_com, before)
+        # the next state is the plan's own first predicted state
+        assert np.allclose(walker.com_state, plan.com[0], atol=1e-12)
+        assert np.allclose(walker.yaw_state[:2], (plan.yaw.yaw[0], plan.yaw.yaw_rate[0]))
+
+
+def test_the_reference_between_samples_joins_the_samples():
+    scenario, walker = make_walker("turn")
+    period, out = walker.period_s, np.zeros((3, 2))
+    for k in range(20):
+        walker.step(scenario.velocity_at(k * period))
+        t0 = (walker.k - 1) * period
+        assert np.array_equal(walker.com_at(t0, out), walker.plans[-1].start_com)
+        assert np.allclose(walker.com_at(t0 + period, out), walker.com_state, atol=1e-12)
+        assert walker.yaw_at(t0 + period) == pytest.approx(walker.yaw_state[0], abs=1e-12)
+
+
+def test_solve_without_commit_leaves_the_state_alone_and_a_resolve_is_the_same_plan():
+    scenario, walker = make_walker()
+    for k in range(10):
+        walker.step(scenario.velocity_at(k * walker.period_s))
+    state, footholds = walker.com_state.copy(), walker.footholds.copy()
+    first = walker.solve(scenario.velocity_at(1.0))
+    again = walker.solve(scenario.velocity_at(1.0))
+    assert walker.k == 10
+    assert np.array_equal(walker.com_state, state) and np.array_equal(walker.footholds, footholds)
+    assert np.allclose(first.com_jerk, again.com_jerk, atol=1e-9)
+
+
+def test_the_lipm_run_is_the_walker_stepped_on_the_scenarios_command():
+    scenario, walker = make_walker()
+    result = simulate_lipm(scenario, BasisChoice().build(16))
+    for k, plan in enumerate(result.plans[:15]):
+        mine = walker.step(scenario.velocity_at(k * walker.period_s))
+        assert np.array_equal(mine.com_jerk, plan.com_jerk)
+
+
+def test_the_dcm_error_is_zero_on_the_reference_and_follows_a_velocity_error():
+    scenario, walker = make_walker()
+    assert np.array_equal(walker.dcm_error(np.zeros(3), np.zeros(3)), np.zeros(2))  # no plan yet
+    walker.step(scenario.velocity_at(0.0))
+    com = np.array([*walker.com_state[0], 0.0])
+    velocity = np.array([*walker.com_state[1], 0.0])
+    assert np.allclose(walker.dcm_error(com, velocity), 0.0)
+    velocity[1] += 0.1
+    assert np.allclose(walker.dcm_error(com, velocity), (0.0, 0.1 / walker.omega))
