@@ -161,6 +161,8 @@ def _log_tick(
     log["zmp_desired"][n] = correction.zmp_desired
     log["left_sole"][n] = physics.sole_position("left")
     log["right_sole"][n] = physics.sole_position("right")
+    physics.sole_quaternion("left", log["left_sole_quat"][n])
+    physics.sole_quaternion("right", log["right_sole_quat"][n])
     log["left_sole_ref"][n] = ref.sole_pose[LEFT, :3]
     log["right_sole_ref"][n] = ref.sole_pose[RIGHT, :3]
     log["left_force"][n] = wrenches[LEFT, :3]

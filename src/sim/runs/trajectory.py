@@ -43,6 +43,8 @@ TICK_SERIES: dict[str, Series] = {
     "zmp_desired": Series((2,), "m", "ZMP the stabiliser asks for"),
     "left_sole": Series((3,), "m", "left sole frame origin, measured"),
     "right_sole": Series((3,), "m", "right sole frame origin, measured"),
+    "left_sole_quat": Series((4,), "1", "left sole frame orientation, w x y z, measured"),
+    "right_sole_quat": Series((4,), "1", "right sole frame orientation, w x y z, measured"),
     "left_sole_ref": Series((3,), "m", "left sole reference"),
     "right_sole_ref": Series((3,), "m", "right sole reference"),
     "left_force": Series((3,), "N", "ground force on the left foot, world frame"),

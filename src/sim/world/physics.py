@@ -237,6 +237,11 @@ class Physics:
         """World position of a sole frame (``left`` or ``right``), as Pinocchio's (m)."""
         return self.data.site_xpos[self._sole_sites[SIDES.index(side)]]
 
+    def sole_quaternion(self, side: str, out: np.ndarray) -> np.ndarray:
+        """World orientation of a sole frame, w x y z, written into ``out`` (4,)."""
+        mujoco.mju_mat2Quat(out, self.data.site_xmat[self._sole_sites[SIDES.index(side)]])
+        return out
+
     # --- contact -------------------------------------------------------------------------
 
     def _update_contact(self) -> None:
