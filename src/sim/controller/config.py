@@ -19,11 +19,8 @@ class ControlConfig:
             the plan is solved again with the foothold held there. The plan keeps
             starting from its own reference, so the stabiliser goes on correcting the
             DCM error with the ankles while the step catches what they cannot. 0: off.
-            With 2 (1 and 3 tried) the largest push survived rose in all four directions
-            of ``python -m sim.bench.robustness`` (right 25 -> 35 N·s).
         step_dcm_deadband_m: DCM error per axis the stabiliser is left to correct alone
-            [m]. 0.03: unpushed forward and turning walks never exceed it (unchanged); with
-            0.02 they did and walked slightly further from the command.
+            [m]. Unpushed walks should stay below it, so their steps go where planned.
         step_reach_m_s: the adjusted foothold stays within this speed times the swing's
             remaining horizontal travel time of where the foot was heading, so the plan
             puts it where the foot can still get to [m/s].

@@ -11,10 +11,10 @@
 4. Foot force difference: in double support the feet's heights move apart at
    A_dfz [(f_L - f_R)_desired - (f_L - f_R)_measured], so the load shifts as planned; a leak
    brings them back to the reference. A landing foot that bears nothing in double support
-   is lowered at A_dfz times its missing share: in a wide sidestep the stance ankle's
-   roll (foot damping) lifted it 3.5 mm for 0.15 s, and the ZMP rode the stance sole's
-   edge (sidewalk: tilt 3.3° -> 1.5°, worst ZMP margin -0.1 -> +6.2 mm). The foot that
-   is about to lift is left alone: lowering it after a push made the walk fall later.
+   is lowered at A_dfz times its missing share, since in a wide sidestep the stance
+   ankle's roll (foot damping) can hold it off the ground and leave the ZMP on the
+   stance sole's edge. The foot that is about to lift is left alone, since lowering it
+   after a push destabilises the walk.
 5. CoM admittance (off by default): the CoM set-point moves against the ZMP error.
 
 Everything it reads is what a robot measures: sole force/torque sensors and the CoM

@@ -1,7 +1,7 @@
 """What the pattern generator is parametrised by.
 
-The weights of eq. (7) and (9), the horizon, the gait, the constraints and the solver;
-the defaults are the paper's where it gives them.
+The weights of eq. (7) and (9) of the paper (docs/model.md), the horizon, the gait, the
+constraints and the solver; the defaults are the paper's where it gives them.
 """
 
 from dataclasses import dataclass, field
@@ -11,8 +11,7 @@ from sim.planner.qp import SolverSettings
 from sim.planner.steps import GaitTiming
 
 #: Horizons a run accepts [samples]. Below one step (0.8 s) the plan cannot see the next
-#: foothold land: forward walking failed 57 of 60 solves at N_p = 4 and 5 at 6, none at
-#: 8. 128 (12.8 s) is the longest the bench measures.
+#: foothold land and the solves fail. 128 (12.8 s) is the longest the bench measures.
 MIN_HORIZON, MAX_HORIZON = 8, 128
 
 
@@ -22,30 +21,24 @@ class MpcWeights:
 
     Eq. (7)'s three terms plus one on the horizon-mean velocity; with a terminal DCM
     constraint (GeneratorConfig.terminal_dcm) that term cannot be met by a CoM running
-    away at the horizon's end. With Herdt et al.'s (1, 1e-6, 1e-5) and no mean term the
-    LIPM walked forward / sideways / turning at -2 / -54 / -1 %. The CoP weight is high
-    (10) because a real robot needs its planned ZMP away from the sole edges: with 1e-2
-    the plan rode the front edge of the CoP box and Talos tipped onto its toes; with 10
-    the planned ZMP stays within 3 cm of the foot centre (p90). Measured in the LIPM
-    with these defaults (pulse, steady window): forward +4.9 %, sidewalk -2.5 %, turn
-    +1.9 % (python -m sim run SCENARIO --model lipm).
+    away at the horizon's end. The CoP weight is high because a real robot needs its
+    planned ZMP away from the sole edges: a weak centring weight lets the plan ride the
+    edge of the CoP box.
 
     Attributes:
         velocity: α, CoM velocity tracking, sample by sample [1/(m/s)²].
         mean_velocity: weight on the error of the CoM velocity averaged over the horizon,
             per sample [1/(m/s)²]. The sample-by-sample term alone makes the optimum walk
-            too slowly when the gait needs a large sway (sidewalking at 0.2 m/s came out
-            57-83 % slow): the sway costs it more than the lost mean speed.
+            too slowly when the gait needs a large sway (sidewalking): the sway costs it
+            more than the lost mean speed.
         mean_velocity_window_s: the mean is taken over the horizon's first
             min(N_p, window / T) samples [s]. 1.6 s: one gait cycle (two steps), over
             which the sway averages out, and the paper's whole horizon. A mean over a
             longer horizon reaches past the run's last step, where the CoM must stop,
-            and the optimum walks faster before it to keep the mean: over the whole
-            horizon, forward walking came out +18 % fast at N_p = 32 and +26 % at 64.
+            and the optimum walks faster before it to keep the mean.
         cop: β, CoP centring on the footholds [1/m²].
         cop_at_rest: β when the command is zero over the horizon, so the robot comes to
-            rest with its CoM between the feet (with 1e-2 it stopped 9 cm behind them; with
-            10 it still moved at 9 mm/s at 6 s, with 100 at 4 mm/s).
+            rest with its CoM between the feet and settles there.
         jerk: γ, CoM jerk [1/(m/s³)²].
         yaw_rate: α of eq. (9) [1/(rad/s)²].
         yaw_jerk: jerk regularisation of eq. (9) [1/(rad/s³)²].
@@ -78,11 +71,9 @@ class GeneratorConfig:
         cop_samples: the CoP rows (eq. 10) hold over the first min(N_p, cop_samples)
             samples; past them the CoP is shaped by the cost alone. 16 (1.6 s, the
             paper's whole horizon) changes nothing at N_p <= 16. Over a longer horizon a
-            basis with few functions cannot meet the CoP box at every sample: Laguerre
-            N = 10 was infeasible at N_p = 32-128 whatever its pole (by LP, 6-22 mm of
-            unavoidable violation), and one slack shared by the far rows grew to 0.6 m,
-            since a shared slack relaxes them all at once. The far samples are re-planned
-            many times before they are executed.
+            basis with few functions cannot meet the CoP box at every sample, and one
+            slack shared by the far rows would relax them all at once. The far samples
+            are re-planned many times before they are executed.
         cost_orthonormal: solve for coefficients in which the cost's coefficient block is
             the identity (the same plan; far fewer solver iterations on long horizons,
             see ``generator._orthonormalising``). False: Φ's own coefficients.

@@ -1,5 +1,7 @@
 """Linear constraints of the position QP: CoP (eq. 10) and footholds (eq. 11).
 
+Equation and section numbers are the paper's (docs/model.md).
+
 The CoP stays in the support polygon; footholds stay inside the kinematic hull of the
 stance foot.
 

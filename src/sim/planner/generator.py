@@ -1,5 +1,7 @@
 """The walking pattern generator: the yaw QP, then the position QP (eq. 7-11), every T.
 
+Equation numbers are the paper's (docs/model.md).
+
 Variables of the position QP: z = [c_x, c_y, F_x, F_y], the jerk coefficients of both
 CoM axes (U_x = Φ_x c_x, U_y = Φ_y c_y) and the free footholds. The generator never
 asks which basis it has: everything it needs from one is Φ.
@@ -65,9 +67,8 @@ class _HorizonQp:
     involved_yaw: np.ndarray  # index of the involved footholds' yaws
     # the first horizon sample after the last landing. The command is held over the
     # horizon (a joystick's), but the schedule stands from there; followed there, the
-    # horizon-mean velocity term asked for the lost speed earlier, and the last step
-    # before a stop was 11 % fast (forward, LIPM: +4.9 % over the steady window; +3.7 %
-    # with a zero command there; zero from the last step's lift instead: -4.3 %)
+    # horizon-mean velocity term would ask for the lost speed earlier and hurry the last
+    # step before a stop
     stand_from: int
 
 
@@ -103,10 +104,8 @@ def _orthonormalising(h_cc: np.ndarray) -> np.ndarray:
 
     ``H_cc = L Lᵀ`` (eq. 8's coefficient block at the walking CoP weight), T = L⁻ᵀ: the
     QP in d = T⁻¹ c plans the same jerks U = Φ c = (Φ T) d. The condensed LIPM makes
-    H_cc badly conditioned, more so the longer the horizon (2.8e4 at N_p = 16, 2.8e7 at
-    64), and proxsuite's iterations grow with it: forward walking at N_p = 64 took 16
-    (pulse) and 34 (Laguerre) a solve, and at 128 both hit the iteration cap in 9 solves
-    of 10. In these coordinates it takes 3 to 5 at any horizon, with the same plans.
+    H_cc badly conditioned, more so the longer the horizon, and proxsuite's iterations
+    grow with it; in these coordinates they stay few at any horizon, with the same plans.
     """
     return np.linalg.inv(np.linalg.cholesky(h_cc)).T
 

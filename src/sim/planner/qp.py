@@ -4,7 +4,7 @@ Solves ``min ½ zᵀ H z + gᵀ z  s.t.  l <= C z <= u``. A solver object is kep
 size, so a walking run (whose size changes with the gait phase) reuses its workspace:
 the first problem of a size is set up with ``init`` (which computes proxsuite's Ruiz
 equilibration), later ones with ``update``, keeping that equilibration. Any scaling
-gives the same optimum; recomputing it cost 0.14 ms a solve, 40 % of the solver's time.
+gives the same optimum, and recomputing it is a large share of the solver's time.
 """
 
 import time
@@ -23,21 +23,20 @@ class SolverSettings:
 
     Attributes:
         eps_abs: absolute tolerance on the KKT residuals. 1e-8, not 1e-6: the walking QP
-            is flat along some jerk directions (smallest Hessian eigenvalue ~1e-5), and
-            1e-6 left LIPM plans up to 4 mm / 0.2 m/s³ from the exact optimum; 1e-8 is
-            within 1e-7 m for about one more iteration.
+            is flat along some jerk directions (small Hessian eigenvalues), so a looser
+            tolerance stops visibly short of the optimum; 1e-8 costs about one more
+            iteration.
         eps_infeasible: primal/dual infeasibility tolerances. proxsuite's 1e-4 default
             reports warm-started walking QPs as "primal infeasible" when they are not.
         max_iter: cap on proxsuite's outer (augmented Lagrangian) iterations.
         max_inner_iter: cap on its inner (semi-smooth Newton) iterations per outer one.
-            With proxsuite's default of 1500, one infeasible long-horizon solve ran
-            218,265 iterations (3 s); 20 caps it near 4,000 (40 ms at N_p = 16's cost
-            per iteration) and changed none of the bench's converged solves.
+            Far below proxsuite's default of 1500, so that an infeasible long-horizon
+            solve stops within tens of milliseconds; converged solves never need more.
         warm_start: start from the previous plan shifted by one sample (primal only:
-            shifted multipliers saved an iteration but made each solve slower).
+            shifted multipliers save an iteration but make each solve slower).
         mu_in: initial proximal parameter of the inequalities. proxsuite's 1e-1 suits a
             cold start; from a shifted previous solution 1e-4 needs about half the
-            iterations (LIPM walking runs: median 3-5 instead of 9-10).
+            iterations.
         reuse_preconditioner: keep the equilibration of the first problem of a size.
     """
 
@@ -122,8 +121,8 @@ class DenseQpSolver:
     ) -> QpResult:
         """Solve one QP; never raises on an infeasible or failed problem.
 
-        The arrays are handed to proxsuite as they are (Fortran-ordered H and C were not
-        faster to update: 8.6 against 7.2 µs).
+        The arrays are handed to proxsuite as they are (Fortran-ordered H and C are not
+        faster to update).
 
         Args:
             h: Hessian H (n x n).

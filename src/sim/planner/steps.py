@@ -9,9 +9,9 @@ foothold j supports it::
 
 The CoP reference ("centre") is an affine combination of footholds with known weights:
 the foothold's centre in single support, a point moving from one foot to the next in
-double support. That keeps the CoP constraints (eq. 10) and the CoP centring cost of
-eq. (7) linear in the footholds that are still free (the selection matrices of Herdt
-et al. 2010, with weights instead of zeros and ones).
+double support. That keeps the CoP constraints (eq. 10 of the paper, docs/model.md) and
+the CoP centring cost of eq. (7) linear in the footholds that are still free (the
+selection matrices of Herdt et al. 2010, with weights instead of zeros and ones).
 """
 
 from dataclasses import dataclass
@@ -236,9 +236,8 @@ def walking_schedule(
     """The support sequence of a run commanded to walk over [walking_from_s, walking_until_s).
 
     The robot stands, its CoP reference between the feet, until the command comes; the
-    initial double support then shifts it onto the first stance foot. (A sequence that
-    started stepping at 0.8 s whatever the command made a robot told to walk at 3 s step
-    in place for 2.2 s.)
+    initial double support then shifts it onto the first stance foot, so a robot told to
+    walk later does not step in place until then.
     """
     standing = max(0.0, walking_from_s) if walking_until_s > _EPS_S else 0.0
     n_steps = count_steps(timing, walking_until_s - standing)
