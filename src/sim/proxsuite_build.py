@@ -3,13 +3,13 @@
 proxsuite ships three builds of its solvers and loads the widest the CPU runs: AVX-512,
 then AVX2, then generic (SSE2). In the AVX builds the result of a solve depends on
 where proxsuite's own buffers (its LDLT factor and workspace) sit on the heap: the same
-QP gave two different answers ~1e-16 apart, in one process as in two. Plain heap memory
-is 16-byte aligned, and with 32- or 64-byte vectors the buffer's address decides how a
-sum is split into vectors, and so how it rounds. The heap's layout changes between
-processes (hash seed, environment, file names), so runs with the same seed differed by
-~1e-14 m after the first MPC solve (20 of 23 runs of ``forward``). The generic build's
-16-byte vectors match that alignment: every address gives the same answer. On our QPs
-(34 and 20 variables) it is as fast as the AVX-512 build (within 5 %, measured).
+QP can give answers that differ in the last bits, in one process as in two. Plain heap
+memory is 16-byte aligned, and with 32- or 64-byte vectors the buffer's address decides
+how a sum is split into vectors, and so how it rounds. The heap's layout changes between
+processes (hash seed, environment, file names), so runs with the same seed would differ
+from the first MPC solve on. The generic build's 16-byte vectors match that alignment:
+every address gives the same answer. On QPs as small as ours it is as fast as the AVX
+builds.
 
 ``sim/__init__.py`` calls :func:`import_generic_proxsuite`, so importing any part of
 ``sim`` first is enough, for the CLI and for library users.

@@ -1,6 +1,6 @@
 """What the benchmark runs: one :class:`Case` per table row (a scenario and a basis).
 
-Tables 1-4 follow the paper's section 6 at N_p = 16, T = 0.1 s, on the LIPM (the
+Tables 1-4 follow the paper's section 6 (docs/model.md) at N_p = 16, T = 0.1 s, on the LIPM (the
 paper's simulation) or on the full robot (Talos in MuJoCo); the scaling table is LIPM
 only. The scaling table runs
 forward walking with the basis on both the x and y jerks at N_p = 16 ... 128, keeping
@@ -8,13 +8,12 @@ forward walking with the basis on both the x and y jerks at N_p = 16 ... 128, ke
 - Laguerre at N = 10 functions whatever the horizon, its pole a = 0.3 at N_p = 16 (the
   paper's) and 0.5 beyond. The CoP rows hold over the first 16 samples at any N_p
   (``GeneratorConfig.cop_samples``), so the functions must resolve those samples, not
-  stretch over the horizon: measured over 60 solves of forward walking at N_p = 64, a
-  = 0.3 left 4 infeasible, 0.5 and 0.7 none, and a = 0.825 (a time scale 1 / (1 - a)
-  that is a fixed fraction of the horizon) 49;
+  stretch over the horizon: a pole whose time scale 1 / (1 - a) is a fixed fraction of
+  the horizon leaves most solves infeasible, and too small a pole some;
 - Haar at 13/16 of N_p coefficients per axis (13 at N_p = 16, the paper's blocking):
-  the same time resolution as the paper's. A fixed 13 coefficients over 128 samples
-  holds the jerk constant over 0.8 s blocks and the loop fails (measured: 49 of 60
-  solves infeasible, 106 s for one run), so Haar's size grows with the horizon here.
+  the same time resolution as the paper's. A fixed 13 coefficients over a long horizon
+  would hold the jerk constant over long blocks and the loop would fail, so Haar's size
+  grows with the horizon here.
 """
 
 from dataclasses import dataclass

@@ -1,4 +1,4 @@
-"""Cost of one 1 kHz whole-body IK tick over a walking-like motion: ``python -m sim.bench.ik``.
+"""Cost of one 1 kHz whole-body IK tick over a walking-like motion: ``python -m sim bench-ik``.
 
 The motion (one 1.6 s stride, from half-sitting): the CoM sways ±5 cm sideways and moves
 16 cm forward; the right foot, then the left, lifts 5 cm and moves 16 cm forward over a

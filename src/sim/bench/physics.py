@@ -1,4 +1,4 @@
-"""Cost of one 1 kHz physics tick while Talos stands: ``python -m sim.bench.physics``."""
+"""Cost of one 1 kHz physics tick while Talos stands: ``python -m sim bench-physics``."""
 
 from __future__ import annotations
 

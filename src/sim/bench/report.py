@@ -1,5 +1,7 @@
 """The rows as markdown: Tables 1-4 beside the paper's numbers, and the scaling table.
 
+The paper's tables are described in docs/model.md.
+
 Full-model rows get the robot's own columns after the solver's: fell, realtime factor,
 IK tick, worst ZMP margin, stance slip, tilt.
 """

@@ -1,4 +1,4 @@
-"""``python -m sim.bench.robustness``: the pushes Talos survives and the model errors it walks with.
+"""``python -m sim robustness``: the pushes Talos survives and the model errors it walks with.
 
 Pushes: walking forward at 0.2 m/s, a 0.1 s push on the base at mid single support of
 the third step (t = 2.75 s, standing on the left foot). For each direction the largest

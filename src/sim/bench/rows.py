@@ -1,4 +1,4 @@
-"""Pooled solves -> the Bench JSON rows of DESIGN.md.
+"""Pooled solves -> the Bench JSON rows of docs/interfaces.md.
 
 Every row has ``scenario, controller, basis, inputs, error_pct, solve_ms_median,
 time_saving_pct``; scaling rows add ``horizon`` and ``cycle_ms_median``. More keys:

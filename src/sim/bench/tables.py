@@ -4,7 +4,7 @@ Everything runs in one process, the repeats interleaved across the bases
 (``sim.bench.measure``), on the LIPM (``--model lipm``, the paper's own simulation)
 or on Talos in MuJoCo (``--model full``: Tables 1-4 only, with the robot's own columns;
 the horizon scaling is a property of the QP and is measured on the LIPM). Outputs: the
-Bench JSON rows of DESIGN.md, a markdown report on stdout, and PNG figures next to the
+Bench JSON rows of docs/interfaces.md, a markdown report on stdout, and PNG figures next to the
 markdown file (by default in ``recordings/bench/`` under the working directory; the full
 model's named ``full_*``) when matplotlib is installed.
 """

@@ -1,5 +1,7 @@
 """The paper's own simulation: the pattern generator's loop closed on the LIPM itself.
 
+The paper is described in docs/model.md.
+
 Every T the generator plans from the LIPM's state; the first jerk of the plan is applied
 for T; the state is advanced exactly. The trajectory is logged at 1 kHz from the exact
 cubic CoM motion between samples.

@@ -1,7 +1,7 @@
 """What a run produced, and its summary (JSON) and trajectory (NPZ) files.
 
 The summary's keys and the trajectory's arrays are interfaces other tools rely on
-(DESIGN.md); more keys are welcome, none may change meaning.
+(docs/interfaces.md); more keys are welcome, none may change meaning.
 """
 
 import json
@@ -29,7 +29,7 @@ class RunResult:
         end: how the run ended: ``completed``, ``fell``, ``interrupted`` or ``error: ...``.
         sim_time_s: simulated time [s].
         wall_time_s: wall time of the loop [s].
-        trajectory: arrays of the trajectory NPZ (DESIGN.md), world frame, SI units.
+        trajectory: arrays of the trajectory NPZ (docs/interfaces.md), world frame, SI units.
         plans: every MPC plan, in order.
         schedule: the support sequence.
         bases: the bases used.
@@ -134,7 +134,7 @@ def _stats_ms(values: np.ndarray) -> dict:
 
 
 def summarise(result: RunResult) -> dict:
-    """The summary JSON object of DESIGN.md (plus a few more keys)."""
+    """The summary JSON object of docs/interfaces.md (plus a few more keys)."""
     scenario = result.scenario
     command_start = scenario.walking_from_s
     command_end = scenario.walking_until_s or scenario.duration_s

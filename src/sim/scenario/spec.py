@@ -53,8 +53,9 @@ _LIBRARY = "library"
 class CommandLimits:
     """How fast the command given to the pattern generator may grow.
 
-    A step from standing to 0.2 m/s planned a 0.3 m first step that tipped the robot;
-    ramped at 0.25 m/s² the command reaches 0.2 m/s within the initial double support.
+    A step in the command from standing plans a first step too long for the robot to
+    keep its balance; ramped, the command reaches walking speed within the initial double
+    support.
 
     Attributes:
         linear_accel_m_s2: largest increase of v_x, v_y per second [m/s²].
