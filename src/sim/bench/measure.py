@@ -7,10 +7,11 @@ times are pooled over the repeats before taking medians. A run is the LIPM loop
 (``sim.runs.lipm``) or the full robot in MuJoCo (``sim.runs.full``), as the case says;
 for the full robot the IK tick times, the realtime factor and the falls are kept too.
 
-The yaw QP (eq. 9) is solved in closed form in the loop whenever its limits are
-inactive (iterations 0, no proxsuite call), so its loop time says nothing about a QP
-solver. :func:`resolve_yaw_qps` re-solves every recorded yaw QP with proxsuite, warm
-started as the generator would, to time the orientation controller as a QP.
+The yaw QP (eq. 9 of the paper, docs/model.md) is solved in closed form in the loop
+whenever its limits are inactive (iterations 0, no proxsuite call), so its loop time
+says nothing about a QP solver. :func:`resolve_yaw_qps` re-solves every recorded yaw QP
+with proxsuite, warm started as the generator would, to time the orientation controller
+as a QP.
 """
 
 import dataclasses

@@ -3,7 +3,8 @@
 - ``solve_times.png``: pooled per-solve proxsuite times per basis, one panel per table
   (box: quartiles, whiskers: 10th-90th percentile); the dot is the cycle median.
 - ``trajectories_table<k>.png``: CoM and ZMP paths and the footsteps per basis, as the
-  paper's Figures 10-13 (forward, forward with the y jerk on the basis, sidewalk, turn).
+  paper's Figures 10-13 (docs/model.md): forward, forward with the y jerk on the basis,
+  sidewalk, turn.
 - ``scaling.png``: solve and cycle medians against the horizon.
 
 The full model's figures get the prefix ``full_`` (``full_solve_times.png`` ...), so

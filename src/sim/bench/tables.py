@@ -6,7 +6,8 @@ or on Talos in MuJoCo (``--model full``: Tables 1-4 only, with the robot's own c
 the horizon scaling is a property of the QP and is measured on the LIPM). Outputs: the
 Bench JSON rows of docs/interfaces.md, a markdown report on stdout, and PNG figures next to the
 markdown file (by default in ``recordings/bench/`` under the working directory; the full
-model's named ``full_*``) when matplotlib is installed.
+model's named ``full_*``) when matplotlib is installed. The paper is described in
+docs/model.md.
 """
 
 import json

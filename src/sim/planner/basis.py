@@ -1,4 +1,4 @@
-"""Bases that parametrise an input sequence: U = Φ c (section 5).
+"""Bases that parametrise an input sequence: U = Φ c (section 5 of the paper, docs/model.md).
 
 A :class:`Basis` is an N_c x n matrix Φ with a name. The pattern generator only ever
 sees Φ: pulse (the conventional MPC, Φ = I), Laguerre (eq. 14-18), Haar with blocking

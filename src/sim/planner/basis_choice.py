@@ -1,7 +1,8 @@
 """Which basis goes on which input channel, from the names a user gives.
 
-The paper's defaults: Laguerre(a = 0.3, N = 10) or Haar blocked to 13 inputs on the x
-jerk, Haar 14 on the yaw jerk (Table 4), the y jerk pulse (its Laguerre was infeasible).
+The paper's defaults (docs/model.md): Laguerre(a = 0.3, N = 10) or Haar blocked to 13
+inputs on the x jerk, Haar 14 on the yaw jerk (Table 4), the y jerk pulse (a Laguerre
+y jerk is infeasible).
 """
 
 from dataclasses import dataclass

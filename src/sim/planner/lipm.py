@@ -1,10 +1,10 @@
 """Linear inverted pendulum with CoM-jerk input: one-step model and condensed prediction.
 
 Per horizontal axis the state is x̂ = (c, ċ, c̈) of the CoM and the input is the jerk,
-held constant over each sampling period T (eq. 1). Over a horizon of N_p samples the
-positions, velocities, accelerations and CoPs are affine in the jerk sequence U
-(eq. 2-4), so each is written ``X = S x̂ + P U`` with S (N_p x 3) and P (N_p x N_p)
-computed once.
+held constant over each sampling period T (eq. 1 of the paper, docs/model.md). Over a
+horizon of N_p samples the positions, velocities, accelerations and CoPs are affine in
+the jerk sequence U (eq. 2-4), so each is written ``X = S x̂ + P U`` with S (N_p x 3)
+and P (N_p x N_p) computed once.
 """
 
 from dataclasses import dataclass

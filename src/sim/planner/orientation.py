@@ -1,4 +1,4 @@
-"""The orientation QP (eq. 9), solved before the position QP.
+"""The orientation QP (eq. 9 of the paper, docs/model.md), solved before the position QP.
 
 The waist yaw follows a triple integrator like one CoM axis (eq. 2) with its jerk
 parametrised by a basis, U_θ = Φ_θ c_θ. A foot takes the waist's yaw at the instant it
