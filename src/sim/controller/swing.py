@@ -18,7 +18,7 @@ class SwingConfig:
     """Shape of a swing.
 
     Attributes:
-        apex_m: lift height at mid-swing [m] (2 cm scuffed the toes in a probe; 5 cm worked).
+        apex_m: lift height at mid-swing [m], high enough that the toes clear the ground.
         flat_s: time held still horizontally after lift-off and before touchdown [s].
     """
 
