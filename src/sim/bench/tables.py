@@ -4,9 +4,10 @@ Everything runs in one process, the repeats interleaved across the bases
 (``sim.bench.measure``), on the LIPM (``--model lipm``, the paper's own simulation)
 or on Talos in MuJoCo (``--model full``: Tables 1-4 only, with the robot's own columns;
 the horizon scaling is a property of the QP and is measured on the LIPM). Outputs: the
-Bench JSON rows of DESIGN.md, a markdown report on stdout, and PNG figures next to the
+Bench JSON rows of docs/interfaces.md, a markdown report on stdout, and PNG figures next to the
 markdown file (by default in ``recordings/bench/`` under the working directory; the full
-model's named ``full_*``) when matplotlib is installed.
+model's named ``full_*``) when matplotlib is installed. The paper is described in
+docs/model.md.
 """
 
 import json
@@ -128,7 +129,7 @@ def _header(settings: dict, quick: bool) -> str:
         f"after {settings['scaling_timeout_s']:g} s). Solve = proxsuite "
         "calls only (the position QP; for the orientation rows the yaw QP); cycle = build + both "
         "QPs, the whole MPC step. Time saving = (median - pulse median) / pulse median, from the "
-        "medians shown. Error = velocity error in the steady window 1.6-4.0 s (DESIGN.md). "
+        "medians shown. Error = velocity error in the steady window 1.6-4.0 s (docs/interfaces.md). "
         f"Machine: {settings['machine']}; wall time {settings['wall_time_s']:.1f} s."
     )
 
@@ -150,7 +151,7 @@ def _header_full(settings: dict, quick: bool) -> str:
         "Solve = proxsuite calls only (the position QP; for the orientation rows the yaw QP); "
         "cycle = build + both QPs. Time saving = (median - pulse median) / pulse median. "
         "Error = velocity error of the measured CoM in the measured heading frame from 1.6 s "
-        "to the command's end (DESIGN.md); it and the robot's columns come from the first run "
+        "to the command's end (docs/interfaces.md); it and the robot's columns come from the first run "
         "(runs are deterministic). "
         "Realtime × = simulated / wall time of the loop (median over runs); IK tick = "
         "whole-body IK per 1 kHz tick (median over all ticks); worst ZMP margin = least "

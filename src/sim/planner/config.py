@@ -1,7 +1,7 @@
 """What the pattern generator is parametrised by.
 
-The weights of eq. (7) and (9), the horizon, the gait, the constraints and the solver;
-the defaults are the paper's where it gives them.
+The weights of eq. (7) and (9) of the paper (docs/model.md), the horizon, the gait, the
+constraints and the solver; the defaults are the paper's where it gives them.
 """
 
 from dataclasses import dataclass, field
