@@ -79,7 +79,7 @@ def simulate_full(
                     push_force += push.force_n
             physics.apply_base_force(push_force)
             physics.step(q[7:])
-            _log_tick(log, n, t + dt, physics, controller, push_force, polygons)
+            _log_tick(log.arrays, n, t + dt, physics, controller, push_force, polygons)
             link_poses[n, :, :3] = physics.data.xpos[bodies]
             link_poses[n, :, 3:] = physics.data.xquat[bodies]
             n_logged = n + 1
