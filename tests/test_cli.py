@@ -147,3 +147,13 @@ def test_outputs_follow_the_working_directory(tmp_path, monkeypatch):
 
     monkeypatch.chdir(tmp_path)
     assert output_dir() == tmp_path / "recordings"
+
+
+def test_delegated_commands_take_their_own_options(capsys):
+    from sim.__main__ import main
+
+    with pytest.raises(SystemExit) as done:
+        main(["figure", "--help"])
+    assert done.value.code == 0
+    assert "python -m sim figure" in capsys.readouterr().out
+    assert main(["bench-physics", "--unknown"]) == 2

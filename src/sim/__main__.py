@@ -184,10 +184,14 @@ def _replay(args: argparse.Namespace) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit code."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv and argv[0] in _DELEGATED:
+        # its module parses everything after the command, options first included
+        args = argparse.Namespace(command=argv[0], arguments=argv[1:])
+        return exit_code(lambda: _delegate(args))
     args = _parser().parse_args(argv)
     handlers = {"run": _run, "bench": _bench, "replay": _replay}
-    handler = handlers.get(args.command, _delegate)
-    return exit_code(lambda: handler(args))
+    return exit_code(lambda: handlers[args.command](args))
 
 
 if __name__ == "__main__":
