@@ -1,15 +1,12 @@
-"""Scenarios: what a run is asked to do (a velocity command over time) and with what parameters."""
+"""Scenarios: what a run is asked to do (a velocity command over time) and with what parameters.
 
-from sim.scenario.spec import (
-    CommandLimits,
-    CommandSegment,
-    Scenario,
-    available,
-    library_path,
-    load,
-    parse,
-    velocity_limits,
-)
+``spec`` holds the :class:`Scenario` itself, ``parse`` validates a TOML file's content into
+one, ``library`` finds the shipped scenarios and loads a scenario by name or path.
+"""
+
+from sim.scenario.library import available, library_path, load
+from sim.scenario.parse import parse, velocity_limits
+from sim.scenario.spec import CommandLimits, CommandSegment, Scenario
 
 __all__ = [
     "CommandLimits",
