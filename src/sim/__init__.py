@@ -10,7 +10,6 @@ __version__ = "0.1.0"
 import_generic_proxsuite()  # before any sim module imports proxsuite: reproducible solves
 
 
-
 def __getattr__(name: str):
     """``sim.walk``, imported on first use so that ``import sim`` stays light."""
     if name == "walk":

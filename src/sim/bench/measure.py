@@ -25,7 +25,7 @@ import numpy as np
 
 from sim import scenario as scenarios
 from sim.bench.cases import Case
-from sim.planner.generator import followed_command
+from sim.planner.condensed import followed_command
 from sim.planner.lipm import Lipm
 from sim.planner.orientation import OrientationQp
 from sim.planner.qp import DenseQpSolver

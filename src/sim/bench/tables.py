@@ -129,7 +129,8 @@ def _header(settings: dict, quick: bool) -> str:
         f"after {settings['scaling_timeout_s']:g} s). Solve = proxsuite "
         "calls only (the position QP; for the orientation rows the yaw QP); cycle = build + both "
         "QPs, the whole MPC step. Time saving = (median - pulse median) / pulse median, from the "
-        "medians shown. Error = velocity error in the steady window 1.6-4.0 s (docs/interfaces.md). "
+        "medians shown. Error = velocity error in the steady window 1.6-4.0 s "
+        "(docs/interfaces.md). "
         f"Machine: {settings['machine']}; wall time {settings['wall_time_s']:.1f} s."
     )
 
@@ -151,7 +152,8 @@ def _header_full(settings: dict, quick: bool) -> str:
         "Solve = proxsuite calls only (the position QP; for the orientation rows the yaw QP); "
         "cycle = build + both QPs. Time saving = (median - pulse median) / pulse median. "
         "Error = velocity error of the measured CoM in the measured heading frame from 1.6 s "
-        "to the command's end (docs/interfaces.md); it and the robot's columns come from the first run "
+        "to the command's end (docs/interfaces.md); it and the robot's columns come from the "
+        "first run "
         "(runs are deterministic). "
         "Realtime × = simulated / wall time of the loop (median over runs); IK tick = "
         "whole-body IK per 1 kHz tick (median over all ticks); worst ZMP margin = least "

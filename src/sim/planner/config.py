@@ -76,7 +76,7 @@ class GeneratorConfig:
             tried: docs/benchmarks.md, "Longer horizons").
         cost_orthonormal: solve for coefficients in which the cost's coefficient block is
             the identity (the same plan; far fewer solver iterations on long horizons,
-            see ``generator._orthonormalising``). False: Φ's own coefficients.
+            see ``condensed.orthonormalising``). False: Φ's own coefficients.
     """
 
     com_height_m: float = 0.877

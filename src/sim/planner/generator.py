@@ -12,7 +12,7 @@ Eq. (7), per axis a, with Z the CoP, V the CoM velocity and W the layout's weigh
 
 is a QP (eq. 8) whose coefficient blocks ``H_cc`` depend on the basis only, and whose
 whole Hessian, gradient map and constraint structure depend on the basis and the
-horizon's layout only. Both are condensed once, at construction (a ``_HorizonQp`` per
+horizon's layout only. Both are condensed once, at construction (a ``HorizonQp`` per
 layout of the run); a solve fills in the state, the command and the yaws.
 
 A solve is a few whole-array products, because at N_p = 16 a small numpy operation
@@ -25,89 +25,24 @@ product per axis with the solved coefficients.
 
 import math
 import time
-from dataclasses import dataclass
 
 import numpy as np
 
 from sim.errors import BadInput
 from sim.planner.basis import shift_operator
-from sim.planner.config import GeneratorConfig, MpcWeights, mean_window_samples
+from sim.planner.condensed import (
+    HorizonQp,
+    coefficient_hessian,
+    followed_command,
+    orthonormalising,
+)
+from sim.planner.config import GeneratorConfig, mean_window_samples
 from sim.planner.constraints import RotatedRows, StateColumns, cop_rows, foot_rows
 from sim.planner.lipm import Lipm
-from sim.planner.orientation import OrientationQp, YawLimits, YawPlan
+from sim.planner.orientation import OrientationQp, YawPlan
 from sim.planner.plan import Bases, Plan, SolveStats
 from sim.planner.qp import DenseQpSolver, QpResult
 from sim.planner.steps import HorizonLayout, SupportSchedule
-
-
-@dataclass
-class _HorizonQp:
-    """The position QP at one layout, condensed: everything but the state's share.
-
-    ``affine[β] @ known`` gives [g; the rows' offsets] except the command's share of g,
-    with known = [com.ravel(), fixed footholds xy (row-major)]: a small map, as the
-    command's share is the same at every layout (``PatternGenerator._command_gradient``).
-
-    Index arrays into ``footholds.ravel()`` ((n_footholds, 3) x, y, yaw) read and write
-    the footholds with one call each.
-    """
-
-    layout: HorizonLayout
-    n_variables: int  # n_x + n_y + 2 free footholds
-    hessian: dict[float, np.ndarray]  # per CoP weight β
-    affine: dict[float, np.ndarray]  # [K; offset map] per β
-    known: np.ndarray
-    rows: RotatedRows  # CoP rows, then two foot rows per free foothold
-    n_cop_rows: int
-    yaw_limits: YawLimits
-    land: np.ndarray  # per involved foothold, its landing sample clipped at 0
-    free: np.ndarray  # foothold indices of the free footholds
-    fixed_xy: np.ndarray  # index of the fixed involved footholds' x, y (row-major)
-    free_xy: np.ndarray  # index of the free footholds' x's, then their y's (as in z)
-    involved_yaw: np.ndarray  # index of the involved footholds' yaws
-    # the first horizon sample after the last landing. The command is held over the
-    # horizon (a joystick's), but the schedule stands from there; followed there, the
-    # horizon-mean velocity term would ask for the lost speed earlier and hurry the last
-    # step before a stop
-    stand_from: int
-
-
-def followed_command(velocity_ref: np.ndarray, stand_from: int) -> np.ndarray:
-    """The command the generator follows: ``velocity_ref``, zero from sample ``stand_from``.
-
-    ``stand_from`` is ``SupportSchedule.first_standing_sample(k)``. A copy only when a
-    non-zero command is cut.
-    """
-    if stand_from < len(velocity_ref) and velocity_ref[stand_from:].any():
-        velocity_ref = velocity_ref.copy()
-        velocity_ref[stand_from:] = 0.0
-    return velocity_ref
-
-
-def _coefficient_hessian(phi, p_v, p_z, p_mean, n_mean: int, w: MpcWeights, beta: float):
-    """Eq. (8)'s coefficient block of one axis, Φᵀ M Φ, at CoP weight β.
-
-    Eq. (7)'s velocity, jerk and CoP terms plus the horizon-mean velocity term; P_v, P_z
-    map the jerks to the sampled velocities and CoPs, ``p_mean`` to the mean velocity.
-    """
-    pv_phi, pz_phi, mean_phi = p_v @ phi, p_z @ phi, p_mean @ phi
-    return (
-        w.velocity * pv_phi.T @ pv_phi
-        + w.mean_velocity * n_mean * np.outer(mean_phi, mean_phi)
-        + w.jerk * phi.T @ phi
-        + beta * pz_phi.T @ pz_phi
-    )
-
-
-def _orthonormalising(h_cc: np.ndarray) -> np.ndarray:
-    """T such that Tᵀ H_cc T = I: Φ T has an identity coefficient Hessian.
-
-    ``H_cc = L Lᵀ`` (eq. 8's coefficient block at the walking CoP weight), T = L⁻ᵀ: the
-    QP in d = T⁻¹ c plans the same jerks U = Φ c = (Φ T) d. The condensed LIPM makes
-    H_cc badly conditioned, more so the longer the horizon, and proxsuite's iterations
-    grow with it; in these coordinates they stay few at any horizon, with the same plans.
-    """
-    return np.linalg.inv(np.linalg.cholesky(h_cc)).T
 
 
 class PatternGenerator:
@@ -160,15 +95,15 @@ class PatternGenerator:
         for basis in (bases.x, bases.y):
             phi = basis.matrix
             if config.cost_orthonormal:
-                phi = phi @ _orthonormalising(
-                    _coefficient_hessian(phi, p_v, p_z, p_mean, n_mean, w, w.cop)
+                phi = phi @ orthonormalising(
+                    coefficient_hessian(phi, p_v, p_z, p_mean, n_mean, w, w.cop)
                 )
             self._phi.append(phi)
             shifts.append(shift_operator(phi))
             pv_phi, pz_phi = p_v @ phi, p_z @ phi
             mean_phi = p_mean @ phi
             h_cc = {
-                cop: _coefficient_hessian(phi, p_v, p_z, p_mean, n_mean, w, cop)
+                cop: coefficient_hessian(phi, p_v, p_z, p_mean, n_mean, w, cop)
                 for cop in (w.cop, w.cop_at_rest)
             }
             pz_con = pz_phi[self._cop_samples]
@@ -220,7 +155,7 @@ class PatternGenerator:
             velocity_ref: (N_p, 3) reference (v_x, v_y, ω_z) at the horizon samples, in the
                 robot's heading frame [m/s, m/s, rad/s]. It is taken as zero at the samples
                 after the schedule's last landing, where the plan stands (see
-                ``_HorizonQp.stand_from``).
+                ``HorizonQp.stand_from``).
             hold: (foothold, x y): keep that free foothold at this world position, or at
                 the point of its kinematic hull nearest to it [m]. Its stance foot must
                 have landed (a swing foot's target).
@@ -260,7 +195,7 @@ class PatternGenerator:
         self._previous_x = result.x
         return plan
 
-    def _condense(self, k: int) -> _HorizonQp:
+    def _condense(self, k: int) -> HorizonQp:
         """Everything of the position QP at sample k that the state does not change."""
         layout = self.schedule.layout(k)
         n_fixed = len(layout.fixed_positions)
@@ -283,7 +218,7 @@ class PatternGenerator:
 
         free = layout.footholds[layout.free]
         fixed = layout.footholds[~layout.free]
-        return _HorizonQp(
+        return HorizonQp(
             layout=layout,
             n_variables=self._n_c + 2 * len(layout.free_positions),
             hessian=hessian,
@@ -357,7 +292,7 @@ class PatternGenerator:
         return spread.reshape(self._n_c, 4 * n_p)
 
     def _position_qp(
-        self, qp: _HorizonQp, com, yaw: YawPlan, yaw_involved, footholds, velocity_ref, hold
+        self, qp: HorizonQp, com, yaw: YawPlan, yaw_involved, footholds, velocity_ref, hold
     ):
         """Fill the gradient and the constraint rows of this solve; (H, g)."""
         wts = self.config.weights
@@ -400,7 +335,7 @@ class PatternGenerator:
         com,
         yaw_state,
         yaw,
-        qp: _HorizonQp,
+        qp: HorizonQp,
         yaw_involved,
         footholds,
         result: QpResult,

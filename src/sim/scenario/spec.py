@@ -32,8 +32,6 @@ class CommandLimits:
     yaw_accel_rad_s2: float = 0.25
 
 
-
-
 @dataclass(frozen=True)
 class CommandSegment:
     """A constant velocity command over [start_s, end_s).

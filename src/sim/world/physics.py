@@ -1,8 +1,8 @@
 """Talos in MuJoCo: one 1 kHz control tick at a time, with its sensors read as a robot would.
 
-:class:`Physics` loads the packaged ``sim/robot/talos/scene.xml``, takes joint position targets in Pinocchio's
-joint order (``Robot.actuated_joint_names``), steps the physics, and reads the state and the
-sensors back in world-frame SI units:
+:class:`Physics` loads the packaged ``sim/robot/talos/scene.xml``, takes joint position
+targets in Pinocchio's joint order (``Robot.actuated_joint_names``), steps the physics,
+and reads the state and the sensors back in world-frame SI units:
 
 - base pose from the free joint (position) and the IMU (orientation), joint state;
 - per foot, the ground reaction wrench from the sole force/torque sensor (world frame, about
