@@ -58,7 +58,39 @@ class ComTask(Task):
         out += targets.com_vel_m_s
 
 
-class SoleTask(Task):
+class _FrameTask(Task):
+    """A task on one frame of the robot: binding, weights and the orientation error.
+
+    Args:
+        frame: the frame's name.
+        gain: gain K [1/s].
+        weight: (dim,) weight of each row.
+    """
+
+    def __init__(self, frame: str, gain: float, weight: np.ndarray):
+        self.frame = frame
+        self.gain = gain
+        self._weight = weight
+        self._frame_id = -1
+        self._rotation_target = np.zeros((3, 3))
+        self._rotation_target[2, 2] = 1.0
+        self._rotation_error = np.zeros((3, 3))
+
+    def bind(self, model: pin.Model) -> None:
+        """See :meth:`Task.bind`."""
+        self._frame_id = frame_id(model, self.frame, self.name)
+
+    def weight(self) -> np.ndarray:
+        """See :meth:`Task.weight`."""
+        return self._weight
+
+    def _orientation_error(self, target: np.ndarray, rotation: np.ndarray, out: np.ndarray):
+        """``log(R* Rᵀ)`` of a target R* against the frame's rotation R, world axes [rad]."""
+        np.matmul(target, rotation.T, out=self._rotation_error)
+        out[:] = pin.log3(self._rotation_error)
+
+
+class SoleTask(_FrameTask):
     """A sole's 6D placement: position [m] then orientation [rad], world axes.
 
     The error is the position difference then ``log(R* Rᵀ)``; the target orientation R* is
@@ -86,22 +118,9 @@ class SoleTask(Task):
         if side not in ("left", "right"):
             raise BadInput(f"a sole is 'left' or 'right', not {side!r}")
         self.name = f"{side}_sole"
-        self.frame = frame
-        self.gain = gain
         self._left = side == "left"
-        self._weight = np.concatenate([np.full(3, position_weight), np.full(3, orientation_weight)])
-        self._frame_id = -1
-        self._rotation_target = np.zeros((3, 3))
-        self._rotation_target[2, 2] = 1.0
-        self._rotation_error = np.zeros((3, 3))
-
-    def bind(self, model: pin.Model) -> None:
-        """See :meth:`Task.bind`."""
-        self._frame_id = frame_id(model, self.frame, self.name)
-
-    def weight(self) -> np.ndarray:
-        """See :meth:`Task.weight`."""
-        return self._weight
+        weight = np.concatenate([np.full(3, position_weight), np.full(3, orientation_weight)])
+        super().__init__(frame, gain, weight)
 
     def jacobian(self, model: pin.Model, data: pin.Data, out: np.ndarray) -> None:
         """The sole frame's Jacobian (6, nv), ``LOCAL_WORLD_ALIGNED``."""
@@ -127,8 +146,7 @@ class SoleTask(Task):
         np.subtract(position, placement.translation, out=out[0:3])
         if rotation is None:
             rotation = yaw_rotation(yaw, self._rotation_target)
-        np.matmul(rotation, placement.rotation.T, out=self._rotation_error)
-        out[3:6] = pin.log3(self._rotation_error)
+        self._orientation_error(rotation, placement.rotation, out[3:6])
 
     def velocity(self, error: np.ndarray, targets: IkTargets, out: np.ndarray) -> None:
         """K e plus the sole's feedforward twist."""
@@ -136,7 +154,7 @@ class SoleTask(Task):
         out += targets.left_sole_twist if self._left else targets.right_sole_twist
 
 
-class TorsoOrientationTask(Task):
+class TorsoOrientationTask(_FrameTask):
     """Orientation of a trunk frame: roll and pitch 0, yaw ``targets.torso_yaw_rad``.
 
     The error is ``log(R* Rᵀ)`` in world axes [rad]; the feedforward is the yaw rate
@@ -152,21 +170,7 @@ class TorsoOrientationTask(Task):
     dim = 3
 
     def __init__(self, frame: str, gain: float, weight: float):
-        self.frame = frame
-        self.gain = gain
-        self._weight = np.full(3, weight)
-        self._frame_id = -1
-        self._rotation_target = np.zeros((3, 3))
-        self._rotation_target[2, 2] = 1.0
-        self._rotation_error = np.zeros((3, 3))
-
-    def bind(self, model: pin.Model) -> None:
-        """See :meth:`Task.bind`."""
-        self._frame_id = frame_id(model, self.frame, self.name)
-
-    def weight(self) -> np.ndarray:
-        """See :meth:`Task.weight`."""
-        return self._weight
+        super().__init__(frame, gain, np.full(3, weight))
 
     def jacobian(self, model: pin.Model, data: pin.Data, out: np.ndarray) -> None:
         """The angular rows (3, nv) of the frame's ``LOCAL_WORLD_ALIGNED`` Jacobian."""
@@ -177,8 +181,7 @@ class TorsoOrientationTask(Task):
     ) -> None:
         """Rotation error, world axes [rad]."""
         target = yaw_rotation(targets.torso_yaw_rad, self._rotation_target)
-        np.matmul(target, data.oMf[self._frame_id].rotation.T, out=self._rotation_error)
-        out[:] = pin.log3(self._rotation_error)
+        self._orientation_error(target, data.oMf[self._frame_id].rotation, out)
 
     def velocity(self, error: np.ndarray, targets: IkTargets, out: np.ndarray) -> None:
         """K e plus the yaw rate about world z [rad/s]."""
