@@ -156,4 +156,6 @@ def test_delegated_commands_take_their_own_options(capsys):
         main(["figure", "--help"])
     assert done.value.code == 0
     assert "python -m sim figure" in capsys.readouterr().out
-    assert main(["bench-physics", "--unknown"]) == 2
+    with pytest.raises(SystemExit) as done:
+        main(["bench-physics", "--unknown"])
+    assert done.value.code == 2

@@ -104,15 +104,8 @@ _DELEGATED = {
 
 def _delegate(args: argparse.Namespace) -> int:
     import importlib
-    import inspect
-
     module = importlib.import_module(_DELEGATED[args.command][0])
-    if inspect.signature(module.main).parameters:
-        status = module.main(args.arguments)
-    elif args.arguments:
-        raise BadInput(f"{args.command} takes no options, got {' '.join(args.arguments)}")
-    else:
-        status = module.main()
+    status = module.main(args.arguments)
     return 0 if status is None else int(status)
 
 

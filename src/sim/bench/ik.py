@@ -8,6 +8,7 @@ the stance foot. Targets carry their feedforward velocities, as the walking laye
 
 from __future__ import annotations
 
+import argparse
 import json
 import time
 
@@ -123,9 +124,18 @@ def measure_ik_us(repeats: int = 5, config: IkConfig | None = None) -> dict:
     }
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> int:
     """Print the measurement as JSON."""
-    print(json.dumps(measure_ik_us(), indent=2))
+    parser = argparse.ArgumentParser(
+        prog="python -m sim bench-ik",
+        description="Time the whole-body IK alone over a walking-like stride; prints JSON.",
+    )
+    parser.add_argument("--repeats", type=int, default=5, help="timed repeats (default 5)")
+    args = parser.parse_args(argv)
+    if args.repeats < 1:
+        parser.error("--repeats must be at least 1")
+    print(json.dumps(measure_ik_us(repeats=args.repeats), indent=2))
+    return 0
 
 
 if __name__ == "__main__":

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 import time
 
@@ -49,9 +50,18 @@ def measure_tick_us(n_ticks: int = 2000, repeats: int = 5) -> dict:
     }
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> int:
     """Print the measurement as JSON."""
-    print(json.dumps(measure_tick_us(), indent=2))
+    parser = argparse.ArgumentParser(
+        prog="python -m sim bench-physics",
+        description="Time one MuJoCo control tick (its physics substeps) alone; prints JSON.",
+    )
+    parser.add_argument("--repeats", type=int, default=5, help="timed repeats (default 5)")
+    args = parser.parse_args(argv)
+    if args.repeats < 1:
+        parser.error("--repeats must be at least 1")
+    print(json.dumps(measure_tick_us(repeats=args.repeats), indent=2))
+    return 0
 
 
 if __name__ == "__main__":

@@ -26,9 +26,9 @@ from sim.planner.steps import LEFT, RIGHT
 from sim.recording import geometry
 from sim.recording.outputs import output_dir
 
-#: The PNG written without ``--out``, under the working directory's ``recordings/`` (from the
-#: repository's root: the README's picture).
-DEFAULT_NAME = "forward.png"
+#: The PNG written without ``--out``, under the working directory's ``recordings/``: the
+#: scenario's name (``forward.png``, from the repository's root, is the README's picture).
+DEFAULT_NAME = "{scenario}.png"
 #: The instant the robot is drawn at by default: mid single support on the left foot [s].
 DEFAULT_INSTANT_S = 2.75
 #: Faces of the robot drawn at most (Talos shows about 78k of its 159k to a camera).
@@ -272,7 +272,7 @@ def main(argv: list[str] | None = None) -> int:
         "--out",
         type=Path,
         default=None,
-        help=f"the PNG to write (default ./recordings/{DEFAULT_NAME})",
+        help="the PNG to write (default ./recordings/<scenario>.png)",
     )
     parser.add_argument(
         "--at", type=float, default=DEFAULT_INSTANT_S, help="when the robot is drawn [s]"
@@ -285,7 +285,8 @@ def main(argv: list[str] | None = None) -> int:
         result = run(args.scenario)
         if result.end != "completed":
             print(f"warning: the run ended: {result.end}", file=sys.stderr)
-        out = args.out if args.out is not None else output_dir() / DEFAULT_NAME
+        name = DEFAULT_NAME.format(scenario=result.scenario.name)
+        out = args.out if args.out is not None else output_dir() / name
         path = draw_figure(result, out, args.at)
         print(f"wrote {path} ({time.perf_counter() - start:.1f} s)")
         return 0

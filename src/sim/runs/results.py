@@ -7,6 +7,7 @@ The summary's keys and the trajectory's arrays are interfaces other tools rely o
 import json
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -54,9 +55,9 @@ class RunResult:
     extra: dict = field(default_factory=dict)
     link_meshes: dict | None = None
 
-    @property
+    @cached_property
     def summary(self) -> dict:
-        """The run's summary (:func:`summarise`): the keys of the summary JSON."""
+        """The run's summary (:func:`summarise`): the keys of the summary JSON (computed once)."""
         return summarise(self)
 
 

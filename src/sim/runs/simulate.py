@@ -9,7 +9,7 @@ from sim.planner.basis_choice import BasisChoice
 from sim.planner.config import MAX_HORIZON, MIN_HORIZON
 from sim.runs.lipm import simulate_lipm
 from sim.runs.results import RunResult
-from sim.scenario import Scenario
+from sim.scenario import Scenario, load
 
 MODELS = ("lipm", "full")
 
@@ -93,10 +93,8 @@ def walk(
     Returns:
         The run; ``result.summary`` is its summary, ``result.trajectory`` its arrays.
     """
-    from sim import scenario as scenarios
-
     if not isinstance(scenario, Scenario):
-        scenario = scenarios.load(str(scenario))
+        scenario = load(str(scenario))
     if horizon is not None:
         scenario = with_horizon(scenario, horizon)
     if not isinstance(basis, BasisChoice):

@@ -1,10 +1,10 @@
 """The one trajectory schema: every array a run logs, its shape, unit and meaning.
 
-All three loops (the LIPM, Talos walking, Talos standing) log through a
-:class:`TrajectoryLog` of these series, and the results, the recording and the figure
-read the same names. A run logs the series its model has (the LIPM has no robot), and
-the trajectory NPZ holds exactly those. Positions are world frame, SI units;
-quaternions w-x-y-z.
+The robot's loops (walking, standing) log tick by tick through a :class:`TrajectoryLog`; the
+LIPM loop computes its series at once from the plans, under the same names and shapes
+(:data:`LIPM_SERIES`); the results, the recording and the figure read these names. A run
+logs the series its model has (the LIPM has no robot), and the trajectory NPZ holds exactly
+those. Positions are world frame, SI units; quaternions w-x-y-z.
 """
 
 from dataclasses import dataclass

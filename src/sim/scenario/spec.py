@@ -92,7 +92,7 @@ class Scenario:
         return dataclasses.replace(self, config=dataclasses.replace(self.config, horizon=horizon))
 
     def velocity_at(self, t_s: float) -> np.ndarray:
-        """(3,) the command at time ``t_s``: the rate-limited command of its MPC sample.
+        """(3,) the command at time ``t_s``: the rate-limited command of the nearest MPC sample.
 
         This makes a scenario a :class:`sim.planner.command.CommandSource`.
         """
