@@ -190,3 +190,23 @@ def test_stock_mujoco_loads_the_packaged_scene(robot):
     paths = bytes(model.paths).decode().split("\0")
     mesh_files = [path for path in paths if path]
     assert mesh_files and all(Path(f).resolve().is_relative_to(MESH_DIR) for f in mesh_files)
+
+
+def test_the_soles_collide_with_each_other_and_nothing_else_of_the_legs(mj):
+    model, _ = mj
+    data = mujoco.MjData(model)
+    pair = [
+        (model.geom(int(a)).name, model.geom(int(b)).name)
+        for a, b in zip(model.pair_geom1, model.pair_geom2, strict=True)
+    ]
+    assert pair == [("left_sole_box", "right_sole_box")]
+    # legs crossed in the air (hip rolls inward): the soles interpenetrate, the legs too
+    data.qpos[2] = 3.0
+    data.joint("leg_left_2_joint").qpos = -0.1
+    data.joint("leg_right_2_joint").qpos = 0.1
+    mujoco.mj_forward(model, data)
+    touching = {
+        tuple(sorted((model.geom(int(c.geom1)).name, model.geom(int(c.geom2)).name)))
+        for c in data.contact[: data.ncon]
+    }
+    assert touching == {("left_sole_box", "right_sole_box")}

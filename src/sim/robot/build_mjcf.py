@@ -19,6 +19,9 @@ What the model adds to the URDF:
   geometry that touches the floor while standing; the other collision meshes only collide with
   the floor (so a fallen robot lands on it) and never with each other (self-collisions would
   fight the joint targets);
+- one explicit contact pair, the two sole boxes against each other, so that feet that cross
+  collide as a real robot's would (a pair adds no contact between a foot and its own leg:
+  nothing else on either leg is in it);
 - force/torque sensors at the soles, an IMU (gyro, accelerometer, orientation) on the base.
 """
 
@@ -174,6 +177,21 @@ def add_sole(spec: mujoco.MjSpec, side: str, params: ModelParams) -> None:
     )
 
 
+def add_foot_contact(spec: mujoco.MjSpec, params: ModelParams) -> None:
+    """The left and right sole boxes collide with each other (one ``<contact><pair>``).
+
+    The soles' contype/conaffinity bits only meet the floor's; an explicit pair adds exactly
+    this one geom pair, with the soles' friction, and nothing between other bodies.
+    """
+    spec.add_pair(
+        name="sole_sole",
+        geomname1="left_sole_box",
+        geomname2="right_sole_box",
+        condim=3,
+        friction=[params.friction, params.friction, 0.005, 0.0001, 0.0001],
+    )
+
+
 def add_imu(spec: mujoco.MjSpec) -> None:
     """An IMU on the base frame: gyro and accelerometer (base frame), orientation (world)."""
     spec.body("base_link").add_site(name="imu")
@@ -243,6 +261,7 @@ def build_robot_spec(params: ModelParams) -> mujoco.MjSpec:
     classify_geoms(spec)
     for side in FEET:
         add_sole(spec, side, params)
+    add_foot_contact(spec, params)
     add_imu(spec)
     add_actuators(spec, params)
     return spec

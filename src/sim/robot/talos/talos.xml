@@ -369,6 +369,9 @@
       </body>
     </body>
   </worldbody>
+  <contact>
+    <pair geom1="left_sole_box" geom2="right_sole_box" name="sole_sole" />
+  </contact>
   <actuator>
     <general name="torso_1_joint" joint="torso_1_joint" forcelimited="true" forcerange="-78 78" input="pos" biastype="affine" gainprm="10000" biasprm="0 -10000 -100" />
     <general name="torso_2_joint" joint="torso_2_joint" forcelimited="true" forcerange="-78 78" input="pos" biastype="affine" gainprm="10000" biasprm="0 -10000 -100" />
