@@ -114,3 +114,98 @@ def test_a_held_foothold_is_pinned_in_its_stance_frame_and_clipped_to_the_hull()
         z = np.zeros(rows.c.shape[1])
         z[N_X + N_Y + j], z[N_X + N_Y + m + j] = stance + rotation(0.4) @ held
         assert np.allclose(rows.c[r] @ z, rows.lower[r])
+
+
+def rectangle(centre, yaw, length_m=0.208, width_m=0.124):
+    """The 4 corners of a sole rectangle centred on ``centre`` and turned by ``yaw``."""
+    half = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]]) * (length_m / 2, width_m / 2)
+    return half @ rotation(yaw).T + np.asarray(centre, dtype=float)
+
+
+def rectangle_gap_m(p, q):
+    """Distance between two convex polygons (corners in order); negative if they overlap."""
+
+    def axes(poly):
+        edges = np.roll(poly, -1, axis=0) - poly
+        return np.column_stack([-edges[:, 1], edges[:, 0]]) / np.linalg.norm(edges, axis=1)[:, None]
+
+    separation = max(
+        max((q @ n).min() - (p @ n).max(), (p @ n).min() - (q @ n).max())
+        for n in np.vstack([axes(p), axes(q)])
+    )
+    if separation <= 0:
+        return separation  # they overlap (or touch)
+
+    def point_to_edges(point, poly):
+        a, b = poly, np.roll(poly, -1, axis=0)
+        s = np.clip(np.einsum("ij,ij->i", point - a, b - a) / np.sum((b - a) ** 2, axis=1), 0, 1)
+        return np.min(np.linalg.norm(a + s[:, None] * (b - a) - point, axis=1))
+
+    return min(
+        min(point_to_edges(v, q) for v in p), min(point_to_edges(v, p) for v in q)
+    )
+
+
+def test_at_the_inner_width_turned_soles_keep_the_parallel_gap_at_any_forward_offset():
+    hull = FootHull()
+    parallel_gap = hull.width_min_m - hull.sole_width_m
+    for turn in np.linspace(-hull.max_step_yaw_rad, hull.max_step_yaw_rad, 17):
+        for forward in np.linspace(hull.forward_min_m, hull.forward_max_m, 15):
+            for side in (1.0, -1.0):  # a left foot beside a right stance foot, and its mirror
+                landing = rectangle((forward, side * hull.inner_width_m(turn)), turn)
+                gap = rectangle_gap_m(rectangle((0.0, 0.0), 0.0), landing)
+                assert gap >= parallel_gap - 1e-9 and gap >= 0.01, (turn, forward, gap)
+    # the bound grows with the turn; straight, it is width_min_m
+    assert hull.inner_width_m(0.0) == pytest.approx(hull.width_min_m)
+    assert hull.inner_width_m(0.4) > hull.inner_width_m(0.2) > hull.width_min_m
+
+
+def test_rows_widen_the_inner_bound_with_the_relative_yaw_and_the_hold_obeys_it():
+    schedule = SupportSchedule(GaitTiming(), n_steps=6, period_s=0.1, horizon=16)
+    layout = schedule.layout(10)
+    columns = StateColumns(n=6 + 2 * len(layout.fixed_positions), fixed_start=6)
+    hull = FootHull()
+    feet = foot_rows(layout, schedule.sides, N_X + N_Y, hull, schedule.n_footholds - 1, columns)
+    rows = RotatedRows([feet], inner_width=hull.inner_width_m)
+    yaw = np.zeros(len(layout.footholds))
+    known = np.zeros(columns.n)
+    rows.update(yaw, rows.offset_map @ known)
+    straight_lo, straight_hi = rows.lower.copy(), rows.upper.copy()
+    yaw[:] = 0.3 * np.arange(len(layout.footholds))  # each foothold turned 0.3 rad from the last
+    rows.update(yaw, rows.offset_map @ known)
+    widened = hull.inner_width_m(0.3) - hull.width_min_m
+    for j, i in enumerate(layout.footholds[layout.free_positions]):
+        across = 2 * j + 1
+        if i == schedule.n_footholds - 1:
+            continue  # the closing step: its own bounds
+        if schedule.sides[i] == 0:  # left: the lower bound is the inner one
+            assert rows.lower[across] == pytest.approx(straight_lo[across] + widened)
+            assert rows.upper[across] == straight_hi[across]
+        else:
+            assert rows.upper[across] == pytest.approx(straight_hi[across] - widened)
+            assert rows.lower[across] == straight_lo[across]
+
+
+@pytest.mark.parametrize(
+    "velocity", [(0.0, 0.0, 0.5), (0.0, 0.0, -0.5), (0.1, -0.1, 0.3), (-0.1, 0.1, -0.3)]
+)
+def test_planned_footholds_keep_the_soles_a_centimetre_apart_turning_at_the_limit(velocity):
+    from sim import walk
+    from sim.scenario import parse
+
+    scenario = parse(
+        {
+            "description": "turning",
+            "duration_s": 5.0,
+            "command": [{"start_s": 0.0, "end_s": 4.0, "velocity": list(velocity)}],
+        },
+        name="turning",
+    )
+    footsteps = walk(scenario, model="lipm").trajectory["footsteps"]  # t, x, y, yaw
+    turns = []
+    for before, after in zip(footsteps[:-1], footsteps[1:], strict=True):
+        gap = rectangle_gap_m(rectangle(before[1:3], before[3]), rectangle(after[1:3], after[3]))
+        assert gap >= 0.01, (after[0], gap)
+        turns.append(abs(after[3] - before[3]))
+    if velocity[:2] == (0.0, 0.0):
+        assert max(turns) == pytest.approx(FootHull().max_step_yaw_rad, abs=1e-6)

@@ -60,6 +60,11 @@ class FootHull:
     mirrored for a right foot. Sidewalking advances both feet by (width_max - width_min)
     every two steps, which caps the lateral speed at that over two step durations.
 
+    ``width_min_m`` is the smallest distance between the centres of parallel feet; it keeps
+    ``width_min_m - sole_width_m`` between the soles. A foot turned by Δθ relative to the
+    stance foot reaches further across it, so the inner bound grows with |Δθ| to keep that
+    same gap whatever the forward offset (:meth:`inner_width_m`).
+
     Attributes:
         forward_min_m: furthest backward step [m].
         forward_max_m: furthest forward step [m].
@@ -68,6 +73,11 @@ class FootHull:
         max_step_yaw_rad: largest yaw change of a foot relative to the stance foot [rad].
         stance_width_m: distance between the feet standing (the closing step's target) [m].
         closing_tolerance_m: how far the closing step may land from the standing stance [m].
+        sole_length_m: length of the sole rectangle kept clear of the other foot [m].
+        sole_width_m: width of that rectangle [m].
+        turn_margin_m: added to every side of the sole rectangle when computing how much
+            further a turned foot reaches across [m]: turning, the real feet over-rotate
+            and slip a little, and the swing foot sags inward as it lifts.
     """
 
     forward_min_m: float = -0.15
@@ -77,6 +87,33 @@ class FootHull:
     max_step_yaw_rad: float = 0.4
     stance_width_m: float = 0.17
     closing_tolerance_m: float = 0.02
+    sole_length_m: float = 0.208
+    sole_width_m: float = 0.124
+    turn_margin_m: float = 0.015
+
+    def inner_width_m(self, relative_yaw_rad):
+        """Smallest lateral distance between foot centres at a relative yaw [m].
+
+        In the stance foot's frame the stance sole spans ``±b`` across (b the half width)
+        and a sole turned by Δθ spans ``±(a |sin Δθ| + b cos Δθ)`` about its centre (a the
+        half length). Separating them along the stance foot's lateral axis, by the gap
+        parallel feet keep at ``width_min_m``, gives
+
+            width_min_m + a |sin Δθ| + b (cos Δθ - 1),
+
+        which holds for every forward offset (so the bound stays one linear row) and grows
+        with |Δθ| up to |Δθ| = atan(a / b), far beyond ``max_step_yaw_rad``. a and b are
+        taken ``turn_margin_m`` larger than the sole's, so a turned foot keeps a wider gap
+        than a parallel one; at Δθ = 0 the bound is ``width_min_m`` whatever the margin.
+
+        Args:
+            relative_yaw_rad: yaw of the landing foot minus the stance foot's (scalar or
+                array), |Δθ| <= π/2.
+        """
+        yaw = np.abs(relative_yaw_rad)
+        a = 0.5 * self.sole_length_m + self.turn_margin_m
+        b = 0.5 * self.sole_width_m + self.turn_margin_m
+        return self.width_min_m + a * np.sin(yaw) + b * (np.cos(yaw) - 1.0)
 
     def bounds(self, side: int, closing: bool) -> tuple[np.ndarray, np.ndarray]:
         """Lower and upper bounds on (forward, lateral) of a foot landing on ``side``."""
@@ -120,6 +157,11 @@ class RowBlock:
         angle: A, (n_rows, n_involved): each row's yaw from the involved footholds' yaws.
         lower: lo, (n_rows,).
         upper: hi, (n_rows,).
+        turn: (n_rows, n_involved): each row's relative yaw Δθ (landing foot minus stance
+            foot) from the involved footholds' yaws, or None (no row depends on one).
+        inner: per row, +1 if ``lower`` is an inner width bound that grows with |Δθ|
+            (a left foot's lateral row), -1 if ``upper`` is one (its mirror for a right
+            foot: ``upper = -width``), 0 if neither; or None (all 0).
     """
 
     x: np.ndarray
@@ -129,6 +171,8 @@ class RowBlock:
     angle: np.ndarray
     lower: np.ndarray
     upper: np.ndarray
+    turn: np.ndarray | None = None
+    inner: np.ndarray | None = None
 
 
 def cop_rows(
@@ -196,7 +240,9 @@ def foot_rows(
     ``lo <= R(θ_p)ᵀ (f_i - f_p) <= hi``, f_p free (in z) or fixed (in q); two rows per
     free foothold, along then across, in the order of the free columns of z: row 2 j
     along is (X, Y, a, b) = (f_x - f_p,x, f_y - f_p,y, -p_x, -p_y) with the free parts
-    in X, Y and the fixed ones in a, b; across is (Y, -X, b, -a).
+    in X, Y and the fixed ones in a, b; across is (Y, -X, b, -a). The across row's inner
+    bound is marked (``RowBlock.inner``) so that :class:`RotatedRows` can widen it with the
+    relative yaw θ_i - θ_p (:meth:`FootHull.inner_width_m`).
 
     Args:
         layout: the horizon's footholds.
@@ -216,7 +262,10 @@ def foot_rows(
     along_x, along_y = np.zeros((m, n_z)), np.zeros((m, n_z))
     along_a, along_b = np.zeros((m, columns.n)), np.zeros((m, columns.n))
     angle = np.zeros((m, n_involved))
-    for j, p in enumerate(layout.predecessor[layout.free_positions].tolist()):
+    turn = np.zeros((m, n_involved))
+    for j, (i, p) in enumerate(
+        zip(free.tolist(), layout.predecessor[layout.free_positions].tolist(), strict=True)
+    ):
         along_x[j, n_coefficients + j] = 1.0
         along_y[j, n_coefficients + m + j] = 1.0
         if p in column:
@@ -226,9 +275,12 @@ def foot_rows(
             along_a[j, columns.fixed_start + 2 * fixed_index[p]] = -1.0
             along_b[j, columns.fixed_start + 2 * fixed_index[p] + 1] = -1.0
         angle[j, position[p]] = 1.0
+        turn[j, position[i]], turn[j, position[p]] = 1.0, -1.0
     bounds = [hull.bounds(int(sides[i]), closing=i == closing_foothold) for i in free]
     lo = np.array([b[0] for b in bounds]).reshape(m, 2)
     hi = np.array([b[1] for b in bounds]).reshape(m, 2)
+    inner = np.zeros((m, 2))
+    inner[:, 1] = np.where(np.asarray(sides)[free] == LEFT, 1.0, -1.0)
 
     def interleave(along: np.ndarray, across: np.ndarray) -> np.ndarray:
         rows = np.empty((2 * m, *along.shape[1:]))
@@ -243,6 +295,8 @@ def foot_rows(
         angle=interleave(angle, angle),
         lower=lo.ravel(),
         upper=hi.ravel(),
+        turn=interleave(turn, turn),
+        inner=inner.ravel(),
     )
 
 
@@ -251,14 +305,28 @@ class RotatedRows:
 
     Args:
         blocks: the row blocks, in the order of the rows of C.
+        inner_width: the inner width bound [m] as a function of the relative yaw [rad]
+            (vectorised), applied to the rows a block marks ``inner``; None leaves every
+            bound as the blocks give it.
     """
 
-    def __init__(self, blocks: list[RowBlock]):
+    def __init__(self, blocks: list[RowBlock], inner_width=None):
         self._x = np.vstack([b.x for b in blocks])
         self._y = np.vstack([b.y for b in blocks])
         self._angle_map = np.vstack([b.angle for b in blocks])
-        self._lo = np.concatenate([b.lower for b in blocks])
-        self._hi = np.concatenate([b.upper for b in blocks])
+        self._lo_given = np.concatenate([b.lower for b in blocks])
+        self._hi_given = np.concatenate([b.upper for b in blocks])
+        # the bounds in force: the given ones, inner width bounds widened per solve
+        self._lo, self._hi = self._lo_given.copy(), self._hi_given.copy()
+        inner = np.concatenate(
+            [np.zeros(len(b.lower)) if b.inner is None else b.inner for b in blocks]
+        )
+        self._inner_width = inner_width
+        self._inner_rows = np.flatnonzero(inner) if inner_width is not None else np.zeros(0, int)
+        self._inner_left = inner[self._inner_rows] > 0
+        turn = [np.zeros_like(b.angle) if b.turn is None else b.turn for b in blocks]
+        self._inner_turn = np.vstack(turn)[self._inner_rows]
+        self._yaw_key = None
         #: [E_a; E_b]: the caller computes [a; b] = offset_map q (with its own products)
         self.offset_map = np.vstack([b.a for b in blocks] + [b.b for b in blocks])
         n_rows = self._x.shape[0]
@@ -279,6 +347,8 @@ class RotatedRows:
             yaw_involved: yaw of each involved foothold [rad].
             offsets: [a; b] of every row, ``offset_map @ q`` [m].
         """
+        if self._inner_rows.size:
+            self._widen_inner(yaw_involved)
         angle = self._angle_map @ yaw_involved
         key = angle.tobytes()  # comparing bytes costs a tenth of np.array_equal here
         if key != self._angle_key:
@@ -292,6 +362,18 @@ class RotatedRows:
         offset += self._sin * offsets[n_rows:]
         np.subtract(self._lo, offset, out=self.lower)
         np.subtract(self._hi, offset, out=self.upper)
+
+    def _widen_inner(self, yaw_involved: np.ndarray) -> None:
+        """Set the inner width bounds for these yaws, never past the opposite bound."""
+        key = np.asarray(yaw_involved).tobytes()
+        if key == self._yaw_key:
+            return
+        self._yaw_key = key
+        width = self._inner_width(self._inner_turn @ yaw_involved)
+        rows, left = self._inner_rows, self._inner_left
+        lo, hi = self._lo_given[rows], self._hi_given[rows]
+        self._lo[rows[left]] = np.minimum(np.maximum(lo[left], width[left]), hi[left])
+        self._hi[rows[~left]] = np.maximum(np.minimum(hi[~left], -width[~left]), lo[~left])
 
     def hold(self, row: int, predecessor_xy: np.ndarray, target_xy: np.ndarray) -> None:
         """Turn the foot rows ``row`` (along) and ``row + 1`` (across) into equalities.

@@ -207,7 +207,7 @@ class PatternGenerator:
         cop = cop_rows(weights, layout.free, pz_x, pz_y, self._s_con, self.config.polygon, columns)
         closing = self.schedule.n_footholds - 1 if self.schedule.n_steps else -1
         feet = foot_rows(layout, self.schedule.sides, self._n_c, self.config.hull, closing, columns)
-        rows = RotatedRows([cop, feet])
+        rows = RotatedRows([cop, feet], inner_width=self.config.hull.inner_width_m)
         hessian, affine = {}, {}
         for beta in (self.config.weights.cop, self.config.weights.cop_at_rest):
             hessian[beta], gradient_map = self._cost(layout, beta)

@@ -97,13 +97,21 @@ def parse(data: dict, name: str, source: str = "<scenario>") -> Scenario:
     return scenario
 
 
-def velocity_limits(config: GeneratorConfig, backward: bool = False) -> tuple[float, float, float]:
-    """Largest |v_x|, |v_y|, |ω_z| the gait and the foot hull allow at steady state."""
+def velocity_limits(
+    config: GeneratorConfig, backward: bool = False, yaw_rate_rad_s: float = 0.0
+) -> tuple[float, float, float]:
+    """Largest |v_x|, |v_y|, |ω_z| the gait and the foot hull allow at steady state.
+
+    Turning at ``yaw_rate_rad_s`` turns each step by ω_z times the step duration, which
+    widens the hull's inner bound (``FootHull.inner_width_m``: the soles keep their gap)
+    and so lowers the lateral limit.
+    """
     step_s = config.timing.step_s
     hull = config.hull
     vx = (-hull.forward_min_m if backward else hull.forward_max_m) / step_s
-    # sidewalking: both feet advance by (width_max - width_min) every two steps
-    vy = (hull.width_max_m - hull.width_min_m) / (2.0 * step_s)
+    # sidewalking: both feet advance by (width_max - inner width) every two steps
+    step_yaw = min(abs(yaw_rate_rad_s) * step_s, hull.max_step_yaw_rad)
+    vy = (hull.width_max_m - float(hull.inner_width_m(step_yaw))) / (2.0 * step_s)
     wz = hull.max_step_yaw_rad / step_s
     return vx, vy, wz
 
@@ -138,13 +146,15 @@ def _check_feasible(scenario: Scenario, source: str) -> None:
     names = ("v_x", "v_y", "ω_z")
     units = ("m/s", "m/s", "rad/s")
     for seg in scenario.commands:
-        limits = velocity_limits(scenario.config, backward=seg.velocity[0] < 0)
+        limits = velocity_limits(
+            scenario.config, backward=seg.velocity[0] < 0, yaw_rate_rad_s=seg.velocity[2]
+        )
         for value, limit, label, unit in zip(seg.velocity, limits, names, units, strict=True):
             if abs(value) > limit + 1e-12:
                 raise ScenarioError(
                     f"{source}: {label} = {value:g} {unit} is beyond what the gait allows "
                     f"(|{label}| <= {limit:.3f} {unit} with {scenario.config.timing.step_s:g} s "
-                    "steps and this foot hull); lower it or widen [hull]"
+                    "steps, this foot hull and this yaw rate); lower it or widen [hull]"
                 )
     errors = scenario.model_errors
     if errors.torso_mass_scale <= 0 or (errors.friction is not None and errors.friction <= 0):
