@@ -90,3 +90,17 @@ def test_a_long_turn_past_pi_keeps_walking_where_the_feet_really_land(tmp_path):
     assert not result.fell and result.trajectory["waist_yaw"][-1] > np.pi
     assert summary["max_stance_slip_m"] < 0.01
     assert abs(summary["velocity_error_pct"][2]) < 5.0
+
+
+def test_turning_in_place_at_the_limit_the_soles_stay_a_centimetre_apart():
+    from sim.runs.clearance import sole_distance_m
+
+    limit = scenarios.velocity_limits(scenarios.load("turn").config)[2]
+    scenario = dataclasses.replace(
+        scenarios.load("turn"),
+        duration_s=4.0,
+        commands=(scenarios.CommandSegment(0.0, 3.0, (0.0, 0.0, -limit)),),
+    )
+    result = simulate_full(scenario, BasisChoice("pulse").build(16))
+    assert not result.fell
+    assert sole_distance_m(result.trajectory).min() >= 0.01
