@@ -141,9 +141,7 @@ def rectangle_gap_m(p, q):
         s = np.clip(np.einsum("ij,ij->i", point - a, b - a) / np.sum((b - a) ** 2, axis=1), 0, 1)
         return np.min(np.linalg.norm(a + s[:, None] * (b - a) - point, axis=1))
 
-    return min(
-        min(point_to_edges(v, q) for v in p), min(point_to_edges(v, p) for v in q)
-    )
+    return min(min(point_to_edges(v, q) for v in p), min(point_to_edges(v, p) for v in q))
 
 
 def test_at_the_inner_width_turned_soles_keep_the_parallel_gap_at_any_forward_offset():
@@ -174,6 +172,7 @@ def test_rows_widen_the_inner_bound_with_the_relative_yaw_and_the_hold_obeys_it(
     yaw[:] = 0.3 * np.arange(len(layout.footholds))  # each foothold turned 0.3 rad from the last
     rows.update(yaw, rows.offset_map @ known)
     widened = hull.inner_width_m(0.3) - hull.width_min_m
+    checked = 0
     for j, i in enumerate(layout.footholds[layout.free_positions]):
         across = 2 * j + 1
         if i == schedule.n_footholds - 1:
@@ -184,6 +183,8 @@ def test_rows_widen_the_inner_bound_with_the_relative_yaw_and_the_hold_obeys_it(
         else:
             assert rows.upper[across] == pytest.approx(straight_hi[across] - widened)
             assert rows.lower[across] == straight_lo[across]
+        checked += 1
+    assert checked >= 2
 
 
 @pytest.mark.parametrize(

@@ -59,9 +59,7 @@ def sole_distance_m(trajectory: dict[str, np.ndarray], every: int = 1) -> np.nda
     data = mujoco.MjData(model)
     left, right = model.geom(SOLE_GEOMS[0]).id, model.geom(SOLE_GEOMS[1]).id
     pos = np.stack([trajectory["left_sole"], trajectory["right_sole"]], axis=1)[::every]
-    quat = np.stack([trajectory["left_sole_quat"], trajectory["right_sole_quat"]], axis=1)[
-        ::every
-    ]
+    quat = np.stack([trajectory["left_sole_quat"], trajectory["right_sole_quat"]], axis=1)[::every]
     distance = np.empty(len(pos))
     for n in range(len(pos)):
         data.mocap_pos[:] = pos[n]
