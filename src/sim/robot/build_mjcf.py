@@ -36,6 +36,7 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+import pinocchio as pin
 
 from sim.errors import SimError
 from sim.robot.model import (
@@ -43,6 +44,8 @@ from sim.robot.model import (
     RIGHT_SOLE_FRAME,
     ROBOT_DIR,
     ROOT_JOINT,
+    half_sitting,
+    place_on_ground,
     urdf_mesh_dir,
     urdf_path,
 )
@@ -264,7 +267,30 @@ def build_robot_spec(params: ModelParams) -> mujoco.MjSpec:
     add_foot_contact(spec, params)
     add_imu(spec)
     add_actuators(spec, params)
+    add_start_poses(spec)
     return spec
+
+
+def add_start_poses(spec: mujoco.MjSpec) -> None:
+    """Where stock MuJoCo starts the robot: standing, not through the floor.
+
+    ``qpos0`` (what a viewer shows first, and where ``ctrl = 0`` holds it) stands on straight
+    legs with the soles on the floor. The keyframe ``half_sitting`` is the walking start pose,
+    with the position actuators' targets at it (a viewer's "Load key"; ``mj_resetDataKeyframe``).
+    """
+    model = pin.buildModelFromUrdf(str(urdf_path()), pin.JointModelFreeFlyer())
+    straight = place_on_ground(model, pin.neutral(model))
+    spec.body("base_link").pos = straight[:3]
+    half = place_on_ground(model, half_sitting(model))
+    angles = {model.names[j]: float(half[model.joints[j].idx_q]) for j in range(2, model.njoints)}
+    hinges = [j.name for j in spec.joints if j.type != mujoco.mjtJoint.mjJNT_FREE]
+    # MuJoCo's free joint is x y z, qw qx qy qz; Pinocchio's quaternion is qx qy qz qw
+    base = [*half[:3], half[6], *half[3:6]]
+    spec.add_key(
+        name="half_sitting",
+        qpos=base + [angles[name] for name in hinges],
+        ctrl=[angles[name] for name in hinges],
+    )
 
 
 def _tidy_number(text: str) -> str:

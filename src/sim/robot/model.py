@@ -115,7 +115,7 @@ def mujoco_joint_names(mjcf_path: Path = MJCF_PATH) -> tuple[str, ...]:
     return tuple(joint.get("name") for joint in root.find("worldbody").iter("joint"))
 
 
-def _half_sitting(model: pin.Model) -> np.ndarray:
+def half_sitting(model: pin.Model) -> np.ndarray:
     """The SRDF's ``half_sitting`` configuration (Pinocchio order, base as in the SRDF)."""
     pin.loadReferenceConfigurations(model, str(srdf_path()), False)
     if "half_sitting" not in model.referenceConfigurations:
@@ -263,7 +263,7 @@ def load_robot() -> Robot:
     model = pin.buildModelFromUrdf(str(urdf_path()), pin.JointModelFreeFlyer())
     if model.names[1] != ROOT_JOINT:
         raise SimError(f"expected the free-flyer to be named {ROOT_JOINT}, got {model.names[1]}")
-    q_half_sitting = place_on_ground(model, _half_sitting(model))
+    q_half_sitting = place_on_ground(model, half_sitting(model))
     data = model.createData()
     left = model.getFrameId(LEFT_SOLE_FRAME)
     right = model.getFrameId(RIGHT_SOLE_FRAME)
