@@ -1,13 +1,14 @@
 """Command line: ``python -m sim run|bench|replay|robustness|figure|bench-ik|bench-physics``.
 
-Exit codes: 0 completed; 1 the robot fell or the run failed; 2 bad input (one line on
-stderr, no traceback).
+Exit codes: 0 completed; 1 the robot fell, the run was interrupted (Ctrl-C) or
+terminated (SIGTERM), or it failed; 2 bad input (one line on stderr, no traceback).
 """
 
 import argparse
 import sys
 from pathlib import Path
 
+from sim import interrupts
 from sim.errors import BadInput, exit_code
 from sim.planner.basis_choice import AXES, FAMILIES, BasisChoice, load_user_matrix
 from sim.planner.config import MAX_HORIZON, MIN_HORIZON
@@ -157,6 +158,10 @@ def _run(args: argparse.Namespace) -> int:
         raise BadInput("--spawn shows the recording: it cannot go with --no-record")
     result, summary = execute(options)
     print_summary(summary)
+    late = interrupts.pending()
+    if late is not None:  # came while the outputs were written: they are complete
+        print(f"{interrupts.end_of(late())} (after the outputs were written)", file=sys.stderr)
+        return 1
     if args.spawn:
         from sim.recording import rrd as record
 
@@ -185,6 +190,9 @@ def _replay(args: argparse.Namespace) -> int:
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit code."""
     argv = sys.argv[1:] if argv is None else list(argv)
+    if argv and argv[0] == "run":
+        # first thing: SIGTERM ends the run like Ctrl-C; neither stops the outputs' writing
+        interrupts.install()
     if argv and argv[0] in _DELEGATED:
         # its module parses everything after the command, options first included
         args = argparse.Namespace(command=argv[0], arguments=argv[1:])

@@ -29,11 +29,19 @@ class InfeasiblePlan(SimError):
     """The pattern generator found no plan satisfying its constraints."""
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where Ctrl-C raises ``KeyboardInterrupt`` so the loops treat both alike.
+
+    The command line's handler raises it (:mod:`sim.interrupts`); a run it stops ends
+    ``terminated``.
+    """
+
+
 def exit_code(command) -> int:
     """Run ``command()`` (which returns an exit code) the way the command line reports errors.
 
     A :class:`BadInput` is one line on stderr and exit code 2; any other :class:`SimError`
-    is one line and exit code 1; Ctrl-C is "interrupted" and exit code 1.
+    is one line and exit code 1; Ctrl-C is "interrupted", SIGTERM "terminated", exit code 1.
     """
     import sys
 
@@ -45,6 +53,6 @@ def exit_code(command) -> int:
     except SimError as err:
         print(f"run failed: {err}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
+    except KeyboardInterrupt as stop:
+        print("terminated" if isinstance(stop, Terminated) else "interrupted", file=sys.stderr)
         return 1

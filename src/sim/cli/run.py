@@ -59,8 +59,32 @@ def check_writable(path: Path) -> None:
         raise BadInput(f"cannot write {str(path)!r}: {err.strerror or err}") from None
 
 
+def check_distinct(paths: dict[str, Path | None]) -> None:
+    """Fail before simulating if two outputs would go to the same file.
+
+    Args:
+        paths: option name -> the file it writes (None: not written).
+    """
+    seen: dict[Path, str] = {}
+    for option, path in paths.items():
+        if path is None:
+            continue
+        resolved = Path(path).resolve()
+        if resolved in seen:
+            raise BadInput(
+                f"{seen[resolved]} and {option} both write {str(path)!r}: give them different files"
+            )
+        seen[resolved] = option
+
+
 def execute(options: RunOptions) -> tuple[RunResult, dict]:
-    """Validate everything, run, and write the outputs; returns the result and summary."""
+    """Validate everything, run, and write the outputs; returns the result and summary.
+
+    Every output is written under a temporary name and renamed into place
+    (:mod:`sim.files`), so an interrupted write leaves the previous file, never half a new
+    one. Once the command line has installed :mod:`sim.interrupts`, Ctrl-C or SIGTERM
+    during the writes waits until they are done (``interrupts.pending()`` then says so).
+    """
     model = check_model(options.model or "full")
     scenario = scenarios.load(options.scenario)
     if options.horizon is not None:
@@ -70,6 +94,15 @@ def execute(options: RunOptions) -> tuple[RunResult, dict]:
         # a LIPM run must not overwrite the robot's recording of the same scenario
         suffix = "-lipm" if model == "lipm" else ""
         out = output_dir() / f"{scenario.name}-{options.basis.label}{suffix}.rrd"
+    if options.seed < 0:
+        raise BadInput(f"--seed must be a non-negative integer, got {options.seed}")
+    check_distinct(
+        {
+            "--out": out if options.record else None,
+            "--summary": options.summary,
+            "--trajectory": options.trajectory,
+        }
+    )
     for path in (out if options.record else None, options.summary, options.trajectory):
         if path is not None:
             check_writable(Path(path))

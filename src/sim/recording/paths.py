@@ -64,3 +64,5 @@ STATUS = "mpc/status"  # TextLog: proxsuite's status per solve
 BASES = "mpc/bases"  # TextDocument, static
 
 RUN_INFO = "run/info"
+#: TextDocument, static, logged last: how the run ended; a recording without it is incomplete
+RUN_END = "run/end"

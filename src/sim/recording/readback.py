@@ -179,12 +179,27 @@ def _stats_ms(values: np.ndarray) -> str:
     )
 
 
+#: What replay says of a recording without its end marker.
+INCOMPLETE = "no end marker (the file was cut short while it was written, or copied in part)"
+
+
+def run_end(contents: RecordingContents) -> str | None:
+    """How the recorded run ended (``completed after 6.000 s simulated``), None if unknown.
+
+    The end is the last entry a recording gets (:data:`sim.recording.paths.RUN_END`), so a
+    recording without it is incomplete.
+    """
+    return contents.texts.get("/" + p.RUN_END)
+
+
 def summary_lines(path: Path, contents: RecordingContents) -> list[str]:
-    """A terminal summary: timelines, entities, MPC solves and their times."""
+    """A terminal summary: how the run ended, timelines, entities, MPC solves and their times."""
     lines = [f"{path} (application {contents.application_id!r})"]
     title = contents.texts.get("/" + p.RUN_INFO, "").splitlines()
     if title:
         lines.append("  run: " + title[0].lstrip("# "))
+    end = run_end(contents)
+    lines.append(f"  end: {end}" if end is not None else f"  end: unknown, incomplete: {INCOMPLETE}")
     for timeline, (lo, hi) in contents.time_ranges_s.items():
         lines.append(f"  timeline {timeline}: {lo:.3f} .. {hi:.3f} s ({hi - lo:.3f} s)")
     if "/" + p.SOLVE_MS not in contents.series:

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import rerun as rr
 
+from sim import files
 from sim.recording import layout, paths, readback, scene, series
 from sim.runs.results import RunResult
 
@@ -42,23 +43,38 @@ def recording_name(result: RunResult) -> str:
     return f"{scenario}-{result.basis}-{result.model}"
 
 
+def log_end(rec: rr.RecordingStream, result: RunResult) -> None:
+    """Log how the run ended at :data:`~sim.recording.paths.RUN_END`, after everything else.
+
+    It is the recording's last entry: a file without it was cut short (see
+    :func:`sim.recording.readback.summary_lines`).
+    """
+    text = f"{result.end} after {result.sim_time_s:.3f} s simulated"
+    rec.log(paths.RUN_END, rr.TextDocument(text, media_type="text/plain"), static=True)
+
+
 def write_recording(result: RunResult, path: Path) -> None:
     """Write the run's recording, with its default blueprint, to an ``.rrd`` file.
+
+    The file is written under a temporary name beside ``path`` and renamed into place
+    once rerun has closed it (:func:`sim.files.replacing`): a reader never sees half a
+    recording, and a failed or interrupted write leaves the previous file.
 
     Args:
         result: the run.
         path: the file to write (its folder is created).
     """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    rec = rr.RecordingStream(paths.APPLICATION_ID, send_properties=True)
-    try:
-        rec.save(path, default_blueprint=layout.for_trajectory(result.trajectory))
-        rec.send_recording_name(recording_name(result))
-        log_run(rec, result)
-        rec.flush()
-    finally:
-        rec.disconnect()  # closes the file sink and writes the footer
+    with files.replacing(path) as temporary:
+        rec = rr.RecordingStream(paths.APPLICATION_ID, send_properties=True)
+        try:
+            rec.save(temporary, default_blueprint=layout.for_trajectory(result.trajectory))
+            rec.send_recording_name(recording_name(result))
+            log_run(rec, result)
+            rec.flush()
+            log_end(rec, result)
+            rec.flush()
+        finally:
+            rec.disconnect()  # closes the file sink and writes the footer
 
 
 def has_display() -> bool:
@@ -81,21 +97,25 @@ def replay(path: Path) -> int:
     The viewer's own server is bound to 127.0.0.1 on a free port.
 
     Returns:
-        0 (the exit code).
+        The exit code: 0, or 1 when the recording holds no end marker (it was cut short,
+        or written before markers existed).
 
     Raises:
         BadInput: the file is missing, not ``.rrd`` or not a readable recording.
     """
     path = Path(path)
     contents = readback.read_recording(path)
+    status = 0 if readback.run_end(contents) is not None else 1
+    if status:
+        print(f"warning: {path} is incomplete: {readback.INCOMPLETE}", file=sys.stderr)
     viewer = viewer_executable() if has_display() else None
     if viewer is not None:
         subprocess.Popen(
             [viewer, "--bind", "127.0.0.1", "--new", str(path)], start_new_session=True
         )
         print(f"opened {path} in the rerun viewer")
-        return 0
+        return status
     if has_display():
         print("no rerun viewer found; the recording's summary instead:", file=sys.stderr)
     print("\n".join(readback.summary_lines(path, contents)))
-    return 0
+    return status

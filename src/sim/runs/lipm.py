@@ -1,6 +1,7 @@
 """The paper's own simulation: the pattern generator's loop closed on the LIPM itself.
 
-The paper is described in docs/model.md.
+The paper is described in docs/model.md. A run stopped by Ctrl-C or SIGTERM returns the
+samples done, ending ``interrupted`` or ``terminated``.
 
 Every T the generator plans from the LIPM's state; the first jerk of the plan is applied
 for T; the state is advanced exactly. The trajectory is logged at 1 kHz from the exact
@@ -11,6 +12,7 @@ import time
 
 import numpy as np
 
+from sim import interrupts
 from sim.maths import GRAVITY_M_S2
 from sim.planner.plan import Bases
 from sim.planner.steps import LEFT, SupportSchedule, walking_schedule
@@ -69,17 +71,25 @@ def simulate_lipm(
     log_zmp_ref = np.empty((n_log, 2))
     end = "completed"
     start = time.perf_counter()
-    for k in range(n_samples):
-        if wall_limit_s is not None and time.perf_counter() - start > wall_limit_s:
-            end, n_samples = WALL_LIMIT_END, k
-            break
-        com = walker.com_state
-        plan = walker.step(scenario.velocity_at(k * period))
-        rows = slice(k * per_sample, (k + 1) * per_sample)
-        log_com[rows], log_yaw[rows] = walker.committed_states(taus)
-        # the plan's CoP reference between samples: linear between its sampled CoPs
-        zmp_now = com[0] - config.com_height_m / GRAVITY_M_S2 * com[2]
-        log_zmp_ref[rows] = zmp_now + np.outer(taus / period, plan.zmp[0] - zmp_now)
+    done = 0  # samples simulated
+    try:
+        with interrupts.interruptible():
+            for k in range(n_samples):
+                if wall_limit_s is not None and time.perf_counter() - start > wall_limit_s:
+                    end = WALL_LIMIT_END
+                    break
+                com = walker.com_state
+                plan = walker.step(scenario.velocity_at(k * period))
+                rows = slice(k * per_sample, (k + 1) * per_sample)
+                log_com[rows], log_yaw[rows] = walker.committed_states(taus)
+                # the plan's CoP reference between samples: linear between its sampled CoPs
+                zmp_now = com[0] - config.com_height_m / GRAVITY_M_S2 * com[2]
+                log_zmp_ref[rows] = zmp_now + np.outer(taus / period, plan.zmp[0] - zmp_now)
+                done = k + 1
+    except KeyboardInterrupt as stop:  # Ctrl-C, or SIGTERM (interrupts.Terminated)
+        end = interrupts.end_of(stop)
+    n_samples = done
+
     footholds, plans = walker.footholds, walker.plans
     wall = time.perf_counter() - start
     n_log = n_samples * per_sample
@@ -89,9 +99,11 @@ def simulate_lipm(
     h = config.com_height_m
     com_pos = np.column_stack([log_com[:, 0, 0], log_com[:, 0, 1], np.full(n_log, h)])
     zmp = log_com[:, 0, :] - h / GRAVITY_M_S2 * log_com[:, 2, :]
-    contact = np.array([schedule.in_contact(ti) for ti in t])
+    contact = np.array([schedule.in_contact(ti) for ti in t]).reshape(n_log, 2)
     landed = schedule.land_times_s <= n_samples * period + 1e-9
     footsteps = np.column_stack([schedule.land_times_s, footholds])[landed]
+    if end == "completed" and not (np.all(np.isfinite(log_com)) and np.all(np.isfinite(log_yaw))):
+        end = "error: the LIPM's state is not finite (NaN or inf): the plan diverged"
     trajectory = {
         "t": t,
         "com": com_pos,

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sim import files
 from sim.maths import yaw_rad
 from sim.runs import trajectory
 
@@ -26,7 +27,8 @@ class RunResult:
         basis: the basis family's name.
         model: ``lipm`` or ``full``.
         fell: the robot fell.
-        end: how the run ended: ``completed``, ``fell``, ``interrupted`` or ``error: ...``.
+        end: how the run ended: ``completed``, ``fell``, ``interrupted`` (Ctrl-C),
+            ``terminated`` (SIGTERM) or ``error: ...``.
         sim_time_s: simulated time [s].
         wall_time_s: wall time of the loop [s].
         trajectory: arrays of the trajectory NPZ (docs/interfaces.md), world frame, SI units.
@@ -198,10 +200,8 @@ def summarise(result: RunResult) -> dict:
 
 
 def write_summary(summary: dict, path: str | Path) -> None:
-    """Write the summary as one JSON object."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(summary, indent=2) + "\n")
+    """Write the summary as one JSON object, atomically (:func:`sim.files.replacing`)."""
+    files.write_text(path, json.dumps(summary, indent=2) + "\n")
 
 
 #: Arrays kept for the recording only: too large for the trajectory file.
@@ -209,9 +209,8 @@ RECORDING_ONLY = ("link_poses", "link_names")
 
 
 def write_trajectory(result: RunResult, path: str | Path) -> None:
-    """Write the trajectory arrays as an NPZ file."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    """Write the trajectory arrays as an NPZ file, atomically (:func:`sim.files.replacing`)."""
     trajectory.check(result.trajectory)
     arrays = {k: v for k, v in result.trajectory.items() if k not in RECORDING_ONLY}
-    np.savez_compressed(path, **arrays)
+    with files.replacing(path) as temporary:
+        np.savez_compressed(temporary, **arrays)

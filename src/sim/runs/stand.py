@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sim import maths
+from sim import interrupts, maths
 from sim.runs.results import RunResult
 from sim.runs.trajectory import STAND_SERIES, TrajectoryLog
 from sim.world.physics import Physics
@@ -37,6 +37,7 @@ class StandResult:
             ``base_pos (n, 3)``, ``base_quat (n, 4, w x y z)``, ``com (n, 3)``,
             ``zmp (n, 2)``, ``left_sole (n, 3)``, ``right_sole (n, 3)``,
             ``contact (n, 2)`` (bool, left/right).
+        end: ``completed``, ``fell``, ``interrupted`` (Ctrl-C) or ``terminated`` (SIGTERM).
     """
 
     fell: bool
@@ -47,6 +48,7 @@ class StandResult:
     cop_margin_m: float
     foot_cop_margin_m: float
     trajectory: dict[str, np.ndarray] = field(repr=False)
+    end: str = "completed"
 
 
 def run_stand(duration_s: float = 5.0, physics: Physics | None = None) -> StandResult:
@@ -70,38 +72,46 @@ def run_stand(duration_s: float = 5.0, physics: Physics | None = None) -> StandR
     log = TrajectoryLog(n_ticks, STAND_SERIES)
     fell, max_tilt_rad, force_error, margin, foot_margin = False, 0.0, -1.0, np.inf, np.inf
     soles = np.zeros((2, 4, 2))
-    n = 0
     start = time.perf_counter()
-    for n in range(n_ticks):
-        physics.step(targets)
-        log["t"][n] = physics.time_s
-        log["base_pos"][n] = physics.base_position()
-        log["base_quat"][n] = physics.base_quaternion()
-        log["com"][n] = physics.com_position()
-        log["zmp"][n] = physics.zmp()
-        log["left_sole"][n] = physics.sole_position("left")
-        log["right_sole"][n] = physics.sole_position("right")
-        contact = log["contact"][n]
-        contact[:] = physics.contacts()
-        max_tilt_rad = max(max_tilt_rad, physics.base_tilt_rad())
-        if n >= last_second:
-            force_sum = physics.foot_wrenches()[:, 2].sum()
-            force_error = max(force_error, abs(force_sum - weight_n) / weight_n * 100.0)
-        if contact.any():
-            margin = min(margin, maths.polygon_margin_m(log["zmp"][n], physics.support_polygon()))
-            soles[:] = physics.sole_corners()[:, :, :2]
-            cops = physics.foot_cops()
-            for i in np.flatnonzero(contact):
-                foot_margin = min(foot_margin, maths.polygon_margin_m(cops[i], soles[i]))
-        else:
-            margin = foot_margin = -np.inf
-        if physics.has_fallen():
-            fell = True
-            break
+    end = "completed"
+    n_logged = 0
+    try:
+        with interrupts.interruptible():
+            for n in range(n_ticks):
+                physics.step(targets)
+                log["t"][n] = physics.time_s
+                log["base_pos"][n] = physics.base_position()
+                log["base_quat"][n] = physics.base_quaternion()
+                log["com"][n] = physics.com_position()
+                log["zmp"][n] = physics.zmp()
+                log["left_sole"][n] = physics.sole_position("left")
+                log["right_sole"][n] = physics.sole_position("right")
+                contact = log["contact"][n]
+                contact[:] = physics.contacts()
+                max_tilt_rad = max(max_tilt_rad, physics.base_tilt_rad())
+                if n >= last_second:
+                    force_sum = physics.foot_wrenches()[:, 2].sum()
+                    force_error = max(force_error, abs(force_sum - weight_n) / weight_n * 100.0)
+                if contact.any():
+                    polygon = physics.support_polygon()
+                    margin = min(margin, maths.polygon_margin_m(log["zmp"][n], polygon))
+                    soles[:] = physics.sole_corners()[:, :, :2]
+                    cops = physics.foot_cops()
+                    for i in np.flatnonzero(contact):
+                        foot_margin = min(foot_margin, maths.polygon_margin_m(cops[i], soles[i]))
+                else:
+                    margin = foot_margin = -np.inf
+                n_logged = n + 1
+                if physics.has_fallen():
+                    fell, end = True, "fell"
+                    break
+    except KeyboardInterrupt as stop:  # Ctrl-C, or SIGTERM (interrupts.Terminated)
+        end = interrupts.end_of(stop)
+
     wall_time_s = time.perf_counter() - start
-    n_logged = n + 1 if n_ticks else 0
     return StandResult(
         fell=fell,
+        end=end,
         sim_time_s=physics.time_s,
         wall_time_s=wall_time_s,
         max_tilt_deg=float(np.degrees(max_tilt_rad)),
@@ -120,7 +130,7 @@ def stand_result(scenario, bases, basis_label: str) -> RunResult:
         basis=basis_label,
         model="full",
         fell=stand.fell,
-        end="fell" if stand.fell else "completed",
+        end=stand.end,
         sim_time_s=stand.sim_time_s,
         wall_time_s=stand.wall_time_s,
         trajectory=stand.trajectory,
