@@ -2,7 +2,8 @@
 
 The simulation side of a run: the world (pushes, a robot that differs from the
 controller's model, noisy and late sensors), the log, and how the run ends. A run that
-falls, is interrupted (Ctrl-C) or raises still returns everything logged so far, with
+falls (or is falling when it ends, :func:`falling_at_end`), is interrupted (Ctrl-C or
+SIGTERM) or raises still returns everything logged so far, with
 ``end`` saying how it ended, so its summary and recording are written.
 """
 
@@ -12,7 +13,7 @@ import time
 
 import numpy as np
 
-from sim import maths
+from sim import interrupts, maths
 from sim.controller.stabiliser import StabiliserConfig
 from sim.controller.walking import WalkingController
 from sim.planner.plan import Bases
@@ -65,37 +66,40 @@ def simulate_full(
     n_logged = 0
     start = time.perf_counter()
     try:
-        for n in range(n_ticks):
-            t = n * dt
-            joints, quat, wrenches = channel.read(
-                physics.joint_positions(), physics.base_quaternion(), physics.foot_wrenches()
-            )
-            truth = (physics.com_position(), physics.com_velocity()) if use_truth else None
-            q = controller.tick(t, joints, quat, wrenches, truth)
-            ik_us[n] = controller.ik_us
-            push_force[:] = 0.0
-            for push in scenario.pushes:
-                if push.active(t):
-                    push_force += push.force_n
-            physics.apply_base_force(push_force)
-            physics.step(q[7:])
-            _log_tick(log.arrays, n, t + dt, physics, controller, push_force, polygons)
-            link_poses[n, :, :3] = physics.data.xpos[bodies]
-            link_poses[n, :, 3:] = physics.data.xquat[bodies]
-            n_logged = n + 1
-            if progress and n_logged % 1000 == 0:
-                print(f"  t = {t + dt:4.1f} s / {scenario.duration_s:g} s", file=sys.stderr)
-            if physics.has_fallen():
-                end = "fell"
-                break
-    except KeyboardInterrupt:
-        end = "interrupted"
+        with interrupts.interruptible():
+            for n in range(n_ticks):
+                t = n * dt
+                joints, quat, wrenches = channel.read(
+                    physics.joint_positions(), physics.base_quaternion(), physics.foot_wrenches()
+                )
+                truth = (physics.com_position(), physics.com_velocity()) if use_truth else None
+                q = controller.tick(t, joints, quat, wrenches, truth)
+                ik_us[n] = controller.ik_us
+                push_force[:] = 0.0
+                for push in scenario.pushes:
+                    if push.active(t):
+                        push_force += push.force_n
+                physics.apply_base_force(push_force)
+                physics.step(q[7:])
+                _log_tick(log.arrays, n, t + dt, physics, controller, push_force, polygons)
+                link_poses[n, :, :3] = physics.data.xpos[bodies]
+                link_poses[n, :, 3:] = physics.data.xquat[bodies]
+                n_logged = n + 1
+                if progress and n_logged % 1000 == 0:
+                    print(f"  t = {t + dt:4.1f} s / {scenario.duration_s:g} s", file=sys.stderr)
+                if physics.has_fallen():
+                    end = "fell"
+                    break
+    except KeyboardInterrupt as stop:  # Ctrl-C, or SIGTERM (interrupts.Terminated)
+        end = interrupts.end_of(stop)
     except Exception as error:  # noqa: BLE001 - the run's data is kept, the error reported
         end = f"error: {type(error).__name__}: {error}"
     wall = time.perf_counter() - start
     trajectory = _trajectory(log, n_logged, controller.schedule, controller.footholds, dt)
     trajectory["link_poses"] = link_poses[:n_logged]
     trajectory["link_names"] = np.array([physics.model.body(int(i)).name for i in bodies])
+    if end == "completed" and falling_at_end(trajectory, dt):
+        end = "fell"
     extra = walking_metrics(trajectory) if n_logged else {}
     extra["replans_from_measured"] = controller.replans_from_measured
     extra["step_adjustments"] = controller.step_adjustments
@@ -214,9 +218,52 @@ def _trajectory(log, n_logged: int, schedule: SupportSchedule, footholds, dt: fl
     return trajectory
 
 
+#: A run that ends with the base tilted more than this, and tilting further, is falling [deg].
+#: The nominal walks stay below 1.6 deg and a survived push comes back upright; 15 deg is a
+#: third of the way to :class:`~sim.world.physics.PhysicsConfig`'s 45 deg fall tilt, past
+#: what the ankle stabiliser can bring back.
+FALLING_TILT_DEG = 15.0
+#: ... or with the base lower than this and sinking [m]: the nominal walks keep it within
+#: 1.009..1.019 m; the fall height is 0.6 m.
+FALLING_BASE_HEIGHT_M = 0.85
+#: ... sinking faster than this on average over the last window [m/s] (nominal: at most
+#: 0.055 m/s for a tick, about 0 on average at the end).
+FALLING_SINK_M_S = 0.2
+#: The window at the end of a run over which the tilt must grow or the base sink [s].
+FALLING_WINDOW_S = 0.1
+
+
+def tilts_rad(quats_wxyz: np.ndarray) -> np.ndarray:
+    """(n,) angle of each frame's z axis from the vertical, for (n, 4) quaternions w x y z."""
+    x, y = quats_wxyz[:, 1], quats_wxyz[:, 2]
+    return np.arccos(np.clip(1.0 - 2.0 * (x * x + y * y), -1.0, 1.0))
+
+
+def falling_at_end(trajectory: dict[str, np.ndarray], dt_s: float) -> bool:
+    """Whether the robot is falling when the run ends, though not yet past the fall thresholds.
+
+    Falling: over the last :data:`FALLING_WINDOW_S`, the base tilts beyond
+    :data:`FALLING_TILT_DEG` and further, or it is below :data:`FALLING_BASE_HEIGHT_M` and
+    sinking faster than :data:`FALLING_SINK_M_S`. Such a run is reported ``fell``, not
+    ``completed``: it was only cut short by its duration.
+
+    Args:
+        trajectory: the run's arrays (``base_pos``, ``base_quat``), sampled every ``dt_s``.
+        dt_s: the sampling period [s].
+    """
+    n_window = max(1, int(round(FALLING_WINDOW_S / dt_s)))
+    if len(trajectory["base_quat"]) <= n_window:
+        return False
+    tilt = np.degrees(tilts_rad(trajectory["base_quat"][[-n_window - 1, -1]]))
+    tilting = tilt[1] > FALLING_TILT_DEG and tilt[1] > tilt[0]
+    z = trajectory["base_pos"][[-n_window - 1, -1], 2]
+    sinking = z[1] < FALLING_BASE_HEIGHT_M and (z[0] - z[1]) / (n_window * dt_s) > FALLING_SINK_M_S
+    return bool(tilting or sinking)
+
+
 def walking_metrics(trajectory: dict[str, np.ndarray]) -> dict:
-    """Base height/tilt range, worst ZMP excursion, worst stance-foot slip."""
-    tilt = np.array([maths.tilt_rad(q) for q in trajectory["base_quat"][::10]])
+    """Base height/tilt range (every tick), worst ZMP excursion, worst stance-foot slip."""
+    tilt = tilts_rad(trajectory["base_quat"])
     slip = 0.0
     for side, key in ((LEFT, "left_sole"), (RIGHT, "right_sole")):
         planned = trajectory["contact_ref"][:, side]
