@@ -50,6 +50,14 @@ _TABLES = {
 }
 _TOP_KEYS = {"description", "duration_s", "command", "push", *_TABLES}
 
+#: Longest scenario [s]. The full model keeps its 1 kHz logs in memory, about 2.5 kB a tick
+#: (the 35 link poses for the recording): 600 s is 1.5 GB and, at about 2.5x real time,
+#: four minutes of wall time. The shipped scenarios last 6 to 10 s.
+MAX_DURATION_S = 600.0
+#: Largest sensing delay [ms]: the delay line holds this many readings, and a controller
+#: a second behind its sensors (more than a step of 0.8 s) no longer walks.
+MAX_SENSING_DELAY_MS = 1000
+
 
 def parse(data: dict, name: str, source: str = "<scenario>") -> Scenario:
     """Validate a scenario's TOML content."""
@@ -116,6 +124,24 @@ def _check_feasible(scenario: Scenario, source: str) -> None:
             f"{source}: duration_s = {scenario.duration_s:g} must be a positive multiple of the "
             f"{config.period_s:g} s MPC period"
         )
+    if scenario.duration_s > MAX_DURATION_S:
+        raise ScenarioError(
+            f"{source}: duration_s = {scenario.duration_s:g} is longer than the "
+            f"{MAX_DURATION_S:g} s a run may last (its 1 kHz logs are kept in memory); "
+            "split it into shorter scenarios"
+        )
+    for i, seg in enumerate(scenario.commands):
+        if seg.start_s >= scenario.duration_s:
+            raise ScenarioError(
+                f"{source}: command[{i}] starts at {seg.start_s:g} s, at or after the run's end "
+                f"(duration_s = {scenario.duration_s:g}); remove it or lengthen duration_s"
+            )
+    for i, push in enumerate(scenario.pushes):
+        if push.time_s >= scenario.duration_s:
+            raise ScenarioError(
+                f"{source}: push[{i}] comes at {push.time_s:g} s, at or after the run's end "
+                f"(duration_s = {scenario.duration_s:g}); remove it or lengthen duration_s"
+            )
     ordered = sorted(scenario.commands, key=lambda seg: seg.start_s)
     for first, second in zip(ordered, ordered[1:], strict=False):
         if second.start_s < first.end_s - 1e-9:
@@ -123,6 +149,11 @@ def _check_feasible(scenario: Scenario, source: str) -> None:
                 f"{source}: command segments overlap ({first.start_s:g}-{first.end_s:g} s and "
                 f"{second.start_s:g}-{second.end_s:g} s)"
             )
+    if config.polygon.margin_m < 0:
+        raise ScenarioError(
+            f"{source}: [polygon] margin_m = {config.polygon.margin_m:g} would let the CoP "
+            "outside the sole; it must not be negative"
+        )
     half_length, half_width = config.polygon.half_extents_m
     if half_length <= 0 or half_width <= 0:
         raise ScenarioError(
@@ -146,11 +177,33 @@ def _check_feasible(scenario: Scenario, source: str) -> None:
                     f"(|{label}| <= {limit:.3f} {unit} with {scenario.config.timing.step_s:g} s "
                     "steps and this foot hull); lower it or widen [hull]"
                 )
+    limits = scenario.limits
+    for name, value in dataclasses.asdict(limits).items():
+        if value <= 0:
+            raise ScenarioError(
+                f"{source}: [command_limits] {name} = {value:g} must be positive (it is how "
+                "fast the command may grow; 0 or less never reaches the command)"
+            )
     errors = scenario.model_errors
+    if errors.sensing_delay_ms > MAX_SENSING_DELAY_MS:
+        raise ScenarioError(
+            f"{source}: [model] sensing_delay_ms = {errors.sensing_delay_ms} is beyond "
+            f"{MAX_SENSING_DELAY_MS} ms"
+        )
     if errors.torso_mass_scale <= 0 or (errors.friction is not None and errors.friction <= 0):
         raise ScenarioError(f"{source}: [model] torso_mass_scale and friction must be positive")
     if min(errors.imu_noise_rad, errors.force_noise_n, errors.encoder_noise_rad) < 0:
         raise ScenarioError(f"{source}: [model] noise levels must not be negative")
+    control = scenario.control
+    for name in ("step_dcm_gain", "step_dcm_deadband_m", "step_reach_m_s"):
+        if getattr(control, name) < 0:
+            raise ScenarioError(
+                f"{source}: [control] {name} = {getattr(control, name):g} must not be negative"
+            )
+    if control.replan_dcm_threshold_m <= 0:
+        raise ScenarioError(
+            f"{source}: [control] replan_dcm_threshold_m must be positive (inf: never re-plan)"
+        )
     if scenario.control.estimation not in ("odometry", "ground_truth"):
         raise ScenarioError(
             f"{source}: [control] estimation must be 'odometry' or 'ground_truth', "
