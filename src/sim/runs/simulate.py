@@ -4,7 +4,7 @@ This is the one place that picks the loop; the command line and :func:`sim.walk`
 through it.
 """
 
-from sim.errors import BadInput
+from sim.errors import BadInput, ScenarioError
 from sim.planner.basis_choice import BasisChoice
 from sim.planner.config import MAX_HORIZON, MIN_HORIZON
 from sim.runs.lipm import simulate_lipm
@@ -26,6 +26,27 @@ def check_model(model: str) -> str:
     if model not in MODELS:
         raise BadInput(f"unknown model {model!r}; choose from {', '.join(MODELS)}")
     return model
+
+
+def check_lipm_scenario(scenario: Scenario) -> None:
+    """Refuse what the LIPM cannot simulate rather than ignore it: pushes and model errors.
+
+    The LIPM is the generator's own model, exact by construction: it has no base to push,
+    no torso mass, friction or sensors to get wrong.
+
+    Raises:
+        ScenarioError: the scenario has ``[[push]]`` or a non-nominal ``[model]``.
+    """
+    if scenario.pushes:
+        raise ScenarioError(
+            f"{scenario.name}: the LIPM cannot be pushed ({len(scenario.pushes)} [[push]]); "
+            "run it with --model full, or remove the pushes"
+        )
+    if not scenario.model_errors.nominal:
+        raise ScenarioError(
+            f"{scenario.name}: [model] (model errors, sensor noise) applies to the full model "
+            "only; run it with --model full, or remove [model]"
+        )
 
 
 def simulate(
@@ -50,8 +71,10 @@ def simulate(
         seed: seed of the sensor noise; the same seed gives the same run bit for bit.
         progress: print a line to stderr every simulated second (full model).
     """
-    bases = basis.build(scenario.config.horizon)
     if check_model(model) == "lipm":
+        check_lipm_scenario(scenario)
+    bases = basis.build(scenario.config.horizon)
+    if model == "lipm":
         return simulate_lipm(scenario, bases, basis.label)
     perturbed = bool(scenario.pushes) or not scenario.model_errors.nominal
     if scenario.walking_until_s > 0.0 or perturbed:
