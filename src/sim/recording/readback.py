@@ -199,7 +199,9 @@ def summary_lines(path: Path, contents: RecordingContents) -> list[str]:
     if title:
         lines.append("  run: " + title[0].lstrip("# "))
     end = run_end(contents)
-    lines.append(f"  end: {end}" if end is not None else f"  end: unknown, incomplete: {INCOMPLETE}")
+    if end is None:
+        end = f"unknown; incomplete: {INCOMPLETE}"
+    lines.append(f"  end: {end}")
     for timeline, (lo, hi) in contents.time_ranges_s.items():
         lines.append(f"  timeline {timeline}: {lo:.3f} .. {hi:.3f} s ({hi - lo:.3f} s)")
     if "/" + p.SOLVE_MS not in contents.series:
