@@ -203,3 +203,25 @@ def test_a_robot_falling_when_the_run_ends_ends_fell(tmp_path):
     summary = result.summary
     assert summary["fell_at_s"] == pytest.approx(1.5)
     assert 15.0 < summary["max_tilt_deg"] < 45.0  # the end rule, not the 45 deg fall tilt
+
+
+def test_a_run_stopped_before_its_first_tick_still_writes_every_output(tmp_path):
+    from sim.recording import readback, rrd
+    from sim.runs.results import write_summary, write_trajectory
+    from sim.runs.simulate import walk
+    from sim.scenario import load
+
+    path = tmp_path / "walk.toml"
+    path.write_text(GOOD)
+    interrupts.install()
+    os.kill(os.getpid(), signal.SIGTERM)  # during the setup: the loop stops on entry
+    result = walk(load(str(path)))
+    assert result.end == "terminated" and result.sim_time_s == 0.0
+    write_summary(result.summary, tmp_path / "s.json")
+    write_trajectory(result, tmp_path / "t.npz")
+    rrd.write_recording(result, tmp_path / "r.rrd")
+    assert json.loads((tmp_path / "s.json").read_text())["end"] == "terminated"
+    with np.load(tmp_path / "t.npz") as arrays:
+        assert arrays["t"].shape == (0,)
+    contents = readback.read_recording(tmp_path / "r.rrd")
+    assert readback.run_end(contents) == "terminated after 0.000 s simulated"

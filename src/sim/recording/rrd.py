@@ -32,6 +32,8 @@ def log_run(rec: rr.RecordingStream, result: RunResult) -> None:
         result: the run; its trajectory's robot arrays are logged if present.
     """
     series.log_run_info(rec, result)
+    if not len(result.trajectory.get("t", ())):
+        return  # stopped before its first tick (Ctrl-C, SIGTERM): nothing more to show
     scene.log_scene(rec, result)
     series.log_trajectory_series(rec, result)
     series.log_solves(rec, result)
