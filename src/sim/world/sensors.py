@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from sim.maths import zmp_on_ground  # noqa: F401 - the net ZMP is shared maths
+
 
 def ground_wrench_world(
     rotation: np.ndarray,
@@ -64,35 +66,4 @@ def cop_world(
     out[0] = sole_position[0] - wrench_world[4] / force_z
     out[1] = sole_position[1] + wrench_world[3] / force_z
     out[2] = sole_position[2]
-    return out
-
-
-def zmp_on_ground(
-    sole_positions: np.ndarray, wrenches_world: np.ndarray, min_force_n: float, out: np.ndarray
-) -> np.ndarray:
-    """Net ZMP of the feet's ground wrenches on the ground plane z = 0.
-
-    The wrenches are summed about the world origin, ``tau_O = sum(s_i x f_i + tau_i)``, and
-    the ZMP is the point of z = 0 where the net moment is vertical:
-    ``p = (-tau_Oy / f_z, tau_Ox / f_z)``.
-
-    Args:
-        sole_positions: (2, 3) world positions of the sole frames (m).
-        wrenches_world: (2, 6) ground wrenches about the sole origins, world frame.
-        min_force_n: below this total normal force the ZMP is undefined (NaN).
-        out: (2,) buffer (m, world frame).
-
-    Returns:
-        ``out``.
-    """
-    force_z = wrenches_world[0, 2] + wrenches_world[1, 2]
-    if force_z < min_force_n:
-        out[:] = np.nan
-        return out
-    torque_x = torque_y = 0.0
-    for (sx, sy, sz), (fx, fy, fz, tx, ty, _) in zip(sole_positions, wrenches_world, strict=True):
-        torque_x += tx + sy * fz - sz * fy  # (s x f)_x = s_y f_z - s_z f_y
-        torque_y += ty + sz * fx - sx * fz  # (s x f)_y = s_z f_x - s_x f_z
-    out[0] = -torque_y / force_z
-    out[1] = torque_x / force_z
     return out
