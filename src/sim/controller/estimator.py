@@ -1,10 +1,18 @@
-"""CoM estimation from what a real robot measures: encoders, the base IMU, sole forces.
+"""CoM estimation from what a real robot measures: encoders, the base IMU, sole F/T sensors.
 
 Leg odometry: the more loaded foot is assumed not to move. Its world position is known
 (where it was when it became the stance foot), the base orientation comes from the IMU
 and the joint angles from the encoders, so forward kinematics place the base and the
 CoM in the world. When the other foot takes more load it becomes the anchor where the
-kinematics see it. The CoM velocity is the filtered finite difference of the estimate.
+kinematics see it.
+
+The odometry CoM carries the IMU's noise times the lever from the anchor foot to the CoM
+(about 0.9 m) at every tick, and the DCM ξ = c + ċ/ω needs the velocity: a finite
+difference of that position would carry the noise times 1/dt. So the horizontal CoM is
+the state of a Kalman filter on the LIPM, c̈ = ω² (c - p), whose input is the ZMP p that
+the sole F/T sensors measure and whose measurement is the odometry CoM (:class:`LipmKalmanFilter`).
+The IMU's orientation enters the odometry as it is read: a real IMU's attitude filter
+(gyro-aided) would make it smoother than our per-tick white noise, so this is the harder case.
 """
 
 from dataclasses import dataclass, field
@@ -12,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from sim.maths import yaw_of_rotation
+from sim.maths import GRAVITY_M_S2, yaw_of_rotation, zmp_on_ground
 from sim.robot.model import Robot
 
 
@@ -21,10 +29,28 @@ class EstimatorConfig:
     """Estimator parameters.
 
     Attributes:
-        velocity_filter_hz: cut-off of the low-pass on the CoM velocity [Hz].
+        velocity: how the horizontal CoM velocity is estimated: ``lipm_kalman`` (the
+            LIPM Kalman filter, position filtered too) or ``low_pass`` (the finite
+            difference of the odometry CoM, low-passed at ``velocity_filter_hz``).
+        velocity_filter_hz: cut-off of the low-pass on the finite-difference velocity
+            [Hz] (``low_pass``, and the vertical axis always).
+        odometry_noise_m: standard deviation of the odometry CoM per tick, per axis
+            [m]: the IMU's 2 mrad noise times the 0.9 m lever from the sole to the CoM,
+            the measurement noise R of the filter.
+        lipm_acceleration_density_m2_s3: spectral density q of the white acceleration
+            the LIPM leaves unexplained (angular momentum of the swinging limbs, the
+            CoM height moving, the ZMP's noise) [m²/s³]: q = 2 σ² τ for a residual of
+            σ ≈ 0.6 m/s² correlated over τ ≈ 40 ms. The filter's bandwidth is
+            (q/(R dt))^(1/4), about 8 Hz.
+        zmp_min_force_n: below this total vertical force the ZMP is not measured and
+            the filter predicts without it (no acceleration) [N].
     """
 
+    velocity: str = "lipm_kalman"
     velocity_filter_hz: float = 30.0
+    odometry_noise_m: float = 0.002
+    lipm_acceleration_density_m2_s3: float = 0.03
+    zmp_min_force_n: float = 50.0
 
 
 @dataclass
@@ -40,8 +66,73 @@ class ComEstimate:
     velocity_m_s: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
 
+class LipmKalmanFilter:
+    """Steady-state Kalman filter of the horizontal CoM (x and y) on the LIPM.
+
+    State (c, ċ) per axis; over one tick the ZMP p is held and the LIPM is integrated
+    exactly: c̈ = ω² (c - p). The measurement is c. Both axes share the model and the
+    noise, so they share the gain, solved once from the Riccati recursion.
+
+    Args:
+        omega_1_s: LIPM ω = sqrt(g / h) [1/s].
+        dt_s: tick period [s].
+        acceleration_density_m2_s3: process noise q, white acceleration [m²/s³].
+        position_noise_m: measurement noise, standard deviation per tick [m].
+    """
+
+    def __init__(
+        self,
+        omega_1_s: float,
+        dt_s: float,
+        acceleration_density_m2_s3: float,
+        position_noise_m: float,
+    ):
+        self.omega = omega_1_s
+        ch, sh = np.cosh(omega_1_s * dt_s), np.sinh(omega_1_s * dt_s)
+        self._a = np.array([[ch, sh / omega_1_s], [omega_1_s * sh, ch]])
+        self._b = np.array([1.0 - ch, -omega_1_s * sh])  # times p
+        q = acceleration_density_m2_s3
+        process = q * np.array([[dt_s**3 / 3.0, dt_s**2 / 2.0], [dt_s**2 / 2.0, dt_s]])
+        self.gain = _steady_state_gain(self._a, process, position_noise_m**2)
+        self.position = np.zeros(2)
+        self.velocity = np.zeros(2)
+
+    def reset(self, position: np.ndarray, velocity: np.ndarray | None = None) -> None:
+        """Start at ``position`` [m] (x, y), at ``velocity`` [m/s] (default at rest)."""
+        self.position[:] = position
+        self.velocity[:] = 0.0 if velocity is None else velocity
+
+    def update(self, measured_position: np.ndarray, zmp: np.ndarray | None) -> None:
+        """One tick: predict with the ZMP (None or NaN: unmeasured), correct with c."""
+        (a11, a12), (a21, a22) = self._a
+        b1, b2 = self._b
+        k1, k2 = self.gain
+        c, v = self.position, self.velocity
+        for axis in (0, 1):
+            p = c[axis] if zmp is None or not np.isfinite(zmp[axis]) else zmp[axis]
+            c_pred = a11 * c[axis] + a12 * v[axis] + b1 * p
+            v_pred = a21 * c[axis] + a22 * v[axis] + b2 * p
+            innovation = measured_position[axis] - c_pred
+            c[axis] = c_pred + k1 * innovation
+            v[axis] = v_pred + k2 * innovation
+
+
+def _steady_state_gain(a: np.ndarray, process: np.ndarray, measurement_var: float) -> np.ndarray:
+    """Kalman gain (2,) of x' = A x + w, y = x[0] + v, iterating the Riccati recursion."""
+    covariance = process.copy()
+    gain = np.zeros(2)
+    for _ in range(100_000):
+        predicted = a @ covariance @ a.T + process
+        new_gain = predicted[:, 0] / (predicted[0, 0] + measurement_var)
+        covariance = predicted - np.outer(new_gain, predicted[0])
+        if np.allclose(new_gain, gain, rtol=1e-12, atol=0.0):
+            break
+        gain = new_gain
+    return new_gain
+
+
 class ComEstimator:
-    """Leg-odometry CoM estimate.
+    """Leg-odometry CoM estimate, filtered on the LIPM.
 
     Args:
         robot: the Pinocchio model.
@@ -55,7 +146,16 @@ class ComEstimator:
         self.data = robot.model.createData()
         self.dt_s = dt_s
         config = config or EstimatorConfig()
+        if config.velocity not in ("lipm_kalman", "low_pass"):
+            raise ValueError(f"unknown velocity estimate {config.velocity!r}")
+        self.config = config
         self._alpha = 1.0 - np.exp(-2.0 * np.pi * config.velocity_filter_hz * dt_s)
+        self.lipm = LipmKalmanFilter(
+            float(np.sqrt(GRAVITY_M_S2 / robot.com_height_m)),
+            dt_s,
+            config.lipm_acceleration_density_m2_s3,
+            config.odometry_noise_m,
+        )
         self._frames = (
             self.model.getFrameId(robot.left_sole_frame),
             self.model.getFrameId(robot.right_sole_frame),
@@ -63,31 +163,32 @@ class ComEstimator:
         self._q = robot.q_half_sitting.copy()
         self.anchor_side = 0
         self._anchor_world = np.zeros(3)
+        self.odometry_com = np.zeros(3)  # unfiltered
         self.com = np.zeros(3)
         self.com_velocity = np.zeros(3)
+        self.zmp = np.zeros(2)  # measured, in the odometry's world frame (NaN: unloaded)
         self.soles = np.zeros((2, 4))  # left/right sole x, y, z, yaw in the world
         self._started = False
 
     def reset(
         self, anchor_side: int, anchor_world: np.ndarray, joints: np.ndarray, quat_wxyz: np.ndarray
     ) -> None:
-        """Start with foot ``anchor_side`` (0 left, 1 right) at ``anchor_world``."""
+        """Start at rest with foot ``anchor_side`` (0 left, 1 right) at ``anchor_world``."""
         self.anchor_side = anchor_side
         self._anchor_world[:] = anchor_world
         self._started = False
-        self.update(
-            joints, quat_wxyz, np.array([1.0, 1.0]) if anchor_side == 0 else np.array([0.0, 1.0])
-        )
+        wrenches = np.zeros((2, 6))
+        wrenches[anchor_side, 2] = 1.0
+        self.update(joints, quat_wxyz, wrenches)
 
-    def update(
-        self, joints: np.ndarray, quat_wxyz: np.ndarray, foot_force_z: np.ndarray
-    ) -> np.ndarray:
+    def update(self, joints: np.ndarray, quat_wxyz: np.ndarray, wrenches: np.ndarray) -> np.ndarray:
         """One tick: returns the CoM estimate (world, m).
 
         Args:
             joints: encoder angles, Pinocchio order [rad].
             quat_wxyz: base orientation from the IMU.
-            foot_force_z: vertical ground reaction per foot (left, right) [N].
+            wrenches: (2, 6) ground wrench per foot (left, right) from the F/T sensors,
+                world frame, about the sole origins [N, N·m].
         """
         q = self._q
         q[:3] = 0.0
@@ -98,11 +199,9 @@ class ComEstimator:
         feet = [
             pin.updateFramePlacement(self.model, self.data, f).translation for f in self._frames
         ]
-        stance = int(np.argmax(foot_force_z))
-        if (
-            stance != self.anchor_side
-            and foot_force_z[stance] > 1.2 * foot_force_z[self.anchor_side]
-        ):
+        force_z = wrenches[:, 2]
+        stance = int(np.argmax(force_z))
+        if stance != self.anchor_side and force_z[stance] > 1.2 * force_z[self.anchor_side]:
             # the new stance foot's world position, seen from the old anchor
             self._anchor_world = self._anchor_world - feet[self.anchor_side] + feet[stance]
             self.anchor_side = stance
@@ -112,9 +211,19 @@ class ComEstimator:
             self.soles[side, :3] = feet[side] + base
             self.soles[side, 3] = yaw_of_rotation(rotation)
         com = pin.centerOfMass(self.model, self.data, q, False) + base
-        if self._started:
-            raw_velocity = (com - self.com) / self.dt_s
+        zmp_on_ground(self.soles[:, :3], wrenches, self.config.zmp_min_force_n, self.zmp)
+        if not self._started:
+            self.com_velocity[:] = 0.0
+            self.lipm.reset(com[:2])
+        else:
+            raw_velocity = (com - self.odometry_com) / self.dt_s
             self.com_velocity += self._alpha * (raw_velocity - self.com_velocity)
+        self.odometry_com[:] = com
         self.com[:] = com
+        if self.config.velocity == "lipm_kalman":
+            if self._started:
+                self.lipm.update(com[:2], self.zmp)
+            self.com[:2] = self.lipm.position
+            self.com_velocity[:2] = self.lipm.velocity
         self._started = True
         return self.com

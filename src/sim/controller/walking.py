@@ -162,7 +162,7 @@ class WalkingController:
         """
         period = self.config.period_s
         k, phase = divmod(round(t / self.dt_s), round(period / self.dt_s))
-        self.estimator.update(joints, quat_wxyz, wrenches[:, 2])
+        self.estimator.update(joints, quat_wxyz, wrenches)
         np.greater(wrenches[:, 2], self.stabiliser.config.contact_force_n, out=self._loaded)
         estimate = self.estimate
         if self.control.estimation == "ground_truth" and ground_truth is not None:
