@@ -21,6 +21,10 @@ class ControlConfig:
             DCM error with the ankles while the step catches what they cannot. 0: off.
         step_dcm_deadband_m: DCM error per axis the stabiliser is left to correct alone
             [m]. Unpushed walks should stay below it, so their steps go where planned.
+            The error is that of the estimator's LIPM-filtered DCM, whose own error under
+            2 mrad of IMU noise is below 1 cm RMS (the unfiltered finite difference's
+            was several cm): the band sits above that noise and the unpushed walks'
+            tracking error, so only a real DCM error moves a step.
         step_reach_m_s: the adjusted foothold stays within this speed times the swing's
             remaining horizontal travel time of where the foot was heading, so the plan
             puts it where the foot can still get to [m/s].

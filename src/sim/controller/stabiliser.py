@@ -18,7 +18,10 @@
 5. CoM admittance (off by default): the CoM set-point moves against the ZMP error.
 
 Everything it reads is what a robot measures: sole force/torque sensors and the CoM
-estimate. Its outputs are offsets added to the IK's targets.
+estimate. The DCM error comes from the estimator's LIPM Kalman filter, not from a
+differentiated position, so the (1 + K_p/ω) gain does not pass tick-to-tick sensor noise
+on to the desired ZMP; the foot damping then integrates the torque error (a low-pass of
+its own). Its outputs are offsets added to the IK's targets.
 """
 
 from dataclasses import dataclass
@@ -50,7 +53,9 @@ class StabiliserConfig:
         force_difference_max_m: cap on each foot's height offset [m].
         com_admittance: CoM set-point rate per ZMP error [1/s] (0: off).
         com_offset_max_m: cap on the CoM offset [m].
-        contact_force_n: a foot counts as loaded above this vertical force [N].
+        contact_force_n: a foot counts as loaded above this vertical force [N]: many
+            times the F/T sensors' force noise (a few N), so noise does not make a foot
+            flicker between loaded and unloaded.
     """
 
     enabled: bool = True
