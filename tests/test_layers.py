@@ -16,8 +16,8 @@ ALLOWED = {
     "scenario": {"planner", "controller", "world"},
     "runs": {"scenario", "planner", "controller", "world", "robot"},
     "recording": {"runs", "planner", "scenario", "world", "robot"},
-    "cli": {"runs", "recording", "scenario", "planner"},
-    "bench": {"runs", "recording", "scenario", "planner", "controller", "world", "robot", "cli"},
+    "cli": {"runs", "recording", "scenario", "planner", "bench"},
+    "bench": {"runs", "recording", "scenario", "planner", "controller", "world", "robot"},
 }
 
 
@@ -48,3 +48,10 @@ def test_a_package_imports_only_the_layers_below_it(package):
 def test_every_package_has_a_rule():
     packages = {p.name for p in SRC.iterdir() if p.is_dir() and (p / "__init__.py").exists()}
     assert packages == set(ALLOWED)
+
+
+def test_the_shared_modules_import_only_each_other_and_main_only_the_cli():
+    for name in SHARED:
+        extra = imported_packages(SRC / f"{name}.py") - SHARED
+        assert not extra, f"{name}.py imports {sorted(extra)}"
+    assert imported_packages(SRC / "__main__.py") == {"cli"}

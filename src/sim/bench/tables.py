@@ -17,6 +17,7 @@ import sys
 import time
 from pathlib import Path
 
+from sim import files
 from sim.bench import plots, report
 from sim.bench.cases import HORIZONS, QUICK_HORIZONS, scaling_cases, table_cases
 from sim.bench.measure import measure, stderr_progress
@@ -45,9 +46,7 @@ SCALING_NOTE_FULL = (
 
 def _check_writable(path: Path | None) -> None:
     if path is not None:
-        from sim.cli.run import check_writable
-
-        check_writable(Path(path))
+        files.check_writable(Path(path))
 
 
 def _machine() -> str:

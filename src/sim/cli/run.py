@@ -4,6 +4,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
+from sim import files
 from sim import scenario as scenarios
 from sim.errors import BadInput
 from sim.planner.basis_choice import BasisChoice
@@ -43,20 +44,6 @@ class RunOptions:
     seed: int = 0
     stabiliser: bool = True
     progress: bool = False
-
-
-def check_writable(path: Path) -> None:
-    """Fail before simulating if an output file cannot be written."""
-    parent = path.parent if str(path.parent) else Path(".")
-    if path.is_dir():
-        raise BadInput(f"output path {str(path)!r} is a directory")
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-        probe = parent / f".{path.name}.probe"
-        probe.write_bytes(b"")
-        probe.unlink()
-    except OSError as err:
-        raise BadInput(f"cannot write {str(path)!r}: {err.strerror or err}") from None
 
 
 def check_distinct(paths: dict[str, Path | None]) -> None:
@@ -105,7 +92,7 @@ def execute(options: RunOptions) -> tuple[RunResult, dict]:
     )
     for path in (out if options.record else None, options.summary, options.trajectory):
         if path is not None:
-            check_writable(Path(path))
+            files.check_writable(Path(path))
 
     result = simulate(
         scenario,
@@ -146,13 +133,15 @@ def print_summary(summary: dict, stream=sys.stdout) -> None:
         f"({summary['realtime_factor']:.1f}x real time)",
         file=stream,
     )
+    segments = summary.get("segments", [])
     if errors:
+        # against several segments' commands at once the figure says little: say so
+        together = f", {len(segments)} command segments together" if len(segments) > 1 else ""
         print(
             f"  velocity error over {summary['velocity_window_s'][0]:g}-"
-            f"{summary['velocity_window_s'][1]:g} s: {errors}",
+            f"{summary['velocity_window_s'][1]:g} s{together}: {errors}",
             file=stream,
         )
-    segments = summary.get("segments", [])
     off = [
         (lab, e)
         for seg in segments
@@ -201,6 +190,5 @@ def print_summary(summary: dict, stream=sys.stdout) -> None:
             "inside the support polygon",
             file=stream,
         )
-    for key in ("recording",):
-        if key in summary:
-            print(f"  {key}: {summary[key]}", file=stream)
+    if "recording" in summary:
+        print(f"  recording: {summary['recording']}", file=stream)

@@ -1,0 +1,192 @@
+"""Command line: ``python -m sim run|bench|replay|robustness|figure|bench-ik|bench-physics``.
+
+Exit codes: 0 completed; 1 the robot fell, the run was interrupted (Ctrl-C) or
+terminated (SIGTERM), or it failed; 2 bad input (one line on stderr, no traceback).
+"""
+
+import argparse
+import sys
+from pathlib import Path
+
+from sim import interrupts
+from sim.errors import BadInput, exit_code
+from sim.planner.basis_choice import AXES, FAMILIES, BasisChoice, load_user_matrix
+from sim.planner.config import MAX_HORIZON, MIN_HORIZON
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="python -m sim",
+        description="Humanoid walking with a basis-function linear MPC.",
+    )
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    run = commands.add_parser("run", help="run a scenario headless and write its outputs")
+    run.add_argument(
+        "scenario", help="a shipped scenario (forward, sidewalk, turn, stand, push) or a .toml path"
+    )
+    run.add_argument(
+        "--basis",
+        default="pulse",
+        help=f"{' | '.join(FAMILIES)}, or a .npy/.txt/.csv file holding your own N_c x n matrix Φ",
+    )
+    run.add_argument(
+        "--basis-axes",
+        default="x,yaw",
+        help=f"comma-separated input channels that get the basis, of {','.join(AXES)} "
+        "(default x,yaw; the others stay pulse)",
+    )
+    run.add_argument(
+        "--horizon",
+        type=int,
+        default=None,
+        help=f"MPC horizon N_p in samples of T = 0.1 s, {MIN_HORIZON}..{MAX_HORIZON} (default "
+        "the scenario's, 16; the CoP constraints cover its first 1.6 s)",
+    )
+    run.add_argument("--laguerre-a", type=float, default=0.3, help="Laguerre pole a in [0, 1)")
+    run.add_argument("--laguerre-n", type=int, default=10, help="number of Laguerre functions N")
+    run.add_argument(
+        "--haar-keep",
+        type=int,
+        default=None,
+        help="Haar coefficients kept on every basis channel (default 13 on x/y, 14 on yaw)",
+    )
+    run.add_argument(
+        "--model",
+        default=None,
+        help="full (Talos in MuJoCo, the default) or lipm (the LIPM itself, as in the paper)",
+    )
+    run.add_argument("--no-stabiliser", action="store_true", help="full model: no balance feedback")
+    run.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help="rerun recording (default ./recordings/<scenario>-<basis>.rrd; -lipm.rrd on the LIPM)",
+    )
+    run.add_argument("--no-record", action="store_true", help="write no rerun recording")
+    run.add_argument(
+        "--spawn",
+        action="store_true",
+        help="open the viewer on the recording when the run ends (not streamed while it runs)",
+    )
+    run.add_argument("--summary", type=Path, default=None, help="write the summary JSON here")
+    run.add_argument("--trajectory", type=Path, default=None, help="write the trajectory NPZ here")
+    run.add_argument("--seed", type=int, default=0, help="random seed")
+
+    bench = commands.add_parser(
+        "bench", help="the paper's Tables 1-4 and the horizon scaling, measured here"
+    )
+    bench.add_argument("--model", default="lipm", help="lipm or full")
+    bench.add_argument("--json", type=Path, default=None, help="write the rows as JSON")
+    bench.add_argument("--markdown", type=Path, default=None, help="write the tables as markdown")
+    bench.add_argument(
+        "--quick", action="store_true", help="a few repeats only (checks the structure)"
+    )
+
+    replay = commands.add_parser(
+        "replay", help="open a recording (or summarise it without a display)"
+    )
+    replay.add_argument("file", type=Path, help="a .rrd file")
+
+    for name, text in _DELEGATED.items():
+        delegated = commands.add_parser(name, help=text[1], add_help=False)
+        delegated.add_argument("arguments", nargs=argparse.REMAINDER, help="its own options")
+    return parser
+
+
+#: Commands whose options their own module parses: command -> (module, help).
+_DELEGATED = {
+    "robustness": ("sim.bench.robustness", "largest pushes survived, model errors walked"),
+    "figure": ("sim.recording.figure", "the README's picture of a run (PNG)"),
+    "bench-ik": ("sim.bench.ik", "time the whole-body IK alone"),
+    "bench-physics": ("sim.bench.physics", "time one MuJoCo control tick alone"),
+}
+
+
+def _delegate(args: argparse.Namespace) -> int:
+    import importlib
+
+    module = importlib.import_module(_DELEGATED[args.command][0])
+    status = module.main(args.arguments)
+    return 0 if status is None else int(status)
+
+
+def _basis_choice(args: argparse.Namespace) -> BasisChoice:
+    axes = tuple(a.strip() for a in args.basis_axes.split(",") if a.strip())
+    unknown = set(axes) - set(AXES)
+    if unknown or not axes:
+        raise BadInput(
+            f"--basis-axes: unknown channel(s) {sorted(unknown)}; choose from {','.join(AXES)}"
+        )
+    keep = BasisChoice().haar_keep
+    if args.haar_keep is not None:
+        keep = tuple((axis, args.haar_keep) for axis in AXES)
+    if args.basis in FAMILIES:
+        return BasisChoice(args.basis, axes, args.laguerre_a, args.laguerre_n, keep)
+    path = Path(args.basis)
+    if path.suffix in (".npy", ".txt", ".csv") and path.is_file():
+        return BasisChoice("user", axes, user_matrix=load_user_matrix(str(path)))
+    raise BadInput(
+        f"--basis {args.basis!r}: choose from {', '.join(FAMILIES)} or give an existing "
+        ".npy/.txt/.csv file with your own matrix"
+    )
+
+
+def _run(args: argparse.Namespace) -> int:
+    from sim.cli.run import RunOptions, execute, print_summary
+
+    options = RunOptions(
+        scenario=args.scenario,
+        basis=_basis_choice(args),
+        model=args.model,
+        horizon=args.horizon,
+        out=args.out,
+        summary=args.summary,
+        trajectory=args.trajectory,
+        record=not args.no_record,
+        seed=args.seed,
+        stabiliser=not args.no_stabiliser,
+        progress=sys.stderr.isatty(),
+    )
+    if args.spawn and args.no_record:
+        raise BadInput("--spawn shows the recording: it cannot go with --no-record")
+    result, summary = execute(options)
+    print_summary(summary)
+    late = interrupts.pending()
+    if late is not None:  # came while the outputs were written: they are complete
+        print(f"{interrupts.end_of(late())} (after the outputs were written)", file=sys.stderr)
+        return 1
+    if args.spawn:
+        from sim.recording import rrd as record
+
+        record.replay(Path(summary["recording"]))
+    return 1 if result.fell or result.end != "completed" else 0
+
+
+def _bench(args: argparse.Namespace) -> int:
+    from sim.bench import tables as bench
+
+    return bench.main(
+        model=args.model, json_path=args.json, markdown_path=args.markdown, quick=args.quick
+    )
+
+
+def _replay(args: argparse.Namespace) -> int:
+    from sim.recording import rrd as record
+
+    return record.replay(args.file)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; returns the exit code."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv and argv[0] == "run":
+        # first thing: SIGTERM ends the run like Ctrl-C; neither stops the outputs' writing
+        interrupts.install()
+    if argv and argv[0] in _DELEGATED:
+        # its module parses everything after the command, options first included
+        args = argparse.Namespace(command=argv[0], arguments=argv[1:])
+        return exit_code(lambda: _delegate(args))
+    args = _parser().parse_args(argv)
+    handlers = {"run": _run, "bench": _bench, "replay": _replay}
+    return exit_code(lambda: handlers[args.command](args))
