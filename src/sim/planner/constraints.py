@@ -22,6 +22,7 @@ only when a yaw changed (never, when walking straight) and turns the caller's [a
 into bounds with a handful of whole-array operations.
 """
 
+from collections.abc import Collection
 from dataclasses import dataclass
 
 import numpy as np
@@ -232,7 +233,7 @@ def foot_rows(
     sides,
     n_coefficients: int,
     hull: FootHull,
-    closing_foothold: int,
+    closing_footholds: int | Collection[int],
     columns: StateColumns,
 ) -> RowBlock:
     """Eq. (11): every free foothold inside the hull of its stance foot.
@@ -249,7 +250,8 @@ def foot_rows(
         sides: side (LEFT/RIGHT) of every foothold of the run.
         n_coefficients: n_x + n_y, the jerk coefficients before the footholds in z.
         hull: the kinematic hull.
-        closing_foothold: index of the last foothold (it lands beside the stance foot).
+        closing_footholds: the footholds of the closing steps (each lands beside its
+            stance foot): one index, or one per walk of the run.
         columns: the layout of q.
     """
     free = layout.footholds[layout.free_positions]
@@ -276,7 +278,9 @@ def foot_rows(
             along_b[j, columns.fixed_start + 2 * fixed_index[p] + 1] = -1.0
         angle[j, position[p]] = 1.0
         turn[j, position[i]], turn[j, position[p]] = 1.0, -1.0
-    bounds = [hull.bounds(int(sides[i]), closing=i == closing_foothold) for i in free]
+    if isinstance(closing_footholds, int):
+        closing_footholds = {closing_footholds}
+    bounds = [hull.bounds(int(sides[i]), closing=i in closing_footholds) for i in free]
     lo = np.array([b[0] for b in bounds]).reshape(m, 2)
     hi = np.array([b[1] for b in bounds]).reshape(m, 2)
     inner = np.zeros((m, 2))

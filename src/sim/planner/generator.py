@@ -205,7 +205,7 @@ class PatternGenerator:
             weights = np.vstack([weights, layout.weights[-1]])
         (*_, pz_x), (*_, pz_y) = self._axes
         cop = cop_rows(weights, layout.free, pz_x, pz_y, self._s_con, self.config.polygon, columns)
-        closing = self.schedule.n_footholds - 1 if self.schedule.n_steps else -1
+        closing = self.schedule.closing_footholds
         feet = foot_rows(layout, self.schedule.sides, self._n_c, self.config.hull, closing, columns)
         rows = RotatedRows([cop, feet], inner_width=self.config.hull.inner_width_m)
         hessian, affine = {}, {}

@@ -7,6 +7,12 @@ foothold j supports it::
 
     initial DS | step 1: SS on 1, DS 1->2 | step 2: SS on 2, DS 2->3 | ... | final DS
 
+A run may walk several times (stop and go): each walk is such a sequence, from its own
+initial double support to its own closing step and final transfer, and the robot stands in
+double support between walks. The numbering carries on across walks: the next walk's
+first step swings the foot that stood during the previous closing step, so the feet keep
+alternating and step j is still supported by foothold j.
+
 The CoP reference ("centre") is an affine combination of footholds with known weights:
 the foothold's centre in single support, a point moving from one foot to the next in
 double support. That keeps the CoP constraints (eq. 10 of the paper, docs/model.md) and
@@ -14,6 +20,7 @@ the CoP centring cost of eq. (7) linear in the footholds that are still free (th
 selection matrices of Herdt et al. 2010, with weights instead of zeros and ones).
 """
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -88,37 +95,74 @@ class SupportSchedule:
 
     Args:
         timing: the gait durations.
-        n_steps: number of steps J (0: stand in double support throughout).
+        n_steps: number of steps J (0: stand in double support throughout), or one count
+            per walk (each at least 1) when the run walks several times.
         period_s: MPC sampling period T [s].
         horizon: N_p.
         standing_s: time stood with the CoP reference between the feet before the
-            initial double support begins (until the walking command comes) [s].
+            initial double support begins (until the walking command comes) [s]; with
+            several walks, the time each walk's initial double support begins, ascending.
+            A walk may only begin once the previous one has finished its final transfer.
+
+    Raises:
+        ValueError: walks given with different counts of steps and starts, a walk without
+            steps, or a walk that begins before the previous one stands.
     """
 
     def __init__(
         self,
         timing: GaitTiming,
-        n_steps: int,
+        n_steps: int | Sequence[int],
         period_s: float,
         horizon: int,
-        standing_s: float = 0.0,
+        standing_s: float | Sequence[float] = 0.0,
     ):
+        walk_steps = np.atleast_1d(np.asarray(n_steps, dtype=int))
+        walk_starts_s = np.atleast_1d(np.asarray(standing_s, dtype=float))
+        if walk_steps.shape != walk_starts_s.shape or walk_steps.ndim != 1:
+            raise ValueError("one start per walk is needed")
+        if len(walk_steps) > 1 and np.any(walk_steps < 1):
+            raise ValueError("each walk of several takes at least one step")
         self.timing = timing
-        self.n_steps = n_steps
+        self.n_steps = int(walk_steps.sum())
         self.period_s = period_s
         self.horizon = horizon
-        self.standing_s = standing_s
-        self.first_lift_s = standing_s + timing.initial_double_support_s
+        #: per walk, the number of its steps (its closing step included)
+        self.walk_steps = walk_steps
+        #: per walk, the time its initial double support begins [s]
+        self.walk_starts_s = walk_starts_s
+        self.standing_s = float(walk_starts_s[0])
+        #: per walk, the time its first step lifts [s]
+        self.walk_lifts_s = walk_starts_s + timing.initial_double_support_s
+        self.first_lift_s = float(self.walk_lifts_s[0])
+        #: per walk, its first step (1-based): the step supported by foothold j
+        self.walk_first_step = 1 + np.concatenate([[0], np.cumsum(walk_steps)[:-1]])
         first = RIGHT if timing.first_swing == "right" else LEFT
         # foothold i's side: 0 is the first swing foot, then they alternate.
-        self.sides = np.array([first if i % 2 == 0 else 1 - first for i in range(n_steps + 2)])
-        j = np.arange(1, n_steps + 1)
-        self.lift_times_s = self.first_lift_s + (j - 1) * timing.step_s
+        self.sides = np.array([first if i % 2 == 0 else 1 - first for i in range(self.n_steps + 2)])
+        self.lift_times_s = np.concatenate(
+            [
+                lift + np.arange(n) * timing.step_s
+                for lift, n in zip(self.walk_lifts_s, walk_steps, strict=True)
+            ]
+        )
         # landing time of foothold i (the initial feet are down from t = 0)
         self.land_times_s = np.concatenate(
             [[0.0, 0.0], self.lift_times_s + timing.single_support_s]
         )
+        #: per walk, the time its closing step lands [s] (0 if no steps at all)
+        self.walk_ends_s = self.land_times_s[self.walk_first_step + walk_steps]
+        stands_s = self.walk_ends_s[:-1] + timing.final_transfer_s
+        if np.any(walk_starts_s[1:] < stands_s - _EPS_S):
+            raise ValueError("a walk begins before the previous one has come to rest")
         self._layouts: dict[int, HorizonLayout] = {}
+
+    @property
+    def closing_footholds(self) -> frozenset[int]:
+        """The footholds landed by each walk's closing step (beside their stance foot)."""
+        if self.n_steps == 0:
+            return frozenset()
+        return frozenset(int(i) for i in self.walk_first_step + self.walk_steps)
 
     @property
     def n_footholds(self) -> int:
@@ -131,12 +175,17 @@ class SupportSchedule:
         return float(self.land_times_s[-1])
 
     def first_standing_sample(self, k: int) -> int:
-        """The first sample of the horizon at k after the last landing (N_p if none).
+        """The first sample of the horizon at k after its walk's last landing (N_p if none).
 
         Sample i of the horizon is at t = (k + i + 1) T; from there on the schedule stands
-        in its final double support.
+        in double support until the next walk, which the command held from t_k does not
+        foresee. The walk is the first whose closing step lands after t_k (the last walk
+        once all have).
         """
-        samples_to_end = self.end_of_walking_s / self.period_s - k - 1
+        t_k = k * self.period_s
+        ahead = np.flatnonzero(self.walk_ends_s > t_k + _EPS_S)
+        end_s = self.walk_ends_s[ahead[0]] if len(ahead) else self.end_of_walking_s
+        samples_to_end = end_s / self.period_s - k - 1
         return int(np.clip(np.floor(samples_to_end + _EPS_S) + 1, 0, self.horizon))
 
     def predecessor(self, i: int) -> int:
@@ -148,15 +197,19 @@ class SupportSchedule:
         timing = self.timing
         if self.n_steps == 0:
             return {0: 0.5, 1: 0.5}
-        if t < self.first_lift_s - _EPS_S:
-            # from between the feet onto foothold 1
-            lam = max(0.0, t - self.standing_s) / timing.initial_double_support_s
-            return {0: 0.5 * (1.0 - lam), 1: 0.5 * (1.0 + lam)}
-        last = self.n_steps + 1
-        if t >= self.end_of_walking_s - _EPS_S:
-            lam = min(1.0, (t - self.end_of_walking_s) / max(timing.final_transfer_s, _EPS_S))
+        # the walk under way, or the last one begun (the first before any)
+        w = max(0, int(np.searchsorted(self.walk_starts_s, t + _EPS_S, side="right")) - 1)
+        first = int(self.walk_first_step[w])  # stance foot of the walk's first step
+        if t < self.walk_lifts_s[w] - _EPS_S:
+            # from between the feet onto the first stance foot
+            lam = max(0.0, t - self.walk_starts_s[w]) / timing.initial_double_support_s
+            return {first - 1: 0.5 * (1.0 - lam), first: 0.5 * (1.0 + lam)}
+        last = first + int(self.walk_steps[w])  # the walk's closing foothold
+        end_s = self.walk_ends_s[w]
+        if t >= end_s - _EPS_S:
+            lam = min(1.0, (t - end_s) / max(timing.final_transfer_s, _EPS_S))
             return {last - 1: 1.0 - 0.5 * lam, last: 0.5 * lam}
-        j = int(np.floor((t - self.first_lift_s) / timing.step_s + _EPS_S)) + 1
+        j = int(np.floor((t - self.walk_lifts_s[w]) / timing.step_s + _EPS_S)) + first
         phase = t - self.lift_times_s[j - 1]
         if phase < timing.single_support_s - _EPS_S:
             return {j: 1.0}
@@ -173,10 +226,10 @@ class SupportSchedule:
 
     def swing_foothold(self, t: float) -> int:
         """The foothold the swing foot is travelling to at time t, or -1 in double support."""
-        for j in range(1, self.n_steps + 1):
-            lift = self.lift_times_s[j - 1]
-            if lift - _EPS_S <= t < lift + self.timing.single_support_s - _EPS_S:
-                return j + 1
+        # the last step lifted by t (lifts are ascending)
+        j = int(np.searchsorted(self.lift_times_s, t + _EPS_S, side="right"))
+        if j >= 1 and t < self.lift_times_s[j - 1] + self.timing.single_support_s - _EPS_S:
+            return j + 1
         return -1
 
     def layout(self, k: int) -> HorizonLayout:
@@ -239,6 +292,55 @@ def walking_schedule(
     initial double support then shifts it onto the first stance foot, so a robot told to
     walk later does not step in place until then.
     """
-    standing = max(0.0, walking_from_s) if walking_until_s > _EPS_S else 0.0
-    n_steps = count_steps(timing, walking_until_s - standing)
-    return SupportSchedule(timing, n_steps, period_s, horizon, standing)
+    walks = [(walking_from_s, walking_until_s)] if walking_until_s > _EPS_S else []
+    return walks_schedule(timing, walks, period_s, horizon)
+
+
+def walks_schedule(
+    timing: GaitTiming,
+    walks_s: Sequence[tuple[float, float]],
+    period_s: float,
+    horizon: int,
+) -> SupportSchedule:
+    """The support sequence of a run commanded to walk over each of ``walks_s``, standing between.
+
+    Each walk [start, end) is stepped as :func:`walking_schedule` steps one: an initial
+    double support from the command's start, steps while it lasts, a closing step; then
+    the final transfer, and double support until the next walk's command. A walk whose
+    command comes before the previous walk has come to rest (its final transfer done)
+    is joined to it: the robot steps in place through the short pause, as it cannot stop
+    and start again sooner.
+
+    Args:
+        timing: the gait durations.
+        walks_s: (start, end) of each walk, in time order, not overlapping [s].
+        period_s: MPC sampling period T [s].
+        horizon: N_p.
+    """
+    starts: list[float] = []
+    ends: list[float] = []
+    steps: list[int] = []
+    for start_s, end_s in walks_s:
+        if end_s <= _EPS_S:
+            continue
+        start_s = max(0.0, start_s)
+        if starts:
+            rest_s = (
+                starts[-1]
+                + timing.initial_double_support_s
+                + (steps[-1] - 1) * timing.step_s
+                + timing.single_support_s
+                + timing.final_transfer_s
+            )
+            if start_s < rest_s - _EPS_S:  # too soon to stop: one walk
+                ends[-1] = end_s
+                steps[-1] = count_steps(timing, end_s - starts[-1])
+                continue
+        starts.append(start_s)
+        ends.append(end_s)
+        steps.append(count_steps(timing, end_s - start_s))
+    if not starts:
+        return SupportSchedule(timing, 0, period_s, horizon, 0.0)
+    if len(starts) == 1:
+        return SupportSchedule(timing, steps[0], period_s, horizon, starts[0])
+    return SupportSchedule(timing, steps, period_s, horizon, starts)
