@@ -17,7 +17,7 @@ from sim import interrupts, maths
 from sim.controller.stabiliser import StabiliserConfig
 from sim.controller.walking import WalkingController
 from sim.planner.plan import Bases
-from sim.planner.steps import LEFT, RIGHT, SupportSchedule, walking_schedule
+from sim.planner.steps import LEFT, RIGHT, SupportSchedule, walks_schedule
 from sim.robot.model import Robot, load_robot
 from sim.runs.results import RunResult
 from sim.runs.trajectory import WALK_SERIES, TrajectoryLog
@@ -136,13 +136,7 @@ def walking_controller(
 ) -> WalkingController:
     """The controller of a scenario's walk: its command, gait, gains, on ``robot``."""
     config = dataclasses.replace(scenario.config, com_height_m=robot.com_height_m)
-    schedule = walking_schedule(
-        config.timing,
-        scenario.walking_from_s,
-        scenario.walking_until_s,
-        config.period_s,
-        config.horizon,
-    )
+    schedule = walks_schedule(config.timing, scenario.walks_s, config.period_s, config.horizon)
     return WalkingController(
         robot, config, schedule, bases, scenario, dt_s, scenario.control, stabiliser
     )

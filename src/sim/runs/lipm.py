@@ -15,7 +15,7 @@ import numpy as np
 from sim import interrupts
 from sim.maths import GRAVITY_M_S2
 from sim.planner.plan import Bases
-from sim.planner.steps import LEFT, SupportSchedule, walking_schedule
+from sim.planner.steps import LEFT, SupportSchedule, walks_schedule
 from sim.planner.walker import Walker
 from sim.runs.results import RunResult
 from sim.scenario.spec import Scenario
@@ -52,9 +52,7 @@ def simulate_lipm(
     """
     config = scenario.config
     period = config.period_s
-    schedule = walking_schedule(
-        config.timing, scenario.walking_from_s, scenario.walking_until_s, period, config.horizon
-    )
+    schedule = walks_schedule(config.timing, scenario.walks_s, period, config.horizon)
     walker = Walker(
         config,
         bases,

@@ -85,6 +85,24 @@ class Scenario:
         ends = [s.end_s for s in self.commands if any(v != 0.0 for v in s.velocity)]
         return max(ends, default=0.0)
 
+    @property
+    def walks_s(self) -> tuple[tuple[float, float], ...]:
+        """(start, end) of each maximal run of back-to-back non-zero command segments [s].
+
+        The robot walks over each and stands between them (a zero segment, or a gap
+        between segments, is a command to stand); the support schedule takes one walk
+        per run (:func:`sim.planner.steps.walks_schedule`).
+        """
+        walks: list[tuple[float, float]] = []
+        for seg in self.commands:
+            if not any(v != 0.0 for v in seg.velocity):
+                continue
+            if walks and abs(seg.start_s - walks[-1][1]) < 1e-9:
+                walks[-1] = (walks[-1][0], seg.end_s)
+            else:
+                walks.append((seg.start_s, seg.end_s))
+        return tuple(walks)
+
     def with_horizon(self, horizon: int) -> "Scenario":
         """This scenario planned over ``horizon`` samples (N_p)."""
         if horizon == self.config.horizon:
