@@ -17,6 +17,7 @@ ALLOWED = {
     "runs": {"scenario", "planner", "controller", "world", "robot"},
     "recording": {"runs", "planner", "scenario", "world", "robot"},
     "cli": {"runs", "recording", "scenario", "planner"},
+    "sweep": {"runs", "scenario", "planner", "controller", "world"},
     "bench": {"runs", "recording", "scenario", "planner", "controller", "world", "robot", "cli"},
 }
 
