@@ -96,7 +96,7 @@ def _parser() -> argparse.ArgumentParser:
 #: Commands whose options their own module parses: command -> (module, help).
 _DELEGATED = {
     "robustness": ("sim.bench.robustness", "largest pushes survived, model errors walked"),
-    "sweep": ("sim.sweep.cli", "many runs as Ray tasks, resumable (pip install -e \".[sweep]\")"),
+    "sweep": ("sim.sweep.cli", 'many runs as Ray tasks, resumable (pip install -e ".[sweep]")'),
     "figure": ("sim.recording.figure", "the README's picture of a run (PNG)"),
     "bench-ik": ("sim.bench.ik", "time the whole-body IK alone"),
     "bench-physics": ("sim.bench.physics", "time one MuJoCo control tick alone"),

@@ -111,7 +111,9 @@ def plot(sweep: Sweep, rows: list[dict], path: str | Path) -> Path | None:
             ys = [float(y) if isinstance(y, int | float) else float("nan") for y in ys]
             label = ", ".join(f"{f}={v}" for f, v in zip(series, group, strict=True)) or None
             ax.plot(xs, ys, "o-", color=colour["color"], label=label)
-            bad = [(a, b) for a, b, r in zip(xs, ys, members, strict=True) if r["end"] != "completed"]
+            bad = [
+                (a, b) for a, b, r in zip(xs, ys, members, strict=True) if r["end"] != "completed"
+            ]
             if bad:
                 ax.plot(*zip(*bad, strict=True), "x", color="red", markersize=10)
         if categorical:

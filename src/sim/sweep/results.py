@@ -124,9 +124,7 @@ class ResultsFile:
     def rows(self) -> list[dict]:
         """Every row in the file, its cells parsed back to values."""
         with self.path.open(newline="") as file:
-            return [
-                {k: parse_cell(v) for k, v in row.items()} for row in csv.DictReader(file)
-            ]
+            return [{k: parse_cell(v) for k, v in row.items()} for row in csv.DictReader(file)]
 
     def finished_keys(self) -> set[str]:
         """Keys of the runs that have a row (whatever their end): they are not run again."""

@@ -56,7 +56,7 @@ RUN_FIELDS = {
     "horizon": "N_p in samples of T",
     "duration_s": "simulated time [s]",
     "basis": "pulse, haar or laguerre",
-    "basis.axes": "channels that get the basis, e.g. [\"x\", \"yaw\"]",
+    "basis.axes": 'channels that get the basis, e.g. ["x", "yaw"]',
     "basis.laguerre_a": "Laguerre pole a",
     "basis.laguerre_n": "number of Laguerre functions N",
     "basis.haar_keep": "Haar coefficients kept on every basis channel",
