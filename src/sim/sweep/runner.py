@@ -61,6 +61,16 @@ def import_ray():
     return ray
 
 
+def where_sim_is() -> str:
+    """Where this process imports ``sim`` from, and its version (a worker says it first)."""
+    import socket
+    from importlib.metadata import version
+
+    import sim
+
+    return f"{socket.gethostname()}: sim {version('sim')} from {os.path.dirname(sim.__file__)}"
+
+
 def _lost_row(run: dict, error: Exception) -> dict:
     """The row of a run whose task never returned (its worker died past the retries)."""
     message = str(error).strip().splitlines()[0] if str(error).strip() else ""
@@ -123,6 +133,7 @@ def run_sweep(
     )
     from sim.sweep.task import execute
 
+    log(f"a worker imports {ray.get(ray.remote(num_cpus=1)(where_sim_is).remote())}")
     remote = ray.remote(num_cpus=1, max_retries=MAX_RETRIES, retry_exceptions=False)(execute)
     in_flight: dict = {}  # ref -> (index, run, submitted at [s])
     pending = list(reversed(todo))
@@ -139,6 +150,9 @@ def run_sweep(
                     row = ray.get(ref)
                 except ray.exceptions.RayError as error:
                     row = _lost_row(run, error)
+                if row["end"] == "interrupted":
+                    # Ctrl-C reached the worker too: not a finished run, a resume redoes it
+                    continue
                 _write(results, row, run, index, outcome, log)
             now = time.perf_counter()
             for ref, (index, run, submitted) in list(in_flight.items()):
