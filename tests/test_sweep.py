@@ -62,6 +62,19 @@ def test_random_draws_are_reproducible_and_crossed_with_the_grid():
     assert vx[:3] == vx[3:] and all(0.1 <= v <= 0.3 for v in vx)
 
 
+def test_unquoted_dotted_fields_mean_the_same_runs():
+    import tomllib
+
+    quoted = tomllib.loads('[fixed]\nscenario = "forward"\n"basis.laguerre_a" = 0.2\n')
+    bare = tomllib.loads(
+        '[fixed]\nscenario = "forward"\nbasis.laguerre_a = 0.2\n'
+        "[random]\ndraws = 2\ncommand.vx = { uniform = [0.1, 0.2] }\n"
+    )
+    assert sweep_of(quoted).runs[0]["basis.laguerre_a"] == 0.2
+    runs = sweep_of(bare).runs
+    assert runs[0]["basis.laguerre_a"] == 0.2 and 0.1 <= runs[1]["command.vx"] <= 0.2
+
+
 @pytest.mark.parametrize(
     "data, words",
     [

@@ -192,10 +192,28 @@ def parse(data: dict, name: str, source: str = "<sweep>", base_dir: Path | None 
 
 
 def _table(data: dict, key: str, source: str) -> dict:
+    """The table ``[key]``, its dotted keys flattened back to field names.
+
+    Unquoted, ``basis.laguerre_a = 0.3`` is TOML for ``basis = {laguerre_a = 0.3}``; both
+    spellings mean the field ``basis.laguerre_a``. A distribution (``{uniform = [...]}``)
+    is a value, not a nested field.
+    """
     table = data.get(key, {})
     if not isinstance(table, dict):
         raise BadInput(f"{source}: {key} must be a table ([{key}])")
-    return table
+    return _flatten(table) if key in ("fixed", "grid", "random") else table
+
+
+def _flatten(table: dict, prefix: str = "") -> dict:
+    flat = {}
+    for key, value in table.items():
+        name = f"{prefix}{key}"
+        is_law = isinstance(value, dict) and len(value) == 1 and next(iter(value)) in _DISTRIBUTIONS
+        if isinstance(value, dict) and not is_law:
+            flat.update(_flatten(value, f"{name}."))
+        else:
+            flat[name] = value
+    return flat
 
 
 def _check_field(field: str, source: str) -> None:
