@@ -179,3 +179,16 @@ def test_without_ray_the_command_says_how_to_install_it(monkeypatch, tmp_path, c
     assert main(["sweep", str(path), "--results", str(tmp_path / "r.csv")]) == 2
     assert 'pip install -e ".[sweep]"' in capsys.readouterr().err
     assert not (tmp_path / "r.csv").exists()
+
+
+def test_the_report_plots_against_a_named_field_and_marks_failed_runs(tmp_path):
+    sweep = sweep_of({**LIPM_4, "plot": {"x": "scenario", "y": ["sim_time_s"]}})
+    rows = [
+        {"key": run_key(run), **run, "end": "completed" if i else "error", "error": "a | b"}
+        for i, run in enumerate(sweep.runs)
+    ]
+    for row in rows:
+        row["sim_time_s"] = 6.0 if row["end"] == "completed" else None
+    assert report.plot(sweep, rows, tmp_path / "p.png").stat().st_size > 0
+    text = report.markdown(sweep, rows)
+    assert "3 completed" in text and "1 error" in text and "error (a / b)" in text

@@ -60,7 +60,7 @@ def markdown(sweep: Sweep, rows: list[dict], plot_name: str | None = None) -> st
     for row in rows:
         cells = [_fmt(row.get(name)) for name in header]
         if row.get("error"):
-            cells[len(sweep.varied)] += f" ({row['error']})"
+            cells[len(sweep.varied)] += f" ({str(row['error']).replace('|', '/')})"
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
@@ -99,13 +99,13 @@ def plot(sweep: Sweep, rows: list[dict], path: str | Path) -> Path | None:
     outputs = list(sweep.plot.y or DEFAULT_PLOT_Y)
     fig, axes = plt.subplots(1, len(outputs), figsize=(4.2 * len(outputs), 3.4), squeeze=False)
     groups = sorted({tuple(str(r.get(f)) for f in series) for r in rows})
-    labels = [x if isinstance(v, str) else v for v in [r.get(x) for r in rows]]
+    labels = [r.get(x) for r in rows]
     categorical = not _numeric(labels)
     ticks = sorted({str(v) for v in labels}) if categorical else None
     for ax, output in zip(axes[0], outputs, strict=True):
         for group, colour in zip(groups, itertools.cycle(plt.rcParams["axes.prop_cycle"])):
             members = [r for r in rows if tuple(str(r.get(f)) for f in series) == group]
-            members.sort(key=lambda r: str(r.get(x)) if categorical else r.get(x))
+            members.sort(key=lambda r: ticks.index(str(r.get(x))) if categorical else r.get(x))
             xs = [ticks.index(str(r.get(x))) if categorical else r.get(x) for r in members]
             ys = [r.get(output) for r in members]
             ys = [float(y) if isinstance(y, int | float) else float("nan") for y in ys]
