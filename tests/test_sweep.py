@@ -62,6 +62,26 @@ def test_random_draws_are_reproducible_and_crossed_with_the_grid():
     assert vx[:3] == vx[3:] and all(0.1 <= v <= 0.3 for v in vx)
 
 
+def test_cases_are_named_sets_of_fields_crossed_with_the_grid():
+    data = {
+        "fixed": {"scenario": "forward"},
+        "case": [{"label": "nominal"}, {"label": "heavy", "model.torso_mass_scale": 1.1}],
+        "grid": {"seed": [0, 1]},
+    }
+    sweep = sweep_of(data)
+    assert sweep.varied == ("case", "seed") and len(sweep.runs) == 4
+    assert sweep.runs[2] == {
+        "model": "full",
+        "seed": 0,
+        "scenario": "forward",
+        "case": "heavy",
+        "model.torso_mass_scale": 1.1,
+    }
+    assert task.build(sweep.runs[2])[0].model_errors.torso_mass_scale == 1.1
+    with pytest.raises(BadInput, match="label"):
+        sweep_of({**data, "case": [{"model.friction": 0.5}]})
+
+
 def test_unquoted_dotted_fields_mean_the_same_runs():
     import tomllib
 

@@ -15,6 +15,10 @@ A sweep file looks like::
     "basis.laguerre_a" = [0.2, 0.3, 0.5]
     "basis.laguerre_n" = [6, 10]
 
+    [[case]]                # optional: named sets of fields, each crossed with the grid
+    label = "heavier torso"
+    "model.torso_mass_scale" = 1.1
+
     [random]                # optional: `draws` random draws, the same ones at every grid point
     draws = 5
     rng_seed = 0                        # seed of the draws
@@ -80,7 +84,7 @@ SCENARIO_TABLES = {
     "control": ControlConfig,
 }
 DEFAULT_TIMEOUT_S = 600.0
-_TOP_KEYS = {"description", "outputs", "timeout_s", "fixed", "grid", "random", "plot"}
+_TOP_KEYS = {"description", "outputs", "timeout_s", "fixed", "grid", "case", "random", "plot"}
 _DISTRIBUTIONS = ("uniform", "integers", "choice")
 
 
@@ -105,7 +109,8 @@ class Sweep:
         name: the file's stem.
         description: one line for humans.
         runs: every run's full spec (field -> value), in order; a run's key hashes it.
-        varied: the fields that differ between runs (grid, then random), in file order.
+        varied: the fields that differ between runs (``case`` when there are cases, the
+            grid's, then the random ones), in file order.
         outputs: summary keys (dotted paths) kept as columns besides the defaults.
         timeout_s: per-run time limit [s].
         plot: the report's plot.
@@ -156,20 +161,24 @@ def parse(data: dict, name: str, source: str = "<sweep>", base_dir: Path | None 
     for field, values in grid.items():
         if not isinstance(values, list) or not values:
             raise BadInput(f"{source}: [grid] {field} must be a non-empty list of values")
-    for field in [*fixed, *grid, *random]:
+    cases = _cases(data.get("case", []), source)
+    case_fields = {field for case in cases for field in case} - {"case"}
+    for field in [*fixed, *grid, *random, *case_fields]:
         _check_field(field, source)
-    both = (set(fixed) & set(grid)) | (set(fixed) & set(random)) | (set(grid) & set(random))
+    tables = [set(fixed), set(grid), set(random), case_fields]
+    both = {f for i, a in enumerate(tables) for b in tables[i + 1 :] for f in a & b}
     if both:
         raise BadInput(f"{source}: field(s) {sorted(both)} set in more than one table")
-    if "scenario" not in {*fixed, *grid, *random}:
+    if "scenario" not in {*fixed, *grid, *random, *case_fields}:
         raise BadInput(f"{source}: no scenario; set it in [fixed] or [grid]")
     draw_rows = _draws(random, int(draws), int(draw_seed), source)
     runs = []
-    for values in itertools.product(*grid.values()):
-        point = dict(zip(grid, values, strict=True))
-        for drawn in draw_rows:
-            run = {"model": "full", "seed": 0, **fixed, **point, **drawn}
-            runs.append(_ship_scenario_file(run, base_dir, source))
+    for case in cases or [{}]:
+        for values in itertools.product(*grid.values()):
+            point = dict(zip(grid, values, strict=True))
+            for drawn in draw_rows:
+                run = {"model": "full", "seed": 0, **fixed, **case, **point, **drawn}
+                runs.append(_ship_scenario_file(run, base_dir, source))
     outputs = data.get("outputs", [])
     if not isinstance(outputs, list) or not all(isinstance(o, str) for o in outputs):
         raise BadInput(f"{source}: outputs must be a list of summary keys (dotted paths)")
@@ -184,7 +193,7 @@ def parse(data: dict, name: str, source: str = "<sweep>", base_dir: Path | None 
         name=name,
         description=str(data.get("description", "")),
         runs=tuple(runs),
-        varied=tuple([*grid, *random]),
+        varied=tuple([*(["case"] if cases else []), *grid, *random]),
         outputs=tuple(outputs),
         timeout_s=float(timeout),
         plot=PlotSpec(plot.get("x"), tuple(y) if y is not None else None),
@@ -214,6 +223,23 @@ def _flatten(table: dict, prefix: str = "") -> dict:
         else:
             flat[name] = value
     return flat
+
+
+def _cases(cases, source: str) -> list[dict]:
+    """The ``[[case]]`` tables, each with its ``label`` as the field ``case``."""
+    if not isinstance(cases, list) or not all(isinstance(c, dict) for c in cases):
+        raise BadInput(f"{source}: case must be an array of tables ([[case]])")
+    out = []
+    for i, case in enumerate(cases):
+        fields = _flatten(case)
+        label = fields.pop("label", None)
+        if not isinstance(label, str) or not label:
+            raise BadInput(f'{source}: case[{i}] needs label = "<its name>"')
+        out.append({"case": label, **fields})
+    labels = [c["case"] for c in out]
+    if len(set(labels)) != len(labels):
+        raise BadInput(f"{source}: two [[case]] tables have the same label")
+    return out
 
 
 def _check_field(field: str, source: str) -> None:
