@@ -101,7 +101,8 @@ def plot(sweep: Sweep, rows: list[dict], path: str | Path) -> Path | None:
     groups = sorted({tuple(str(r.get(f)) for f in series) for r in rows})
     labels = [r.get(x) for r in rows]
     categorical = not _numeric(labels)
-    ticks = sorted({str(v) for v in labels}) if categorical else None
+    # categories in the sweep's order (rows come in it), not alphabetical
+    ticks = list(dict.fromkeys(str(v) for v in labels)) if categorical else None
     for ax, output in zip(axes[0], outputs, strict=True):
         for group, colour in zip(groups, itertools.cycle(plt.rcParams["axes.prop_cycle"])):
             members = [r for r in rows if tuple(str(r.get(f)) for f in series) == group]
@@ -110,14 +111,15 @@ def plot(sweep: Sweep, rows: list[dict], path: str | Path) -> Path | None:
             ys = [r.get(output) for r in members]
             ys = [float(y) if isinstance(y, int | float) else float("nan") for y in ys]
             label = ", ".join(f"{f}={v}" for f, v in zip(series, group, strict=True)) or None
-            ax.plot(xs, ys, "o-", color=colour["color"], label=label)
+            style = "o" if categorical else "o-"  # no line between categories
+            ax.plot(xs, ys, style, color=colour["color"], label=label)
             bad = [
                 (a, b) for a, b, r in zip(xs, ys, members, strict=True) if r["end"] != "completed"
             ]
             if bad:
                 ax.plot(*zip(*bad, strict=True), "x", color="red", markersize=10)
         if categorical:
-            ax.set_xticks(range(len(ticks)), ticks)
+            ax.set_xticks(range(len(ticks)), ticks, rotation=35, ha="right", fontsize=7)
         ax.set_xlabel(x)
         ax.set_title(output, fontsize=9)
         ax.grid(alpha=0.3)
