@@ -5,6 +5,14 @@ committed plan's first jerk (:meth:`sim.planner.walker.Walker.com_at`), and the 
 ZMP of that CoM. From the support sequence and the footholds: where each foot is, flat
 on its foothold or swinging toward the planned one (re-targeted at every solve; the
 generator freezes the target shortly before touchdown).
+
+Touchdown is on contact when the caller passes the feet's measured contacts to :meth:`at`
+(the walking controller does, from :class:`sim.controller.contact.ContactDetector`): a swing
+foot that feels the ground from the apex on stops where its reference is and counts as
+planned on the ground from then on; one that has felt nothing by the planned land time
+keeps descending (to a bound) and stays a swing foot until it does. The support schedule,
+and so the CoM and ZMP references, stay on the clock. Without contacts, landing is by the
+clock.
 """
 
 from dataclasses import dataclass, field
@@ -56,6 +64,9 @@ class ReferenceInterpolator:
         self._com_xy = self.reference.com[:, :2]  # a view: the walker writes the x, y columns
         self._swing: SwingFoot | None = None
         self._swing_foothold = -1
+        self._swing_side = -1
+        # each foot's stance height [m]: where its last swing stopped (0: planned ground)
+        self._stance_height_m = [0.0, 0.0]
         # each side's footholds in landing order, and which of them the foot is on
         self._side_footholds = {side: np.flatnonzero(schedule.sides == side) for side in (0, 1)}
         self._stance = {0: 0, 1: 0}
@@ -70,44 +81,69 @@ class ReferenceInterpolator:
         if self._swing is not None:
             self._swing.retarget(t, self.footholds[self._swing_foothold])
 
-    def at(self, t: float) -> WalkReference:
-        """The references at time t (the returned object is reused: copy what you keep)."""
+    def at(self, t: float, touching: np.ndarray | None = None) -> WalkReference:
+        """The references at time t (the returned object is reused: copy what you keep).
+
+        Args:
+            t: time [s].
+            touching: (2,) left/right sole measured on the ground (debounced), or None to
+                land by the clock.
+        """
         ref = self.reference
         com = self.walker.com_at(t, self._com_xy)
         ref.zmp[:] = com[0] - self.com_height_m / GRAVITY_M_S2 * com[2]
         ref.waist_yaw = self.walker.yaw_at(t)
-        self._update_feet(t)
+        self._update_feet(t, touching)
         return ref
 
-    def _update_feet(self, t: float) -> None:
+    @property
+    def swing(self) -> SwingFoot | None:
+        """The foot in the air (or landed early, before its planned land time), or None."""
+        return self._swing
+
+    def _update_feet(self, t: float, touching: np.ndarray | None) -> None:
         ref = self.reference
         swinging = self.schedule.swing_foothold(t)
-        if swinging != self._swing_foothold:
-            self._swing = None
-            if swinging >= 0:
-                j = swinging - 1  # the step that lands this foothold
-                start = self.footholds[swinging - 2]
-                self._swing = SwingFoot(
-                    self.swing_config,
-                    float(self.schedule.lift_times_s[j - 1]),
-                    float(self.schedule.land_times_s[swinging]),
-                    start,
-                )
-                self._swing.retarget(t, self.footholds[swinging])
-            self._swing_foothold = swinging
+        if swinging >= 0 and swinging != self._swing_foothold:
+            self._end_swing(t, touching is None)  # a late foot still in the air: stance now
+            side = int(self.schedule.sides[swinging])
+            j = swinging - 1  # the step that lands this foothold
+            self._swing = SwingFoot(
+                self.swing_config,
+                float(self.schedule.lift_times_s[j - 1]),
+                float(self.schedule.land_times_s[swinging]),
+                self.footholds[swinging - 2],
+                self._stance_height_m[side],
+            )
+            self._swing.retarget(t, self.footholds[swinging])
+            self._swing_foothold, self._swing_side = swinging, side
+        swing = self._swing
+        if swing is not None and touching is not None:
+            side = self._swing_side
+            if touching[side] and swing.phase(t) >= self.swing_config.arm_phase:
+                swing.touch_down(t)
+        if swing is not None and swinging < 0 and (touching is None or swing.touchdown_s is not None):
+            self._end_swing(t, touching is None)  # planned land time passed, foot down
         for side in (LEFT, 1 - LEFT):
-            if self._swing is not None and self.schedule.sides[swinging] == side:
+            if self._swing is not None and side == self._swing_side:
                 pose, velocity, _ = self._swing.horizontal(t)
                 z, dz = self._swing.height(t)
                 ref.sole_pose[side] = (pose[0], pose[1], z, pose[2])
                 ref.sole_velocity[side] = (velocity[0], velocity[1], dz, velocity[2])
-                ref.in_contact[side] = False
+                ref.in_contact[side] = self._swing.touchdown_s is not None
             else:
                 foothold = self._stance_foothold(t, side)
                 x, y, yaw = self.footholds[foothold]
-                ref.sole_pose[side] = (x, y, 0.0, yaw)
+                ref.sole_pose[side] = (x, y, self._stance_height_m[side], yaw)
                 ref.sole_velocity[side] = 0.0
                 ref.in_contact[side] = True
+
+    def _end_swing(self, t: float, by_clock: bool) -> None:
+        """The swing foot becomes a stance foot, at the height its reference stopped at."""
+        if self._swing is not None:
+            height_m = 0.0 if by_clock else self._swing.height(t)[0]
+            self._stance_height_m[self._swing_side] = height_m
+            self._swing = None
 
     def _stance_foothold(self, t: float, side: int) -> int:
         """The last foothold of ``side`` that has landed by time t (time only moves on)."""

@@ -6,6 +6,11 @@ stays smooth (continuous position, velocity and acceleration). It stays still fo
 short time after lift-off and before touchdown, so it leaves and meets the ground
 vertically. Vertically it follows a bell (4 s (1 - s))³ of the single-support phase s:
 zero velocity and acceleration at lift-off and touchdown.
+
+Landing is on contact, not by the clock: :meth:`SwingFoot.touch_down` freezes the foot
+where its reference is when the sole feels the ground (early or late), and past the
+planned land time a foot that has felt nothing keeps descending, at a bounded speed, to a
+bounded depth below the planned ground.
 """
 
 from dataclasses import dataclass
@@ -20,10 +25,23 @@ class SwingConfig:
     Attributes:
         apex_m: lift height at mid-swing [m], high enough that the toes clear the ground.
         flat_s: time held still horizontally after lift-off and before touchdown [s].
+        arm_phase: contact is looked for only from this phase of the single support on
+            (0.5: the apex), so the load still on the sole at lift-off is not taken for a
+            touchdown.
+        late_speed_m_s: a foot still in the air at the planned land time keeps descending
+            at this speed, reached over ``late_ramp_s``: slow enough that the impact on
+            an unexpectedly low floor stays gentle.
+        late_ramp_s: time over which the late descent reaches its speed, so the
+            reference's velocity stays continuous [s].
+        late_depth_m: the late descent stops this far below the planned ground [m].
     """
 
     apex_m: float = 0.05
     flat_s: float = 0.05
+    arm_phase: float = 0.5
+    late_speed_m_s: float = 0.1
+    late_ramp_s: float = 0.02
+    late_depth_m: float = 0.02
 
 
 def quintic(p0: np.ndarray, v0: np.ndarray, a0: np.ndarray, p1: np.ndarray, duration_s: float):
@@ -46,13 +64,39 @@ def evaluate(coefficients: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray
     return pos, vel, acc
 
 
-class SwingFoot:
-    """One swing, from lift-off to touchdown; (x, y, yaw) horizontally and z vertically."""
+def smoothstep(s: float) -> tuple[float, float]:
+    """10 s³ - 15 s⁴ + 6 s⁵ on [0, 1] and its derivative: 0 to 1, flat at both ends."""
+    s = min(1.0, max(0.0, s))
+    return s**3 * (10.0 - 15.0 * s + 6.0 * s * s), 30.0 * s * s * (1.0 - s) ** 2
 
-    def __init__(self, config: SwingConfig, lift_s: float, land_s: float, start: np.ndarray):
+
+class SwingFoot:
+    """One swing, from lift-off to touchdown; (x, y, yaw) horizontally and z vertically.
+
+    Args:
+        config: the swing's shape.
+        lift_s: planned lift-off time [s].
+        land_s: planned touchdown time [s].
+        start: (x, y, yaw) of the foothold it leaves.
+        start_height_m: sole height it leaves from [m] (not 0 after a landing on contact
+            above or below the planned ground); blended to the planned ground (0) by
+            touchdown.
+    """
+
+    def __init__(
+        self,
+        config: SwingConfig,
+        lift_s: float,
+        land_s: float,
+        start: np.ndarray,
+        start_height_m: float = 0.0,
+    ):
         self.config = config
         self.lift_s = lift_s
         self.land_s = land_s
+        self.start_height_m = float(start_height_m)
+        self.touchdown_s: float | None = None  # when the sole felt the ground (None: not yet)
+        self._frozen: tuple[np.ndarray, float] | None = None  # (x, y, yaw), z at touchdown
         self.target = np.array(start, dtype=float)
         self._start = np.array(start, dtype=float)
         self._t0 = lift_s + config.flat_s
@@ -62,6 +106,8 @@ class SwingFoot:
     def retarget(self, t: float, target: np.ndarray) -> None:
         """Aim the foot at a new foothold (x, y, yaw) from time t on."""
         target = np.asarray(target, dtype=float)
+        if self._frozen is not None:
+            return  # on the ground: it stays where it landed
         if np.array_equal(target, self.target) and self._coefficients is not None:
             return
         t0 = max(t, self.lift_s + self.config.flat_s)
@@ -75,6 +121,8 @@ class SwingFoot:
     def horizontal(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(x, y, yaw) reference, its velocity and acceleration at t."""
         zero = np.zeros(3)
+        if self._frozen is not None:
+            return self._frozen[0].copy(), zero, zero
         if self._coefficients is None or t <= self._t0:
             if self._coefficients is None:
                 return self._start.copy(), zero, zero
@@ -83,10 +131,56 @@ class SwingFoot:
         return evaluate(self._coefficients, t - self._t0)
 
     def height(self, t: float) -> tuple[float, float]:
-        """Sole height [m] and vertical velocity [m/s] at t."""
+        """Sole height [m] and vertical velocity [m/s] at t.
+
+        The bell up to the planned land time (plus the blend from the start height);
+        after it, while no contact has stopped the foot, the late descent: speed
+        ``late_speed_m_s`` reached with constant deceleration over ``late_ramp_s``, down
+        to ``late_depth_m`` below the planned ground.
+        """
+        cfg = self.config
+        if self._frozen is not None:
+            return self._frozen[1], 0.0
+        if t > self.land_s:
+            return self._late_descent(t - self.land_s)
         duration = self.land_s - self.lift_s
         s = np.clip((t - self.lift_s) / duration, 0.0, 1.0)
         bell = 4.0 * s * (1.0 - s)
-        z = self.config.apex_m * bell**3
-        dz = self.config.apex_m * 3.0 * bell**2 * 4.0 * (1.0 - 2.0 * s) / duration
+        z = cfg.apex_m * bell**3
+        dz = cfg.apex_m * 3.0 * bell**2 * 4.0 * (1.0 - 2.0 * s) / duration
+        if self.start_height_m != 0.0:
+            blend, rate = smoothstep(float(s))
+            z += self.start_height_m * (1.0 - blend)
+            dz -= self.start_height_m * rate / duration
         return float(z), float(dz)
+
+    def phase(self, t: float) -> float:
+        """Phase of the single support at t: 0 at lift-off, 1 at the planned land time."""
+        return (t - self.lift_s) / (self.land_s - self.lift_s)
+
+    def touch_down(self, t: float) -> None:
+        """The sole felt the ground at t: freeze the reference where it is from now on."""
+        if self._frozen is None:
+            pose, _, _ = self.horizontal(t)
+            z, _ = self.height(t)
+            self._frozen = (pose, z)
+            self.touchdown_s = t
+
+    def _late_descent(self, tau_s: float) -> tuple[float, float]:
+        """Height [m] and vertical velocity [m/s] tau_s after the planned land time.
+
+        A trapezoidal velocity: up to ``late_speed_m_s`` over ``late_ramp_s``, then down to
+        rest over ``late_ramp_s`` again, at ``late_depth_m`` below the planned ground.
+        """
+        cfg = self.config
+        speed, ramp, depth = cfg.late_speed_m_s, cfg.late_ramp_s, cfg.late_depth_m
+        ramp = min(ramp, depth / speed)  # a bound shallower than both ramps: no cruise
+        accel_m = 0.5 * speed * ramp  # depth covered by each ramp
+        stop_s = ramp + (depth - 2.0 * accel_m) / speed  # start of the deceleration
+        if tau_s < ramp:
+            return -0.5 * speed * tau_s * tau_s / ramp, -speed * tau_s / ramp
+        if tau_s < stop_s:
+            return -accel_m - speed * (tau_s - ramp), -speed
+        tau_s = min(tau_s - stop_s, ramp)
+        z = -(depth - accel_m) - speed * tau_s + 0.5 * speed * tau_s * tau_s / ramp
+        return float(z), -speed * (1.0 - tau_s / ramp)

@@ -17,6 +17,7 @@ import time
 import numpy as np
 
 from sim.controller.config import ControlConfig
+from sim.controller.contact import ContactDetector
 from sim.controller.estimator import ComEstimate, ComEstimator
 from sim.controller.ik import IkTargets, WholeBodyIk
 from sim.controller.references import ReferenceInterpolator, WalkReference
@@ -92,6 +93,7 @@ class WalkingController:
             (polygon.sole_length_m / 2.0, polygon.sole_width_m / 2.0),
         )
         self.estimator = ComEstimator(robot, dt_s)
+        self.contact = ContactDetector()
         self.ik = WholeBodyIk(robot)
         self.ik.reset(robot.q_half_sitting)
         self.targets = IkTargets()
@@ -173,7 +175,8 @@ class WalkingController:
             estimate.velocity_m_s[:] = self.estimator.com_velocity
         if phase == 0:
             self.plan(int(k))
-        ref = self.interpolator.at(t + self.dt_s)
+        touching = self.contact.update(wrenches[:, 2])
+        ref = self.interpolator.at(t + self.dt_s, touching)
         correction = self.stabiliser.update(ref, estimate, wrenches)
         self._set_targets(ref, correction)
         start = time.perf_counter()

@@ -1,0 +1,120 @@
+"""Tests of landing on contact: the detector, the swing foot and the references with a fake
+contact signal (early: the foot stops and is stance; late: it keeps descending to a bound;
+never during the lift)."""
+
+import numpy as np
+import pytest
+
+from sim.controller.contact import ContactConfig, ContactDetector
+from sim.controller.references import ReferenceInterpolator
+from sim.controller.swing import SwingConfig, SwingFoot
+from test_walker import make_walker
+
+
+def test_the_detector_needs_several_ticks_above_the_threshold():
+    detector = ContactDetector(ContactConfig(force_n=30.0, ticks=3))
+    seen = [bool(detector.update(np.array([f, 0.0]))[0]) for f in (40, 40, 0, 40, 40, 40, 40)]
+    assert seen == [False, False, False, False, False, True, True]
+
+
+def test_the_detector_ignores_sensor_noise_on_an_unloaded_foot():
+    rng = np.random.default_rng(0)
+    detector = ContactDetector()
+    assert not any(detector.update(rng.normal(0.0, 5.0, 2)).any() for _ in range(20000))
+
+
+def test_a_swing_foot_that_touches_down_stops_where_it_is():
+    swing = SwingFoot(SwingConfig(), 0.0, 0.7, np.zeros(3))
+    swing.retarget(0.0, np.array([0.2, 0.0, 0.0]))
+    swing.touch_down(0.65)
+    pose, z = swing.horizontal(0.65)[0], swing.height(0.65)[0]
+    swing.retarget(0.61, np.array([0.3, 0.1, 0.0]))  # the plan moving the target: no effect
+    for t in (0.61, 0.7, 0.9):
+        assert np.allclose(swing.horizontal(t)[0], pose) and swing.height(t) == (z, 0.0)
+    assert 0.0 < z < 0.001
+
+
+def test_a_late_foot_keeps_descending_smoothly_to_its_bound():
+    cfg = SwingConfig(late_speed_m_s=0.1, late_ramp_s=0.02, late_depth_m=0.02)
+    swing = SwingFoot(cfg, 0.0, 0.7, np.zeros(3))
+    times = np.arange(0.69, 1.2, 1e-3)
+    z, dz = np.array([swing.height(t) for t in times]).T
+    assert np.all(np.diff(z[times > 0.7]) <= 0.0) and z.min() == pytest.approx(-0.02)
+    assert np.abs(dz).max() <= 0.1 + 1e-12 and np.abs(np.diff(dz)).max() < 0.01  # no jump
+    assert swing.height(0.7 + 0.02 / 0.1 + 0.05) == pytest.approx((-0.02, 0.0))
+
+
+def test_a_swing_leaving_from_below_the_ground_blends_back_to_the_planned_ground():
+    swing = SwingFoot(SwingConfig(), 0.0, 0.7, np.zeros(3), start_height_m=-0.01)
+    assert swing.height(0.0) == pytest.approx((-0.01, 0.0))
+    assert swing.height(0.7) == pytest.approx((0.0, 0.0), abs=1e-12)
+
+
+def walk_with_contacts(touching_at):
+    """Walk "forward" at 1 kHz; touching_at(t, reference) gives the fake (2,) contacts."""
+    scenario, walker = make_walker("forward")
+    references = ReferenceInterpolator(walker)
+    period = walker.period_s
+    for k in range(40):
+        walker.step(scenario.velocity_at(k * period))
+        references.on_plan(k * period)
+        for i in range(1, 101):
+            t = k * period + i * 1e-3
+            ref = references.reference
+            yield t, references.at(t, touching_at(t, ref)), walker.schedule
+
+
+def first_swing(schedule):
+    foothold = 2
+    side = int(schedule.sides[foothold])
+    return side, float(schedule.lift_times_s[0]), float(schedule.land_times_s[foothold])
+
+
+def test_an_early_touchdown_makes_the_foot_stance_and_freezes_it():
+    _, walker = make_walker("forward")
+    side, lift, land = first_swing(walker.schedule)
+    early = land - 0.06
+    frozen = None
+    for t, ref, _ in walk_with_contacts(lambda t, ref: np.array([t >= early] * 2)):
+        if early + 2e-3 <= t < land - 1e-6:
+            assert ref.in_contact[side]  # stance before its planned land time
+            if frozen is None:
+                frozen = ref.sole_pose[side].copy()
+            assert np.array_equal(ref.sole_pose[side], frozen)
+            assert np.allclose(ref.sole_velocity[side], 0.0)
+        if t >= land + 0.01:
+            break
+    assert frozen is not None and 0.0 <= frozen[2] < 0.002
+
+
+def test_a_late_foot_descends_to_the_bound_and_lands_when_it_feels_the_ground():
+    _, walker = make_walker("forward")
+    cfg = SwingConfig()
+    side, lift, land = first_swing(walker.schedule)
+    contact_at = land + 0.06  # before the other foot lifts: 4 mm down by then
+    lowest, landed_z = 0.0, None
+    for t, ref, _ in walk_with_contacts(
+        lambda t, ref: np.array([t >= contact_at or s != side for s in (0, 1)])
+    ):
+        if land + 1e-3 < t < contact_at:
+            assert not ref.in_contact[side]
+            lowest = min(lowest, ref.sole_pose[side, 2])
+        if t >= contact_at + 2e-3 and landed_z is None:
+            assert ref.in_contact[side]
+            landed_z = ref.sole_pose[side, 2]
+        if t >= contact_at + 0.05:
+            break
+    assert -cfg.late_depth_m < lowest < -0.003
+    assert landed_z == pytest.approx(lowest, abs=3e-4)  # stance where it stopped
+
+
+def test_contact_during_the_lift_is_not_a_touchdown():
+    _, walker = make_walker("forward")
+    side, lift, land = first_swing(walker.schedule)
+    apex = 0.5 * (lift + land)
+    for t, ref, _ in walk_with_contacts(lambda t, ref: np.ones(2, dtype=bool)):
+        if lift + 2e-3 < t < apex - 2e-3:
+            assert not ref.in_contact[side]
+            assert ref.sole_pose[side, 2] > 0.0  # still lifting, on the bell
+        if t > apex:
+            break
