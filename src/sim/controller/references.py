@@ -35,7 +35,9 @@ class WalkReference:
         waist_yaw: waist yaw [rad].
         sole_pose: (2, 4) left/right sole x, y, z, yaw.
         sole_velocity: (2, 4) their rates.
-        in_contact: (2,) left/right foot planned on the ground.
+        in_contact: (2,) left/right foot on the ground for the controller: by the
+            schedule, or from an early touchdown on.
+        scheduled_contact: (2,) left/right foot on the ground by the schedule alone.
     """
 
     com: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
@@ -44,6 +46,7 @@ class WalkReference:
     sole_pose: np.ndarray = field(default_factory=lambda: np.zeros((2, 4)))
     sole_velocity: np.ndarray = field(default_factory=lambda: np.zeros((2, 4)))
     in_contact: np.ndarray = field(default_factory=lambda: np.ones(2, dtype=bool))
+    scheduled_contact: np.ndarray = field(default_factory=lambda: np.ones(2, dtype=bool))
 
 
 class ReferenceInterpolator:
@@ -131,17 +134,26 @@ class ReferenceInterpolator:
                 ref.sole_pose[side] = (pose[0], pose[1], z, pose[2])
                 ref.sole_velocity[side] = (velocity[0], velocity[1], dz, velocity[2])
                 ref.in_contact[side] = self._swing.touchdown_s is not None
+                ref.scheduled_contact[side] = swinging < 0
             else:
                 foothold = self._stance_foothold(t, side)
                 x, y, yaw = self.footholds[foothold]
                 ref.sole_pose[side] = (x, y, self._stance_height_m[side], yaw)
                 ref.sole_velocity[side] = 0.0
                 ref.in_contact[side] = True
+                ref.scheduled_contact[side] = True
 
     def _end_swing(self, t: float, by_clock: bool) -> None:
-        """The swing foot becomes a stance foot, at the height its reference stopped at."""
+        """The swing foot becomes a stance foot, at the height its reference stopped at.
+
+        Not above the planned ground: a foot stopped above it touched early because it
+        tracks its reference a little low (compliance, ankle tilt), not because the floor
+        is higher; holding it there would lower the robot relative to its references, and
+        with the bell this flat, 1 mm lower makes the next touchdown some 20 ms earlier.
+        A foot that stopped below it (late) stays there: the floor is lower.
+        """
         if self._swing is not None:
-            height_m = 0.0 if by_clock else self._swing.height(t)[0]
+            height_m = 0.0 if by_clock else min(0.0, self._swing.height(t)[0])
             self._stance_height_m[self._swing_side] = height_m
             self._swing = None
 

@@ -14,7 +14,10 @@
    is lowered at A_dfz times its missing share, since in a wide sidestep the stance
    ankle's roll (foot damping) can hold it off the ground and leave the ZMP on the
    stance sole's edge. The foot that is about to lift is left alone, since lowering it
-   after a push destabilises the walk.
+   after a push destabilises the walk. A foot that touched down before its planned land
+   time is loaded and damped, but the force difference waits for the schedule's double
+   support: until then the plan wants all the weight on the stance foot, and pushing the
+   early foot up for it left height offsets that drifted into the next steps.
 5. CoM admittance (off by default): the CoM set-point moves against the ZMP error.
 
 Everything it reads is what a robot measures: sole force/torque sensors and the CoM
@@ -208,14 +211,15 @@ class Stabiliser:
         # 4. foot force difference in double support
         heights = out.foot_height
         dz = 0.0
-        if loaded[0] and loaded[1]:
+        scheduled_double = reference.scheduled_contact.all()
+        if loaded[0] and loaded[1] and scheduled_double:
             desired_difference = (2.0 * ratio - 1.0) * self.weight_n
             measured_difference = wrenches[0, 2] - wrenches[1, 2]
             dz = cfg.force_difference_gain * (desired_difference - measured_difference)
         height_max, leak = cfg.force_difference_max_m, dt / cfg.force_difference_leak_s
         for side, sign in ((0, -0.5), (1, 0.5)):
             value = heights[side] + dt * sign * dz
-            if side == self._landing and planned_contact.all() and not loaded[side]:
+            if side == self._landing and scheduled_double and not loaded[side]:
                 # the landing foot bears nothing in double support (lifted by the stance
                 # ankle's roll, or not down yet): lowered toward its share of the weight
                 share = (ratio if side == 0 else 1.0 - ratio) * self.weight_n
