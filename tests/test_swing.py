@@ -16,14 +16,16 @@ def test_quintic_meets_its_boundary_conditions():
     assert np.allclose(end[0], p1) and np.allclose(end[1], 0.0) and np.allclose(end[2], 0.0)
 
 
-def test_swing_lifts_and_lands_flat_at_zero_velocity_on_its_target():
-    swing = SwingFoot(SwingConfig(apex_m=0.05, flat_s=0.05), 1.0, 1.7, np.array([0.0, -0.1, 0.0]))
+def test_swing_lifts_at_zero_velocity_and_lands_flat_on_its_target_at_the_landing_speed():
+    cfg = SwingConfig(apex_m=0.05, flat_s=0.05)
+    swing = SwingFoot(cfg, 1.0, 1.7, np.array([0.0, -0.1, 0.0]))
     swing.retarget(1.0, np.array([0.16, -0.1, 0.1]))
     z_mid, _ = swing.height(1.35)
-    assert abs(z_mid - 0.05) < 1e-12
-    for t in (1.0, 1.7):
-        z, dz = swing.height(t)
-        assert z == 0.0 and abs(dz) < 1e-12
+    # the apex plus the landing term's v T s^4 (1 - s) at s = 1/2
+    assert abs(z_mid - (0.05 + cfg.late_speed_m_s * 0.7 / 32.0)) < 1e-12
+    assert swing.height(1.0) == (0.0, 0.0)
+    z, dz = swing.height(1.7)
+    assert abs(z) < 1e-12 and abs(dz + cfg.late_speed_m_s) < 1e-12
     pose, vel, _ = swing.horizontal(1.7)
     assert np.allclose(pose, [0.16, -0.1, 0.1]) and np.allclose(vel, 0.0)
     # it leaves vertically: no horizontal motion during the first flat_s

@@ -28,10 +28,26 @@ def test_a_swing_foot_that_touches_down_stops_where_it_is():
     swing.retarget(0.0, np.array([0.2, 0.0, 0.0]))
     swing.touch_down(0.65)
     pose, z = swing.horizontal(0.65)[0], swing.height(0.65)[0]
-    swing.retarget(0.61, np.array([0.3, 0.1, 0.0]))  # the plan moving the target: no effect
-    for t in (0.61, 0.7, 0.9):
-        assert np.allclose(swing.horizontal(t)[0], pose) and swing.height(t) == (z, 0.0)
-    assert 0.0 < z < 0.001
+    swing.retarget(0.66, np.array([0.3, 0.1, 0.0]))  # the plan moving the target: no effect
+    for t in (0.66, 0.7, 0.9):
+        assert np.allclose(swing.horizontal(t)[0], pose)
+    # stopped a few mm up (the landing speed), then blended down to the planned ground
+    assert 0.002 < z < 0.01 and swing.height(0.65) == (z, 0.0)
+    heights = [swing.height(t)[0] for t in np.arange(0.65, 0.7, 1e-3)]
+    assert np.all(np.diff(heights) <= 0.0)
+    assert swing.height(0.7) == pytest.approx((0.0, 0.0)) and swing.height(0.9) == (0.0, 0.0)
+
+
+def test_the_swing_meets_the_ground_at_its_land_time_at_the_landing_speed():
+    cfg = SwingConfig()
+    swing = SwingFoot(cfg, 0.0, 0.7, np.zeros(3))
+    assert swing.height(0.0) == pytest.approx((0.0, 0.0), abs=1e-12)
+    assert swing.height(0.7) == pytest.approx((0.0, -cfg.late_speed_m_s))
+    # no longer skimming the floor: 4.6 mm up 50 ms before the land time (the bell: 0.4 mm)
+    assert swing.height(0.65)[0] > 0.004
+    times = np.arange(0.0, 0.7, 1e-3)
+    z = np.array([swing.height(t)[0] for t in times])
+    assert z.max() < cfg.apex_m + 0.006 and np.all(z[times > 0.36] > 0.0)
 
 
 def test_a_late_foot_keeps_descending_smoothly_to_its_bound():
@@ -40,14 +56,14 @@ def test_a_late_foot_keeps_descending_smoothly_to_its_bound():
     times = np.arange(0.69, 1.2, 1e-3)
     z, dz = np.array([swing.height(t) for t in times]).T
     assert np.all(np.diff(z[times > 0.7]) <= 0.0) and z.min() == pytest.approx(-0.02)
-    assert np.abs(dz).max() <= 0.1 + 1e-12 and np.abs(np.diff(dz)).max() < 0.01  # no jump
+    assert np.abs(dz).max() <= 0.1 + 1e-9 and np.abs(np.diff(dz)).max() < 0.01  # no jump
     assert swing.height(0.7 + 0.02 / 0.1 + 0.05) == pytest.approx((-0.02, 0.0))
 
 
 def test_a_swing_leaving_from_below_the_ground_blends_back_to_the_planned_ground():
     swing = SwingFoot(SwingConfig(), 0.0, 0.7, np.zeros(3), start_height_m=-0.01)
     assert swing.height(0.0) == pytest.approx((-0.01, 0.0))
-    assert swing.height(0.7) == pytest.approx((0.0, 0.0), abs=1e-12)
+    assert swing.height(0.7) == pytest.approx((0.0, -SwingConfig().late_speed_m_s), abs=1e-12)
 
 
 def walk_with_contacts(touching_at):
@@ -80,11 +96,12 @@ def test_an_early_touchdown_makes_the_foot_stance_and_freezes_it():
             assert ref.in_contact[side]  # stance before its planned land time
             if frozen is None:
                 frozen = ref.sole_pose[side].copy()
-            assert np.array_equal(ref.sole_pose[side], frozen)
-            assert np.allclose(ref.sole_velocity[side], 0.0)
+            assert np.array_equal(ref.sole_pose[side, [0, 1, 3]], frozen[[0, 1, 3]])
+            assert 0.0 <= ref.sole_pose[side, 2] <= frozen[2]  # blended down to the ground
+            assert np.allclose(ref.sole_velocity[side, [0, 1, 3]], 0.0)
         if t >= land + 0.01:
             break
-    assert frozen is not None and 0.0 <= frozen[2] < 0.002
+    assert frozen is not None and 0.0 <= frozen[2] < 0.01
 
 
 def test_a_late_foot_descends_to_the_bound_and_lands_when_it_feels_the_ground():
@@ -118,3 +135,39 @@ def test_contact_during_the_lift_is_not_a_touchdown():
             assert ref.sole_pose[side, 2] > 0.0  # still lifting, on the bell
         if t > apex:
             break
+
+
+def test_an_early_touchdown_puts_the_foothold_in_the_plan_where_the_foot_stopped():
+    scenario, walker = make_walker("forward")
+    references = ReferenceInterpolator(walker)
+    side, lift, land = first_swing(walker.schedule)
+    early = land - 0.03
+    for k in range(int(land / walker.period_s) + 1):
+        walker.step(scenario.velocity_at(k * walker.period_s))
+        references.on_plan(k * walker.period_s)
+        for i in range(1, 101):
+            t = k * walker.period_s + i * 1e-3
+            references.at(t, np.array([t >= early] * 2))
+            if early + 2e-3 <= t < land:
+                sole = references.reference.sole_pose[side]
+                assert np.array_equal(walker.footholds[2], sole[[0, 1, 3]])
+                assert references.landed_early()[0] == 2
+
+
+def test_a_contact_far_from_the_target_before_the_land_time_is_no_touchdown():
+    """A foot put down short of a step moved outward after a push goes on by the clock."""
+    scenario, walker = make_walker("forward")
+    references = ReferenceInterpolator(walker)
+    side, lift, land = first_swing(walker.schedule)
+    soles = np.zeros((2, 4))
+    soles[:, 1] = 1.0  # measured 1 m off: far from any target
+    for k in range(int(land / walker.period_s) + 1):
+        walker.step(scenario.velocity_at(k * walker.period_s))
+        references.on_plan(k * walker.period_s)
+        for i in range(1, 101):
+            t = k * walker.period_s + i * 1e-3
+            ref = references.at(t, np.ones(2, dtype=bool), soles)
+            if 0.5 * (lift + land) < t < land - 1e-6:
+                assert not ref.in_contact[side]
+            if land + 1e-3 < t < land + 0.05:
+                assert ref.in_contact[side]  # by the clock, it lands

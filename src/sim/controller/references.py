@@ -8,8 +8,12 @@ generator freezes the target shortly before touchdown).
 
 Touchdown is on contact when the caller passes the feet's measured contacts to :meth:`at`
 (the walking controller does, from :class:`sim.controller.contact.ContactDetector`): a swing
-foot that feels the ground from the apex on stops where its reference is and counts as
-planned on the ground from then on; one that has felt nothing by the planned land time
+foot that feels the ground from the apex on (and, before its planned land time, near its
+target: see ``SwingConfig.arm_distance_m``) stops where its reference is and counts
+as planned on the ground from then on, and its foothold in the walker's plan is put
+there, so the plan supports the robot on the foot where it landed and the stance
+reference that follows the planned land time does not jump to where the plan had since
+been heading (a step adjustment); one that has felt nothing by the planned land time
 keeps descending (to a bound) and stays a swing foot until it does. The support schedule,
 and so the CoM and ZMP references, stay on the clock. Without contacts, landing is by the
 clock.
@@ -84,19 +88,24 @@ class ReferenceInterpolator:
         if self._swing is not None:
             self._swing.retarget(t, self.footholds[self._swing_foothold])
 
-    def at(self, t: float, touching: np.ndarray | None = None) -> WalkReference:
+    def at(
+        self, t: float, touching: np.ndarray | None = None, soles: np.ndarray | None = None
+    ) -> WalkReference:
         """The references at time t (the returned object is reused: copy what you keep).
 
         Args:
             t: time [s].
             touching: (2,) left/right sole measured on the ground (debounced), or None to
                 land by the clock.
+            soles: (2, 4) left/right sole x, y, z, yaw measured, in the references' frame:
+                before its planned land time a contact is a touchdown only with the sole
+                near its target (``SwingConfig.arm_distance_m``). None: no such check.
         """
         ref = self.reference
         com = self.walker.com_at(t, self._com_xy)
         ref.zmp[:] = com[0] - self.com_height_m / GRAVITY_M_S2 * com[2]
         ref.waist_yaw = self.walker.yaw_at(t)
-        self._update_feet(t, touching)
+        self._update_feet(t, touching, soles)
         return ref
 
     @property
@@ -104,7 +113,9 @@ class ReferenceInterpolator:
         """The foot in the air (or landed early, before its planned land time), or None."""
         return self._swing
 
-    def _update_feet(self, t: float, touching: np.ndarray | None) -> None:
+    def _update_feet(
+        self, t: float, touching: np.ndarray | None, soles: np.ndarray | None
+    ) -> None:
         ref = self.reference
         swinging = self.schedule.swing_foothold(t)
         if swinging >= 0 and swinging != self._swing_foothold:
@@ -123,8 +134,14 @@ class ReferenceInterpolator:
         swing = self._swing
         if swing is not None and touching is not None:
             side = self._swing_side
-            if touching[side] and swing.phase(t) >= self.swing_config.arm_phase:
-                swing.touch_down(t)
+            sole = None if soles is None else soles[side]
+            if (
+                swing.touchdown_s is None
+                and touching[side]
+                and swing.phase(t) >= self.swing_config.arm_phase
+                and (swinging < 0 or self._near_target(swing, sole))
+            ):
+                self._touch_down(t, swing)
         if swing is not None and swinging < 0 and (touching is None or swing.touchdown_s is not None):
             self._end_swing(t, touching is None)  # planned land time passed, foot down
         for side in (LEFT, 1 - LEFT):
@@ -142,6 +159,37 @@ class ReferenceInterpolator:
                 ref.sole_velocity[side] = 0.0
                 ref.in_contact[side] = True
                 ref.scheduled_contact[side] = True
+
+    def _touch_down(self, t: float, swing: SwingFoot) -> None:
+        """Stop the swing foot at t where its reference is, and put its foothold in the
+        walker's plan there.
+
+        Otherwise, when the plan moves the foothold after the touchdown (a step
+        adjustment), the stance reference jumps to it at the planned land time, under a
+        loaded foot, and the CoM plan leans on a support that is not there: the 300 N
+        push test fell so.
+        """
+        swing.touch_down(t)
+        x, y, yaw = swing.landed_pose
+        self.walker.set_foothold(self._swing_foothold, x, y, yaw)
+
+    def _near_target(self, swing: SwingFoot, sole: np.ndarray | None) -> bool:
+        """The measured sole (None: its reference) is within ``arm_distance_m`` of its target."""
+        if sole is None:
+            return True
+        dx, dy = sole[0] - swing.target[0], sole[1] - swing.target[1]
+        return dx * dx + dy * dy <= self.swing_config.arm_distance_m**2
+
+    def landed_early(self) -> tuple[int, np.ndarray] | None:
+        """(foothold, (x, y, yaw)) of a swing foot down before its planned land time, or None.
+
+        The walking controller holds that foothold there in its solves until it lands by
+        the plan, and makes no step adjustment to it.
+        """
+        swing = self._swing
+        if swing is None or swing.touchdown_s is None:
+            return None
+        return self._swing_foothold, swing.landed_pose
 
     def _end_swing(self, t: float, by_clock: bool) -> None:
         """The swing foot becomes a stance foot, at the height its reference stopped at.

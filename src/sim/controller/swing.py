@@ -4,13 +4,18 @@ Horizontally (x, y, yaw) the foot follows a quintic from its current reference s
 the target foothold, re-planned whenever the MPC moves the target, so the reference
 stays smooth (continuous position, velocity and acceleration). It stays still for a
 short time after lift-off and before touchdown, so it leaves and meets the ground
-vertically. Vertically it follows a bell (4 s (1 - s))³ of the single-support phase s:
-zero velocity and acceleration at lift-off and touchdown.
+vertically. Vertically it follows a bell (4 s (1 - s))³ of the single-support phase s,
+plus a landing term v T s⁴ (1 - s) (v: ``late_speed_m_s``, T: the single support), so the
+foot reaches the planned ground at its land time still descending at v instead of
+creeping flat onto it: with the bell alone the reference is within a few mm of the floor
+for its last ~65 ms, and a foot that tracks it a little low touches down that early.
 
 Landing is on contact, not by the clock: :meth:`SwingFoot.touch_down` freezes the foot
-where its reference is when the sole feels the ground (early or late), and past the
-planned land time a foot that has felt nothing keeps descending, at a bounded speed, to a
-bounded depth below the planned ground.
+where its reference is when the sole feels the ground (early or late), and past the planned land
+time a foot that has felt nothing keeps descending at the landing speed, to a bounded
+depth below the planned ground. A foot frozen above the planned ground (early, tracking
+its reference a little low) is blended down to it by its planned land time, so no height
+step is left for the stance that follows.
 """
 
 from dataclasses import dataclass
@@ -28,17 +33,24 @@ class SwingConfig:
         arm_phase: contact is looked for only from this phase of the single support on
             (0.5: the apex), so the load still on the sole at lift-off is not taken for a
             touchdown.
-        late_speed_m_s: a foot still in the air at the planned land time keeps descending
-            at this speed, reached over ``late_ramp_s``: slow enough that the impact on
-            an unexpectedly low floor stays gentle.
-        late_ramp_s: time over which the late descent reaches its speed, so the
-            reference's velocity stays continuous [s].
+        arm_distance_m: before the planned land time, contact is a touchdown only with the
+            measured sole within this horizontal distance of its target [m]. A foot put
+            down short of a step the stabiliser moved outward after a push is dragged on
+            toward it by the clock, as without landing on contact: stopping it there
+            threw the step adjustment away and the robot fell (the 300 N push test).
+        late_speed_m_s: the swing meets the planned ground at its land time descending at
+            this speed, and a foot still in the air then keeps descending at it [m/s]:
+            fast enough that the foot is not skimming the floor for long before the land
+            time (so it touches down near it), slow enough that the impact stays gentle
+            (and the three ticks of contact debounce cost 0.3 mm).
+        late_ramp_s: time over which the late descent comes to rest at its bound [s].
         late_depth_m: the late descent stops this far below the planned ground [m].
     """
 
     apex_m: float = 0.05
     flat_s: float = 0.05
     arm_phase: float = 0.5
+    arm_distance_m: float = 0.015
     late_speed_m_s: float = 0.1
     late_ramp_s: float = 0.02
     late_depth_m: float = 0.02
@@ -97,6 +109,7 @@ class SwingFoot:
         self.start_height_m = float(start_height_m)
         self.touchdown_s: float | None = None  # when the sole felt the ground (None: not yet)
         self._frozen: tuple[np.ndarray, float] | None = None  # (x, y, yaw), z at touchdown
+        self._landing_m = config.late_speed_m_s * (land_s - lift_s)  # v T of the landing term
         self.target = np.array(start, dtype=float)
         self._start = np.array(start, dtype=float)
         self._t0 = lift_s + config.flat_s
@@ -133,14 +146,20 @@ class SwingFoot:
     def height(self, t: float) -> tuple[float, float]:
         """Sole height [m] and vertical velocity [m/s] at t.
 
-        The bell up to the planned land time (plus the blend from the start height);
-        after it, while no contact has stopped the foot, the late descent: speed
-        ``late_speed_m_s`` reached with constant deceleration over ``late_ramp_s``, down
-        to ``late_depth_m`` below the planned ground.
+        The bell and the landing term up to the planned land time (plus the blend from
+        the start height); after it, while no contact has stopped the foot, the late
+        descent: on at ``late_speed_m_s``, then to rest over ``late_ramp_s`` at
+        ``late_depth_m`` below the planned ground. Once touched down: where it stopped, or
+        if that was above the planned ground, blended down to it by the planned land time.
         """
         cfg = self.config
         if self._frozen is not None:
-            return self._frozen[1], 0.0
+            z = self._frozen[1]
+            if z <= 0.0 or self.touchdown_s >= self.land_s:
+                return z, 0.0
+            window = self.land_s - self.touchdown_s
+            blend, rate = smoothstep((t - self.touchdown_s) / window)
+            return z * (1.0 - blend), -z * rate / window
         if t > self.land_s:
             return self._late_descent(t - self.land_s)
         duration = self.land_s - self.lift_s
@@ -148,6 +167,9 @@ class SwingFoot:
         bell = 4.0 * s * (1.0 - s)
         z = cfg.apex_m * bell**3
         dz = cfg.apex_m * 3.0 * bell**2 * 4.0 * (1.0 - 2.0 * s) / duration
+        # landing term v T s⁴ (1 - s): 0 with zero slope at lift-off, 0 with slope -v at land
+        z += self._landing_m * s**4 * (1.0 - s)
+        dz += cfg.late_speed_m_s * s**3 * (4.0 - 5.0 * s)
         if self.start_height_m != 0.0:
             blend, rate = smoothstep(float(s))
             z += self.start_height_m * (1.0 - blend)
@@ -159,28 +181,37 @@ class SwingFoot:
         return (t - self.lift_s) / (self.land_s - self.lift_s)
 
     def touch_down(self, t: float) -> None:
-        """The sole felt the ground at t: freeze the reference where it is from now on."""
+        """The sole felt the ground at t: freeze the foot where its reference is from now on.
+
+        The reference, not the measured sole: a foot that lags its reference (sideways
+        steps lag by 5-10 mm) would otherwise keep that shortfall, and the sidewalk's
+        steps came out short (velocity error -1.8 % → -5.0 %).
+        """
         if self._frozen is None:
             pose, _, _ = self.horizontal(t)
             z, _ = self.height(t)
             self._frozen = (pose, z)
             self.touchdown_s = t
 
+    @property
+    def landed_pose(self) -> np.ndarray | None:
+        """(x, y, yaw) where the foot touched down, or None if it has not."""
+        return None if self._frozen is None else self._frozen[0].copy()
+
     def _late_descent(self, tau_s: float) -> tuple[float, float]:
         """Height [m] and vertical velocity [m/s] tau_s after the planned land time.
 
-        A trapezoidal velocity: up to ``late_speed_m_s`` over ``late_ramp_s``, then down to
-        rest over ``late_ramp_s`` again, at ``late_depth_m`` below the planned ground.
+        On at ``late_speed_m_s`` (the speed the swing met the planned ground with), then
+        to rest with constant deceleration over ``late_ramp_s``, at ``late_depth_m`` below
+        the planned ground.
         """
         cfg = self.config
-        speed, ramp, depth = cfg.late_speed_m_s, cfg.late_ramp_s, cfg.late_depth_m
-        ramp = min(ramp, depth / speed)  # a bound shallower than both ramps: no cruise
-        accel_m = 0.5 * speed * ramp  # depth covered by each ramp
-        stop_s = ramp + (depth - 2.0 * accel_m) / speed  # start of the deceleration
-        if tau_s < ramp:
-            return -0.5 * speed * tau_s * tau_s / ramp, -speed * tau_s / ramp
+        speed, depth = cfg.late_speed_m_s, cfg.late_depth_m
+        ramp = min(cfg.late_ramp_s, 2.0 * depth / speed)  # a bound too shallow: no cruise
+        brake_m = 0.5 * speed * ramp  # depth covered while coming to rest
+        stop_s = (depth - brake_m) / speed  # start of the deceleration
         if tau_s < stop_s:
-            return -accel_m - speed * (tau_s - ramp), -speed
+            return -speed * tau_s, -speed
         tau_s = min(tau_s - stop_s, ramp)
-        z = -(depth - accel_m) - speed * tau_s + 0.5 * speed * tau_s * tau_s / ramp
+        z = -(depth - brake_m) - speed * tau_s + 0.5 * speed * tau_s * tau_s / ramp
         return float(z), -speed * (1.0 - tau_s / ramp)

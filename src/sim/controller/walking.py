@@ -132,12 +132,20 @@ class WalkingController:
             self.replans_from_measured += 1
         self._correct_landed_footholds(k * period)
         velocity = self.command.velocity_at(k * period)
-        plan = walker.solve(velocity)
-        adjusted = self._adjusted_step(k, plan)
-        if adjusted is not None:
-            plan = walker.solve(velocity, adjusted)
-            self.step_adjustments += 1
+        landed = self.interpolator.landed_early()
+        if landed is not None:
+            # a foot down before its planned land time: its foothold is where it is
+            foothold, pose = landed
+            plan = walker.solve(velocity, (foothold, pose[:2]))
+        else:
+            plan = walker.solve(velocity)
+            adjusted = self._adjusted_step(k, plan)
+            if adjusted is not None:
+                plan = walker.solve(velocity, adjusted)
+                self.step_adjustments += 1
         walker.commit(plan)
+        if landed is not None:
+            walker.set_foothold(foothold, *pose)  # the hold is x, y only: the yaw too
         self.interpolator.on_plan(k * period)
         return plan
 
@@ -176,7 +184,7 @@ class WalkingController:
         if phase == 0:
             self.plan(int(k))
         touching = self.contact.update(wrenches[:, 2])
-        ref = self.interpolator.at(t + self.dt_s, touching)
+        ref = self.interpolator.at(t + self.dt_s, touching, self.estimator.soles)
         correction = self.stabiliser.update(ref, estimate, wrenches)
         self._set_targets(ref, correction)
         start = time.perf_counter()
