@@ -17,6 +17,7 @@ import time
 import numpy as np
 
 from sim.controller.config import ControlConfig
+from sim.controller.contact import ContactDetector
 from sim.controller.estimator import ComEstimate, ComEstimator
 from sim.controller.ik import IkTargets, WholeBodyIk
 from sim.controller.references import ReferenceInterpolator, WalkReference
@@ -92,6 +93,7 @@ class WalkingController:
             (polygon.sole_length_m / 2.0, polygon.sole_width_m / 2.0),
         )
         self.estimator = ComEstimator(robot, dt_s)
+        self.contact = ContactDetector()
         self.ik = WholeBodyIk(robot)
         self.ik.reset(robot.q_half_sitting)
         self.targets = IkTargets()
@@ -130,12 +132,20 @@ class WalkingController:
             self.replans_from_measured += 1
         self._correct_landed_footholds(k * period)
         velocity = self.command.velocity_at(k * period)
-        plan = walker.solve(velocity)
-        adjusted = self._adjusted_step(k, plan)
-        if adjusted is not None:
-            plan = walker.solve(velocity, adjusted)
-            self.step_adjustments += 1
+        landed = self.interpolator.landed_early()
+        if landed is not None:
+            # a foot down before its planned land time: its foothold is where it is
+            foothold, pose = landed
+            plan = walker.solve(velocity, (foothold, pose[:2]))
+        else:
+            plan = walker.solve(velocity)
+            adjusted = self._adjusted_step(k, plan)
+            if adjusted is not None:
+                plan = walker.solve(velocity, adjusted)
+                self.step_adjustments += 1
         walker.commit(plan)
+        if landed is not None:
+            walker.set_foothold(foothold, *pose)  # the hold is x, y only: the yaw too
         self.interpolator.on_plan(k * period)
         return plan
 
@@ -173,7 +183,8 @@ class WalkingController:
             estimate.velocity_m_s[:] = self.estimator.com_velocity
         if phase == 0:
             self.plan(int(k))
-        ref = self.interpolator.at(t + self.dt_s)
+        touching = self.contact.update(wrenches[:, 2])
+        ref = self.interpolator.at(t + self.dt_s, touching, self.estimator.soles)
         correction = self.stabiliser.update(ref, estimate, wrenches)
         self._set_targets(ref, correction)
         start = time.perf_counter()
