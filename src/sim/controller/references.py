@@ -142,7 +142,8 @@ class ReferenceInterpolator:
                 and (swinging < 0 or self._near_target(swing, sole))
             ):
                 self._touch_down(t, swing)
-        if swing is not None and swinging < 0 and (touching is None or swing.touchdown_s is not None):
+        landed = touching is None or (swing is not None and swing.touchdown_s is not None)
+        if swing is not None and swinging < 0 and landed:
             self._end_swing(t, touching is None)  # planned land time passed, foot down
         for side in (LEFT, 1 - LEFT):
             if self._swing is not None and side == self._swing_side:
@@ -161,13 +162,11 @@ class ReferenceInterpolator:
                 ref.scheduled_contact[side] = True
 
     def _touch_down(self, t: float, swing: SwingFoot) -> None:
-        """Stop the swing foot at t where its reference is, and put its foothold in the
-        walker's plan there.
+        """Stop the swing foot at t where its reference is; its foothold in the plan goes there.
 
         Otherwise, when the plan moves the foothold after the touchdown (a step
         adjustment), the stance reference jumps to it at the planned land time, under a
-        loaded foot, and the CoM plan leans on a support that is not there: the 300 N
-        push test fell so.
+        loaded foot, and the CoM plan leans on a support that is not there.
         """
         swing.touch_down(t)
         x, y, yaw = swing.landed_pose
