@@ -39,7 +39,8 @@ from sim.planner.steps import GaitTiming
 from sim.scenario.spec import CommandLimits, CommandSegment, Scenario
 from sim.world.perturbations import ModelErrors, Push
 
-_TABLES = {
+#: The scenario file's tables, each the dataclass whose fields it may set.
+TABLES = {
     "gait": GaitTiming,
     "hull": FootHull,
     "polygon": SupportPolygon,
@@ -48,7 +49,7 @@ _TABLES = {
     "model": ModelErrors,
     "control": ControlConfig,
 }
-_TOP_KEYS = {"description", "duration_s", "command", "push", *_TABLES}
+_TOP_KEYS = {"description", "duration_s", "command", "push", *TABLES}
 
 #: Longest scenario [s]. The full model keeps its 1 kHz logs in memory, about 2.5 kB a tick
 #: (the 35 link poses for the recording): 600 s is 1.5 GB and, at about 2.5x real time,
@@ -78,7 +79,7 @@ def parse(data: dict, name: str, source: str = "<scenario>") -> Scenario:
     )
     overrides = {
         key: _dataclass_from(cls, data.get(key, {}), f"{source}: [{key}]")
-        for key, cls in _TABLES.items()
+        for key, cls in TABLES.items()
     }
     config = GeneratorConfig(
         timing=overrides["gait"],

@@ -43,13 +43,8 @@ from pathlib import Path
 
 import numpy as np
 
-from sim.controller.config import ControlConfig
 from sim.errors import BadInput
-from sim.planner.config import MpcWeights
-from sim.planner.constraints import FootHull, SupportPolygon
-from sim.planner.steps import GaitTiming
-from sim.scenario.spec import CommandLimits
-from sim.world.perturbations import ModelErrors
+from sim.scenario.parse import TABLES
 
 #: Fields of a run besides the scenario tables, and what they set.
 RUN_FIELDS = {
@@ -74,15 +69,7 @@ RUN_FIELDS = {
     "push.force_n": "[f_x, f_y, f_z] world frame [N] (instead of direction and impulse)",
 }
 #: Scenario tables a run may edit as ``<table>.<field>`` (see sim.scenario.parse).
-SCENARIO_TABLES = {
-    "gait": GaitTiming,
-    "hull": FootHull,
-    "polygon": SupportPolygon,
-    "weights": MpcWeights,
-    "command_limits": CommandLimits,
-    "model": ModelErrors,
-    "control": ControlConfig,
-}
+SCENARIO_TABLES = TABLES
 DEFAULT_TIMEOUT_S = 600.0
 _TOP_KEYS = {"description", "outputs", "timeout_s", "fixed", "grid", "case", "random", "plot"}
 _DISTRIBUTIONS = ("uniform", "integers", "choice")
