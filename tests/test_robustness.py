@@ -173,3 +173,40 @@ def test_moving_the_swing_foot_with_the_dcm_error_survives_a_push_the_stabiliser
     adjusted = simulate_full(scenario, PULSE.build(16))  # the default: step adjustment on
     assert adjusted.end == "completed"
     assert adjusted.extra["step_adjustments"] > 0
+
+
+def test_a_robustness_run_spec_builds_the_scenario_robustness_walks():
+    from sim.bench import robustness
+    from sim.sweep.task import build
+
+    for controller, (_, control) in robustness.CONTROLLERS.items():
+        for errors in robustness.MODEL_ERRORS.values():
+            spec = robustness.walk_spec((0.0, -250.0, 0.0), controller, errors)
+            expected = dataclasses.replace(
+                scenarios.load("forward"),
+                pushes=(Push(2.75, 0.1, (0.0, -250.0, 0.0)),),
+                model_errors=errors,
+                control=control,
+            )
+            assert build(spec)[0] == expected, (controller, errors)
+    assert "push.force_n" not in robustness.walk_spec((0.0, 0.0, 0.0), "stabiliser", ModelErrors())
+
+
+def test_a_bisection_through_ray_on_two_workers_gives_the_rows_run_in_process():
+    ray = pytest.importorskip("ray")
+    from sim.bench import robustness
+    from sim.sweep.runner import run_specs
+
+    pairs = [("right", "stabiliser")]
+    settings = {"iterations": 2, "high_n": 800.0, "duration_s": 3.5}
+    in_process = robustness.bisect(pairs, **settings)
+    ray.init(num_cpus=2, include_dashboard=False, logging_level="WARNING")
+    try:
+        through_ray = robustness.bisect(
+            pairs, run=lambda specs: run_specs(specs, workers=2), **settings
+        )
+    finally:
+        ray.shutdown()
+    assert through_ray == in_process
+    assert in_process[0]["survived_n"] in (0.0, 200.0, 400.0, 600.0)
+    assert len(in_process[0]["weaker_checked_n"]) == (3 if in_process[0]["survived_n"] else 0)

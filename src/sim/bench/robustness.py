@@ -8,7 +8,10 @@ stabiliser and re-planning from the measured state, and without the stabiliser.
 Survival is not monotonic in the force, so half, three quarters and 90 % of each
 largest force are run too, and a row says when one of them fell. Model errors: the
 forward walk with a heavier or lighter torso, less friction, noisy and late sensors.
-Runs go two at a time (this machine has two cores).
+Each bisection round (one force per direction and controller), the weaker checks and the
+model errors are one batch each of sweep runs (sim.sweep.runner.run_specs): Ray tasks
+when Ray is installed (``--workers``, ``--address``), else one after the other here.
+The runs are deterministic: the tables are the same either way.
 """
 
 import argparse
@@ -16,11 +19,11 @@ import dataclasses
 import json
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from sim import scenario as scenarios
 from sim.controller.config import ControlConfig
+from sim.errors import BadInput
 from sim.planner.basis_choice import BasisChoice
 from sim.runs.results import summarise
 from sim.world.perturbations import ModelErrors, Push
@@ -74,49 +77,155 @@ def walk(force_n: tuple[float, float, float], controller: str, errors: ModelErro
     return summarise(result)
 
 
+def walk_spec(
+    force_n: tuple[float, float, float],
+    controller: str,
+    errors: ModelErrors,
+    duration_s: float | None = None,
+) -> dict:
+    """The sweep run spec of :func:`walk`: the same scenario, built from TOML edits.
+
+    Args:
+        force_n: the push [N] (zero: none).
+        controller: a key of :data:`CONTROLLERS`.
+        errors: the model errors.
+        duration_s: simulated time [s] (None: the forward scenario's).
+    """
+    stabilised, control = CONTROLLERS[controller]
+    spec = {"scenario": "forward", "model": "full", "seed": 0, "basis": "pulse"}
+    spec["stabiliser"] = stabilised
+    default_control, default_errors = ControlConfig(), ModelErrors()
+    for field in dataclasses.fields(ControlConfig):
+        if getattr(control, field.name) != getattr(default_control, field.name):
+            spec[f"control.{field.name}"] = getattr(control, field.name)
+    for field in dataclasses.fields(ModelErrors):
+        if getattr(errors, field.name) != getattr(default_errors, field.name):
+            spec[f"model.{field.name}"] = getattr(errors, field.name)
+    if any(force_n):
+        spec["push.time_s"] = PUSH_TIME_S
+        spec["push.duration_s"] = PUSH_DURATION_S
+        spec["push.force_n"] = list(force_n)
+    if duration_s is not None:
+        spec["duration_s"] = duration_s
+    return spec
+
+
+def sequential(specs: list[dict]) -> list[dict]:
+    """Run specs one after the other in this process (the default ``run`` below)."""
+    from sim.sweep.runner import run_specs
+
+    return run_specs(specs, use_ray=False)
+
+
+def _summaries(specs: list[dict], run) -> list[dict]:
+    """The summaries of a batch of specs run by ``run``; a run with none is an error."""
+    rows = run(specs)
+    for spec, row in zip(specs, rows, strict=True):
+        if row.get("summary") is None:
+            raise RuntimeError(f"run {spec} ended {row['end']}: {row.get('error', '')}")
+    return [row["summary"] for row in rows]
+
+
+def bisect(
+    pairs: list[tuple[str, str]],
+    iterations: int = 6,
+    high_n: float = 800.0,
+    run=sequential,
+    duration_s: float | None = None,
+    log=lambda line: None,
+) -> list[dict]:
+    """Largest push survived per (direction, controller), all pairs bisected together.
+
+    Each round runs one candidate force per pair as one batch (the pairs are
+    independent); the next round's forces follow from that batch's falls. The weaker
+    checks (:data:`WEAKER_SHARES` of each largest force) are one more batch.
+
+    Args:
+        pairs: (a key of :data:`DIRECTIONS`, a key of :data:`CONTROLLERS`) each.
+        iterations: bisection rounds.
+        high_n: the first failed force assumed [N].
+        run: runs a list of specs, returns their rows in order
+            (:func:`sim.sweep.runner.run_specs`).
+        duration_s: simulated time of each run [s] (None: the forward scenario's).
+        log: where progress lines go.
+
+    Returns:
+        One row per pair, in order: the largest force survived, the first failed, and the
+        weaker forces checked and fallen at.
+    """
+    bounds = [[0.0, high_n] for _ in pairs]  # survived, failed
+
+    def specs(forces: list[tuple[int, float]]) -> list[dict]:
+        out = []
+        for i, force in forces:
+            dx, dy = DIRECTIONS[pairs[i][0]]
+            out.append(
+                walk_spec((dx * force, dy * force, 0.0), pairs[i][1], ModelErrors(), duration_s)
+            )
+        return out
+
+    for round_ in range(iterations):
+        forces = [(i, 0.5 * (s + f)) for i, (s, f) in enumerate(bounds)]
+        for (i, force), summary in zip(forces, _summaries(specs(forces), run), strict=True):
+            bounds[i][1 if summary["fell"] else 0] = force
+        log(f"bisection round {round_ + 1}/{iterations}: {len(forces)} runs done")
+    # survival is not monotonic in the force: check that weaker pushes are survived too
+    weaker = [[round(share * s, 1) for share in WEAKER_SHARES] if s else [] for s, _ in bounds]
+    checks = [(i, force) for i, forces in enumerate(weaker) for force in forces]
+    fell = [summary["fell"] for summary in _summaries(specs(checks), run)]
+    log(f"weaker pushes: {len(checks)} runs done")
+    rows = []
+    for i, ((direction, controller), (survived, failed)) in enumerate(
+        zip(pairs, bounds, strict=True)
+    ):
+        rows.append(
+            {
+                "direction": direction,
+                "controller": controller,
+                "survived_n": survived,
+                "survived_impulse_n_s": survived * PUSH_DURATION_S,
+                "failed_n": failed,
+                "weaker_checked_n": weaker[i],
+                "weaker_fell_n": [
+                    force for (j, force), f in zip(checks, fell, strict=True) if j == i and f
+                ],
+            }
+        )
+    return rows
+
+
 def largest_push(
     direction: str, controller: str, high_n: float = 800.0, iterations: int = 6
 ) -> dict:
     """Bisection on the force magnitude; returns the largest survived and the first failed."""
-    dx, dy = DIRECTIONS[direction]
-    survived, failed = 0.0, high_n
-    for _ in range(iterations):
-        force = 0.5 * (survived + failed)
-        summary = walk((dx * force, dy * force, 0.0), controller, ModelErrors())
-        if summary["fell"]:
-            failed = force
-        else:
-            survived = force
-    # survival is not monotonic in the force: check that weaker pushes are survived too
-    weaker = [round(share * survived, 1) for share in WEAKER_SHARES] if survived else []
-    falls_below = [
-        force
-        for force in weaker
-        if walk((dx * force, dy * force, 0.0), controller, ModelErrors())["fell"]
+    return bisect([(direction, controller)], iterations, high_n)[0]
+
+
+def model_error_rows(labels: list[str], run=sequential) -> list[dict]:
+    """The forward walk under each model error of ``labels`` (keys of :data:`MODEL_ERRORS`).
+
+    Args:
+        labels: the cases.
+        run: runs a list of specs, returns their rows in order (one batch).
+    """
+    specs = [walk_spec((0.0, 0.0, 0.0), "stabiliser", MODEL_ERRORS[label]) for label in labels]
+    return [
+        {
+            "case": label,
+            "walks": not summary["fell"],
+            "end": summary["end"],
+            "fell_at_s": summary.get("fell_at_s"),
+            "velocity_error_pct": summary["velocity_error_pct"][0],
+            "max_stance_slip_mm": 1e3 * summary["max_stance_slip_m"],
+            "max_tilt_deg": summary["max_tilt_deg"],
+        }
+        for label, summary in zip(labels, _summaries(specs, run), strict=True)
     ]
-    return {
-        "direction": direction,
-        "controller": controller,
-        "survived_n": survived,
-        "survived_impulse_n_s": survived * PUSH_DURATION_S,
-        "failed_n": failed,
-        "weaker_checked_n": weaker,
-        "weaker_fell_n": falls_below,
-    }
 
 
 def model_error_row(label: str) -> dict:
     """The forward walk under one model error."""
-    summary = walk((0.0, 0.0, 0.0), "stabiliser", MODEL_ERRORS[label])
-    return {
-        "case": label,
-        "walks": not summary["fell"],
-        "end": summary["end"],
-        "fell_at_s": summary.get("fell_at_s"),
-        "velocity_error_pct": summary["velocity_error_pct"][0],
-        "max_stance_slip_mm": 1e3 * summary["max_stance_slip_m"],
-        "max_tilt_deg": summary["max_tilt_deg"],
-    }
+    return model_error_rows([label])[0]
 
 
 def markdown(pushes: list[dict], errors: list[dict]) -> str:
@@ -160,24 +269,62 @@ def markdown(pushes: list[dict], errors: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def batch_runner(workers: int | None = None, address: str | None = None):
+    """How :func:`main` runs a batch: Ray tasks when Ray is importable and ``workers`` != 1.
+
+    Args:
+        workers: tasks at a time (None: the CPUs Ray has; 1: in-process, no Ray).
+        address: a Ray cluster's address (None: start Ray on this machine).
+
+    Returns:
+        (run, stop): ``run`` takes a list of specs and returns their rows in order;
+        ``stop`` shuts down the Ray this started (a no-op otherwise).
+    """
+    from sim.sweep import runner
+
+    try:
+        import ray  # noqa: F401
+    except ImportError:
+        ray = None
+    if workers == 1 or ray is None:
+        if address is not None:
+            raise BadInput("--address needs Ray (and more than one worker)")
+        return sequential, lambda: None
+    started = runner.start_ray(address, workers)
+
+    def run(specs: list[dict]) -> list[dict]:
+        return runner.run_specs(specs, workers=workers)
+
+    return run, (ray.shutdown if started else lambda: None)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run everything; print the tables (and write JSON)."""
     parser = argparse.ArgumentParser(prog="python -m sim robustness", description=__doc__)
     parser.add_argument("--json", type=Path, default=None, help="write the rows as JSON")
     parser.add_argument("--iterations", type=int, default=6, help="bisection steps per push")
+    parser.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        help="Ray tasks at a time (default: the CPUs Ray has; 1: in-process, without Ray)",
+    )
+    parser.add_argument(
+        "--address", default=None, help="a running Ray cluster's address (default: start Ray here)"
+    )
     args = parser.parse_args(argv)
+    if args.workers is not None and args.workers < 1:
+        raise BadInput(f"--workers must be at least 1, got {args.workers}")
     start = time.perf_counter()
-    with ProcessPoolExecutor(max_workers=2) as pool:
-        push_jobs = [
-            pool.submit(largest_push, d, c, iterations=args.iterations)
-            for d in DIRECTIONS
-            for c in CONTROLLERS
-        ]
-        error_jobs = [pool.submit(model_error_row, label) for label in MODEL_ERRORS]
-        pushes, errors = [], []
-        for i, job in enumerate(push_jobs + error_jobs):
-            (pushes if i < len(push_jobs) else errors).append(job.result())
-            print(f"[{i + 1}/{len(push_jobs) + len(error_jobs)}] done", file=sys.stderr)
+    run, stop = batch_runner(args.workers, args.address)
+    log = lambda line: print(line, file=sys.stderr)  # noqa: E731
+    try:
+        pairs = [(d, c) for d in DIRECTIONS for c in CONTROLLERS]
+        pushes = bisect(pairs, args.iterations, run=run, log=log)
+        errors = model_error_rows(list(MODEL_ERRORS), run=run)
+        log(f"model errors: {len(errors)} runs done")
+    finally:
+        stop()
     print(markdown(pushes, errors))
     print(f"\n({time.perf_counter() - start:.0f} s)")
     if args.json is not None:

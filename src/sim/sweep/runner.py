@@ -61,6 +61,76 @@ def import_ray():
     return ray
 
 
+def start_ray(address: str | None = None, workers: int | None = None) -> bool:
+    """Start Ray here (or join the cluster at ``address``) unless it is up already.
+
+    Args:
+        address: a Ray cluster's address; None starts Ray on this machine.
+        workers: CPUs a local Ray gets (default: this machine's).
+
+    Returns:
+        True when this call started it (the caller then shuts it down).
+    """
+    ray = import_ray()
+    if ray.is_initialized():
+        return False
+    options = {"include_dashboard": False, "logging_level": "WARNING"}
+    if address is None:
+        options["num_cpus"] = workers or os.cpu_count() or 1
+    ray.init(address=address, **options)
+    return True
+
+
+def run_specs(
+    runs: list[dict],
+    workers: int | None = None,
+    timeout_s: float | None = None,
+    use_ray: bool = True,
+) -> list[dict]:
+    """Run a batch of run specs; their rows (:func:`sim.sweep.task.execute`), in order.
+
+    With ``use_ray``, the runs are Ray tasks, ``workers`` at a time (default: the CPUs
+    Ray has), on the Ray this process has started (:func:`start_ray`, which this calls
+    when Ray is not up; the caller shuts it down). Otherwise they run one after the other
+    in this process. Either way a run gives the same row (the runs are deterministic),
+    but for ``worker`` and ``run_wall_s``. Nothing is written to disk and nothing resumed:
+    this is for drivers whose next batch depends on this one (a bisection).
+
+    Args:
+        runs: the run specs.
+        workers: tasks at a time (Ray only).
+        timeout_s: per-run time limit [s] (None: none).
+        use_ray: run them as Ray tasks.
+
+    Returns:
+        One row per spec, in the order of ``runs``; a task lost past its retries is a
+        ``lost`` row.
+    """
+    from sim.sweep.task import execute
+
+    if not use_ray:
+        return [execute(run, timeout_s) for run in runs]
+    ray = import_ray()
+    start_ray(None, workers)
+    at_a_time = max(1, workers or int(ray.cluster_resources().get("CPU", 1)))
+    remote = ray.remote(num_cpus=1, max_retries=MAX_RETRIES, retry_exceptions=False)(execute)
+    rows: list[dict | None] = [None] * len(runs)
+    in_flight: dict = {}  # ref -> index
+    pending = list(reversed(range(len(runs))))
+    while pending or in_flight:
+        while pending and len(in_flight) < at_a_time:
+            index = pending.pop()
+            in_flight[remote.remote(runs[index], timeout_s)] = index
+        ready, _ = ray.wait(list(in_flight), num_returns=1)
+        for ref in ready:
+            index = in_flight.pop(ref)
+            try:
+                rows[index] = ray.get(ref)
+            except ray.exceptions.RayError as error:
+                rows[index] = _lost_row(runs[index], error)
+    return rows
+
+
 def where_sim_is() -> str:
     """Where this process imports ``sim`` from, and its version (a worker says it first)."""
     import socket
@@ -119,12 +189,7 @@ def run_sweep(
 
     ray = import_ray()
     start = time.perf_counter()
-    started_here = not ray.is_initialized()
-    if started_here:
-        options = {"include_dashboard": False, "logging_level": "WARNING"}
-        if address is None:
-            options["num_cpus"] = workers or os.cpu_count() or 1
-        ray.init(address=address, **options)
+    started_here = start_ray(address, workers)
     outcome.ray_start_s = time.perf_counter() - start
     outcome.workers = max(1, workers or int(ray.cluster_resources().get("CPU", 1)))
     log(
