@@ -18,7 +18,7 @@ ALLOWED = {
     "recording": {"runs", "planner", "scenario", "world", "robot"},
     "cli": {"runs", "recording", "scenario", "planner", "bench"},
     "sweep": {"runs", "scenario", "planner", "controller", "world"},
-    "bench": {"runs", "recording", "scenario", "planner", "controller", "world", "robot"},
+    "bench": {"runs", "recording", "scenario", "planner", "controller", "world", "robot", "sweep"},
 }
 
 
