@@ -8,12 +8,11 @@ the stance foot. Targets carry their feedforward velocities, as the walking laye
 
 from __future__ import annotations
 
-import argparse
-import json
 import time
 
 import numpy as np
 
+from sim.bench.timing_cli import timing_main
 from sim.controller.ik import IkConfig, IkTargets, WholeBodyIk
 from sim.robot.model import load_robot
 
@@ -126,16 +125,12 @@ def measure_ik_us(repeats: int = 5, config: IkConfig | None = None) -> dict:
 
 def main(argv: list[str] | None = None) -> int:
     """Print the measurement as JSON."""
-    parser = argparse.ArgumentParser(
-        prog="python -m sim bench-ik",
-        description="Time the whole-body IK alone over a walking-like stride; prints JSON.",
+    return timing_main(
+        argv,
+        "python -m sim bench-ik",
+        "Time the whole-body IK alone over a walking-like stride; prints JSON.",
+        measure_ik_us,
     )
-    parser.add_argument("--repeats", type=int, default=5, help="timed repeats (default 5)")
-    args = parser.parse_args(argv)
-    if args.repeats < 1:
-        parser.error("--repeats must be at least 1")
-    print(json.dumps(measure_ik_us(repeats=args.repeats), indent=2))
-    return 0
 
 
 if __name__ == "__main__":

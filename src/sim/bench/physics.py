@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import argparse
-import json
 import time
 
 import numpy as np
 
+from sim.bench.timing_cli import timing_main
 from sim.world.physics import Physics
 
 
@@ -52,16 +51,12 @@ def measure_tick_us(n_ticks: int = 2000, repeats: int = 5) -> dict:
 
 def main(argv: list[str] | None = None) -> int:
     """Print the measurement as JSON."""
-    parser = argparse.ArgumentParser(
-        prog="python -m sim bench-physics",
-        description="Time one MuJoCo control tick (its physics substeps) alone; prints JSON.",
+    return timing_main(
+        argv,
+        "python -m sim bench-physics",
+        "Time one MuJoCo control tick (its physics substeps) alone; prints JSON.",
+        measure_tick_us,
     )
-    parser.add_argument("--repeats", type=int, default=5, help="timed repeats (default 5)")
-    args = parser.parse_args(argv)
-    if args.repeats < 1:
-        parser.error("--repeats must be at least 1")
-    print(json.dumps(measure_tick_us(repeats=args.repeats), indent=2))
-    return 0
 
 
 if __name__ == "__main__":
