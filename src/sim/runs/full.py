@@ -10,15 +10,18 @@ SIGTERM) or raises still returns everything logged so far, with
 import dataclasses
 import sys
 import time
+from collections.abc import Sequence
 
 import numpy as np
 
 from sim import interrupts, maths
 from sim.controller.stabiliser import StabiliserConfig
 from sim.controller.walking import WalkingController
+from sim.planner.command import CommandSource
 from sim.planner.plan import Bases
 from sim.planner.steps import LEFT, RIGHT, SupportSchedule, walks_schedule
 from sim.robot.model import Robot, load_robot
+from sim.runs.observers import RunObserver
 from sim.runs.results import RunResult
 from sim.runs.trajectory import WALK_SERIES, TrajectoryLog
 from sim.scenario.spec import Scenario
@@ -34,6 +37,8 @@ def simulate_full(
     stabiliser: StabiliserConfig | None = None,
     progress: bool = False,
     seed: int = 0,
+    command: CommandSource | None = None,
+    observers: Sequence[RunObserver] = (),
 ) -> RunResult:
     """Walk a scenario with the humanoid in MuJoCo.
 
@@ -44,12 +49,16 @@ def simulate_full(
         stabiliser: feedback gains (default: on, default gains).
         progress: print a progress line to stderr every simulated second.
         seed: seed of the sensor noise; the same seed gives the same run bit for bit.
+        command: where the velocity command comes from (default: the scenario's own);
+            the gait's walking intervals still come from the scenario.
+        observers: called at the start, around every tick and at the end
+            (:mod:`sim.runs.observers`); one may end the run by raising KeyboardInterrupt.
     """
     robot = load_robot()
     physics = Physics(robot)
     perturb_model(physics.model, scenario.model_errors)
     dt = physics.config.control_period_s
-    controller = walking_controller(robot, scenario, bases, dt, stabiliser)
+    controller = walking_controller(robot, scenario, bases, dt, stabiliser, command)
     channel = SensorChannel(scenario.model_errors, seed)
     controller.start(
         physics.sole_position("left").copy(), physics.joint_positions(), physics.base_quaternion()
@@ -67,6 +76,8 @@ def simulate_full(
     start = time.perf_counter()
     try:
         with interrupts.interruptible():
+            for observer in observers:
+                observer.started(physics, controller)
             for n in range(n_ticks):
                 t = n * dt
                 joints, quat, wrenches = channel.read(
@@ -80,11 +91,15 @@ def simulate_full(
                     if push.active(t):
                         push_force += push.force_n
                 physics.apply_base_force(push_force)
+                for observer in observers:
+                    observer.before_step(n, physics, controller)
                 physics.step(q[7:])
                 _log_tick(log.arrays, n, t + dt, physics, controller, push_force, polygons)
                 link_poses[n, :, :3] = physics.data.xpos[bodies]
                 link_poses[n, :, 3:] = physics.data.xquat[bodies]
                 n_logged = n + 1
+                for observer in observers:
+                    observer.after_step(n, physics, controller, log.arrays)
                 if progress and n_logged % 1000 == 0:
                     print(f"  t = {t + dt:4.1f} s / {scenario.duration_s:g} s", file=sys.stderr)
                 if physics.has_fallen():
@@ -95,6 +110,8 @@ def simulate_full(
     except Exception as error:  # noqa: BLE001 - the run's data is kept, the error reported
         end = f"error: {type(error).__name__}: {error}"
     wall = time.perf_counter() - start
+    for observer in observers:
+        observer.finished(end)
     trajectory = _trajectory(log, n_logged, controller.schedule, controller.footholds, dt)
     trajectory["link_poses"] = link_poses[:n_logged]
     trajectory["link_names"] = np.array([physics.model.body(int(i)).name for i in bodies])
@@ -133,12 +150,20 @@ def walking_controller(
     bases: Bases,
     dt_s: float,
     stabiliser: StabiliserConfig | None = None,
+    command: CommandSource | None = None,
 ) -> WalkingController:
-    """The controller of a scenario's walk: its command, gait, gains, on ``robot``."""
+    """The controller of a scenario's walk: its command (or ``command``), gait, gains."""
     config = dataclasses.replace(scenario.config, com_height_m=robot.com_height_m)
     schedule = walks_schedule(config.timing, scenario.walks_s, config.period_s, config.horizon)
     return WalkingController(
-        robot, config, schedule, bases, scenario, dt_s, scenario.control, stabiliser
+        robot,
+        config,
+        schedule,
+        bases,
+        command or scenario,
+        dt_s,
+        scenario.control,
+        stabiliser,
     )
 
 
