@@ -223,7 +223,6 @@ WITH_LEFT_ARM = IkConfig(joint_prefixes=("leg_", "torso_", "arm_left_"))
 def task_errors(ik, task, targets, q, data):
     """The task's error at reduced configuration q, evaluated as the solver does."""
     pin.computeJointJacobians(ik.model, data, q)
-    pin.updateFramePlacements(ik.model, data)
     jacobian = np.zeros((task.dim, ik.model.nv))
     task.jacobian(ik.model, data, jacobian)
     error = np.zeros(task.dim)

@@ -3,6 +3,8 @@
 Quaternions are w-x-y-z, rotations world-from-body, angles in radians, lengths in metres.
 """
 
+import math
+
 import numpy as np
 
 #: Gravity [m/s²], one value for the whole stack.
@@ -17,21 +19,21 @@ def yaw_rad(quat_wxyz: np.ndarray) -> np.ndarray:
 
 def yaw_of_rotation(rotation: np.ndarray) -> float:
     """Heading of a rotation matrix [rad]."""
-    return float(np.arctan2(rotation[1, 0], rotation[0, 0]))
+    return math.atan2(rotation[1, 0], rotation[0, 0])
 
 
 def tilt_rad(quat_wxyz: np.ndarray) -> float:
     """Angle between a frame's z axis and the world's vertical (rad)."""
-    _, x, y, _ = quat_wxyz
+    _, x, y, _ = quat_wxyz.tolist() if isinstance(quat_wxyz, np.ndarray) else quat_wxyz
     cos_tilt = 1.0 - 2.0 * (x * x + y * y)
-    return float(np.arccos(min(1.0, max(-1.0, cos_tilt))))
+    return math.acos(min(1.0, max(-1.0, cos_tilt)))
 
 
 def sole_rotation(yaw: float, roll: float, pitch: float, out: np.ndarray) -> np.ndarray:
     """World-from-sole rotation Rz(yaw) Ry(pitch) Rx(roll), written into ``out``."""
-    cy, sy = np.cos(yaw), np.sin(yaw)
-    cp, sp = np.cos(pitch), np.sin(pitch)
-    cr, sr = np.cos(roll), np.sin(roll)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    cr, sr = math.cos(roll), math.sin(roll)
     out[:] = (
         (cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr),
         (sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr),
@@ -88,15 +90,32 @@ def polygon_margin_m(point: np.ndarray, polygon: np.ndarray) -> float:
         point: (2,) point.
         polygon: (k, 2) vertices, counter-clockwise.
     """
-    px, py = float(point[0]), float(point[1])
-    margin = np.inf
-    ax, ay = polygon[-1]
-    for bx, by in polygon:
+    return edges_margin_m(point, polygon_edges(polygon))
+
+
+def polygon_edges(polygon: np.ndarray) -> list[tuple[float, float, float, float, float]]:
+    """Each edge of a polygon (k, 2) as (a_x, a_y, e_x, e_y, |e|): its start a, and e = b - a.
+
+    What :func:`edges_margin_m` needs, split once for a polygon that stays put.
+    """
+    vertices = np.asarray(polygon, dtype=float).tolist()
+    edges = []
+    for (ax, ay), (bx, by) in zip([*vertices[-1:], *vertices[:-1]], vertices, strict=True):
         ex, ey = bx - ax, by - ay
+        edges.append((ax, ay, ex, ey, float(np.hypot(ex, ey))))
+    return edges
+
+
+def edges_margin_m(
+    point: np.ndarray, edges: list[tuple[float, float, float, float, float]]
+) -> float:
+    """:func:`polygon_margin_m` of a point against the edges of :func:`polygon_edges` (m)."""
+    px, py = float(point[0]), float(point[1])
+    margin = math.inf
+    for ax, ay, ex, ey, length in edges:
         # outward normal of a counter-clockwise edge: (e_y, -e_x) / |e|
-        margin = min(margin, ((ax - px) * ey - (ay - py) * ex) / np.hypot(ex, ey))
-        ax, ay = bx, by
-    return float(margin)
+        margin = min(margin, ((ax - px) * ey - (ay - py) * ex) / length)
+    return margin
 
 
 def zmp_on_ground(
@@ -122,7 +141,8 @@ def zmp_on_ground(
         out[:] = np.nan
         return out
     torque_x = torque_y = 0.0
-    for (sx, sy, sz), (fx, fy, fz, tx, ty, _) in zip(sole_positions, wrenches_world, strict=True):
+    soles, wrenches = sole_positions.tolist(), wrenches_world.tolist()  # floats: faster
+    for (sx, sy, sz), (fx, fy, fz, tx, ty, _) in zip(soles, wrenches, strict=True):
         torque_x += tx + sy * fz - sz * fy  # (s x f)_x = s_y f_z - s_z f_y
         torque_y += ty + sz * fx - sx * fz  # (s x f)_y = s_z f_x - s_x f_z
     out[0] = -torque_y / force_z

@@ -36,7 +36,7 @@ class ContactDetector:
 
     def __init__(self, config: ContactConfig | None = None):
         self.config = config or ContactConfig()
-        self._above_ticks = np.zeros(2, dtype=int)
+        self._above_ticks = [0, 0]
         self.touching = np.zeros(2, dtype=bool)
 
     def update(self, vertical_force_n: np.ndarray) -> np.ndarray:
@@ -44,7 +44,8 @@ class ContactDetector:
 
         The returned array is reused at every tick: copy it to keep it.
         """
-        above = np.asarray(vertical_force_n) > self.config.force_n
-        self._above_ticks[:] = np.where(above, self._above_ticks + 1, 0)
-        np.greater_equal(self._above_ticks, self.config.ticks, out=self.touching)
+        force_n, ticks = self.config.force_n, self._above_ticks
+        for side, force in enumerate(np.asarray(vertical_force_n).tolist()):
+            ticks[side] = ticks[side] + 1 if force > force_n else 0
+        self.touching[:] = (ticks[0] >= self.config.ticks, ticks[1] >= self.config.ticks)
         return self.touching

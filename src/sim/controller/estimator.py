@@ -15,12 +15,13 @@ The IMU's orientation enters the odometry as it is read: a real IMU's attitude f
 (gyro-aided) would make it smoother than our per-tick white noise, so this is the harder case.
 """
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
 
-from sim.maths import GRAVITY_M_S2, yaw_of_rotation, zmp_on_ground
+from sim.maths import GRAVITY_M_S2, zmp_on_ground
 from sim.robot.model import Robot
 
 
@@ -94,6 +95,9 @@ class LipmKalmanFilter:
         q = acceleration_density_m2_s3
         process = q * np.array([[dt_s**3 / 3.0, dt_s**2 / 2.0], [dt_s**2 / 2.0, dt_s]])
         self.gain = _steady_state_gain(self._a, process, position_noise_m**2)
+        self._a_scalars = self._a.tolist()
+        self._b_scalars = self._b.tolist()
+        self._gain_scalars = self.gain.tolist()
         self.position = np.zeros(2)
         self.velocity = np.zeros(2)
 
@@ -104,17 +108,21 @@ class LipmKalmanFilter:
 
     def update(self, measured_position: np.ndarray, zmp: np.ndarray | None) -> None:
         """One tick: predict with the ZMP (None or NaN: unmeasured), correct with c."""
-        (a11, a12), (a21, a22) = self._a
-        b1, b2 = self._b
-        k1, k2 = self.gain
-        c, v = self.position, self.velocity
+        (a11, a12), (a21, a22) = self._a_scalars
+        b1, b2 = self._b_scalars
+        k1, k2 = self._gain_scalars
+        c, v = self.position.tolist(), self.velocity.tolist()  # floats: scalar maths is faster
+        measured = measured_position.tolist()
+        ps = c if zmp is None else zmp.tolist()
         for axis in (0, 1):
-            p = c[axis] if zmp is None or not np.isfinite(zmp[axis]) else zmp[axis]
+            p = ps[axis] if math.isfinite(ps[axis]) else c[axis]
             c_pred = a11 * c[axis] + a12 * v[axis] + b1 * p
             v_pred = a21 * c[axis] + a22 * v[axis] + b2 * p
-            innovation = measured_position[axis] - c_pred
+            innovation = measured[axis] - c_pred
             c[axis] = c_pred + k1 * innovation
             v[axis] = v_pred + k2 * innovation
+        self.position[:] = c
+        self.velocity[:] = v
 
 
 def _steady_state_gain(a: np.ndarray, process: np.ndarray, measurement_var: float) -> np.ndarray:
@@ -161,6 +169,7 @@ class ComEstimator:
             self.model.getFrameId(robot.right_sole_frame),
         )
         self._q = robot.q_half_sitting.copy()
+        self._q[:3] = 0.0
         self.anchor_side = 0
         self._anchor_world = np.zeros(3)
         self.odometry_com = np.zeros(3)  # unfiltered
@@ -190,34 +199,37 @@ class ComEstimator:
             wrenches: (2, 6) ground wrench per foot (left, right) from the F/T sensors,
                 world frame, about the sole origins [N, N·m].
         """
-        q = self._q
-        q[:3] = 0.0
-        q[3:6] = quat_wxyz[1:]
+        model, data, q = self.model, self.data, self._q
+        q[3:6] = quat_wxyz[1:]  # q[:3] stays 0: the odometry places the base
         q[6] = quat_wxyz[0]
         q[7:] = joints
-        pin.forwardKinematics(self.model, self.data, q)
-        feet = [
-            pin.updateFramePlacement(self.model, self.data, f).translation for f in self._frames
-        ]
-        force_z = wrenches[:, 2]
-        stance = int(np.argmax(force_z))
-        if stance != self.anchor_side and force_z[stance] > 1.2 * force_z[self.anchor_side]:
+        pin.forwardKinematics(model, data, q)
+        feet = [pin.updateFramePlacement(model, data, f).translation for f in self._frames]
+        force_left, force_right = wrenches[0, 2], wrenches[1, 2]
+        stance = 1 if force_right > force_left else 0  # the more loaded foot (left on a tie)
+        anchor_force = force_left if self.anchor_side == 0 else force_right
+        if stance != self.anchor_side and max(force_left, force_right) > 1.2 * anchor_force:
             # the new stance foot's world position, seen from the old anchor
             self._anchor_world = self._anchor_world - feet[self.anchor_side] + feet[stance]
             self.anchor_side = stance
         base = self._anchor_world - feet[self.anchor_side]
         for side, frame in enumerate(self._frames):
-            rotation = self.data.oMf[frame].rotation
+            rotation = data.oMf[frame].rotation
             self.soles[side, :3] = feet[side] + base
-            self.soles[side, 3] = yaw_of_rotation(rotation)
-        com = pin.centerOfMass(self.model, self.data, q, False) + base
+            self.soles[side, 3] = math.atan2(rotation[1, 0], rotation[0, 0])  # the yaw
+        # the CoM of the kinematics above (the q overload would run them again)
+        com = pin.centerOfMass(model, data, pin.KinematicLevel.POSITION, False) + base
         zmp_on_ground(self.soles[:, :3], wrenches, self.config.zmp_min_force_n, self.zmp)
+        (x, y, z), (x0, y0, z0) = com.tolist(), self.odometry_com.tolist()
         if not self._started:
             self.com_velocity[:] = 0.0
             self.lipm.reset(com[:2])
-        else:
-            raw_velocity = (com - self.odometry_com) / self.dt_s
-            self.com_velocity += self._alpha * (raw_velocity - self.com_velocity)
+        else:  # the finite difference, low-passed (scalar maths: faster on 3 entries)
+            alpha, dt, velocity = self._alpha, self.dt_s, self.com_velocity.tolist()
+            self.com_velocity[:] = [
+                v + alpha * ((p - p0) / dt - v)
+                for v, p, p0 in zip(velocity, (x, y, z), (x0, y0, z0), strict=True)
+            ]
         self.odometry_com[:] = com
         self.com[:] = com
         if self.config.velocity == "lipm_kalman":

@@ -65,6 +65,7 @@ class ReferenceInterpolator:
         self.walker = walker
         self.schedule = schedule = walker.schedule
         self.com_height_m = walker.config.com_height_m
+        self._zmp_per_acceleration_s2 = self.com_height_m / GRAVITY_M_S2  # LIPM: p = c - h/g c̈
         self.swing_config = swing or SwingConfig()
         self.reference = WalkReference()
         self.reference.com[0, 2] = self.com_height_m
@@ -103,7 +104,7 @@ class ReferenceInterpolator:
         """
         ref = self.reference
         com = self.walker.com_at(t, self._com_xy)
-        ref.zmp[:] = com[0] - self.com_height_m / GRAVITY_M_S2 * com[2]
+        ref.zmp[:] = com[0] - self._zmp_per_acceleration_s2 * com[2]
         ref.waist_yaw = self.walker.yaw_at(t)
         self._update_feet(t, touching, soles)
         return ref
@@ -113,9 +114,7 @@ class ReferenceInterpolator:
         """The foot in the air (or landed early, before its planned land time), or None."""
         return self._swing
 
-    def _update_feet(
-        self, t: float, touching: np.ndarray | None, soles: np.ndarray | None
-    ) -> None:
+    def _update_feet(self, t: float, touching: np.ndarray | None, soles: np.ndarray | None) -> None:
         ref = self.reference
         swinging = self.schedule.swing_foothold(t)
         if swinging >= 0 and swinging != self._swing_foothold:

@@ -27,6 +27,7 @@ on to the desired ZMP; the foot damping then integrates the torque error (a low-
 its own). Its outputs are offsets added to the IK's targets.
 """
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -124,8 +125,13 @@ class Stabiliser:
         self.weight_n = mass_kg * GRAVITY_M_S2
         self.omega = float(np.sqrt(GRAVITY_M_S2 / com_height_m))
         self.sole_half = np.array(sole_half_extents_m)
+        # the sole's half extents less the margin: where the desired CoPs may go
+        self._inner_half = (
+            float(self.sole_half[0] - config.zmp_margin_m),
+            float(self.sole_half[1] - config.zmp_margin_m),
+        )
         self.dcm_integral = np.zeros(2)
-        self._planned_contact = np.ones(2, dtype=bool)
+        self._planned_contact = [True, True]
         self._landing = -1  # the foot that touched down last by the plan (-1: none yet)
         self.out = StabiliserOutput(
             com_offset=np.zeros(2),
@@ -154,37 +160,43 @@ class Stabiliser:
         Returns:
             The corrections (``self.out``, reused at every tick).
         """
-        com_ref, com_vel_ref = reference.com[0, :2], reference.com[1, :2]
-        zmp_ref, soles, planned_contact = reference.zmp, reference.sole_pose, reference.in_contact
-        com, com_vel = estimate.position_m[:2], estimate.velocity_m_s[:2]
-        cfg, out, dt = self.config, self.out, self.dt_s
-        loaded = (wrenches[:, 2] > cfg.contact_force_n) & planned_contact
+        # every input as Python floats: scalar maths is faster than numpy's on 2-vectors
+        cfg, out, dt, omega = self.config, self.out, self.dt_s, self.omega
+        (cx, cy, _), (vx, vy, _) = estimate.position_m.tolist(), estimate.velocity_m_s.tolist()
+        (rx, ry, _), (rvx, rvy, _) = reference.com[0].tolist(), reference.com[1].tolist()
+        soles, forces = reference.sole_pose.tolist(), wrenches.tolist()  # [side][entry]
+        planned_contact = reference.in_contact.tolist()
+        loaded = [
+            forces[side][2] > cfg.contact_force_n and planned_contact[side] for side in (0, 1)
+        ]
         for side in (0, 1):
             if planned_contact[side] and not self._planned_contact[side]:
                 self._landing = side
             self._planned_contact[side] = planned_contact[side]
-        xi_error = com + com_vel / self.omega - (com_ref + com_vel_ref / self.omega)
+        xi_error = (cx + vx / omega - (rx + rvx / omega), cy + vy / omega - (ry + rvy / omega))
         out.dcm_error[:] = xi_error
         if not cfg.enabled:
             return out
-        # 1. DCM feedback -> desired ZMP (scalars: this runs every millisecond)
-        integral = self.dcm_integral
+        # 1. DCM feedback -> desired ZMP
+        integral = self.dcm_integral.tolist()
         limit = cfg.dcm_integral_max_m
         for axis in (0, 1):
             value = integral[axis] + dt * (
                 xi_error[axis] - integral[axis] / cfg.dcm_integral_leak_s
             )
             integral[axis] = min(limit, max(-limit, value))
-        zmp_desired = (
-            zmp_ref
-            + (1.0 + cfg.dcm_gain / self.omega) * xi_error
-            + cfg.dcm_integral_gain / self.omega * integral
-        )
+        self.dcm_integral[:] = integral
+        proportional, integral_gain = 1.0 + cfg.dcm_gain / omega, cfg.dcm_integral_gain / omega
+        zmp_ref = reference.zmp.tolist()
+        zmp_desired = [
+            zmp_ref[axis] + proportional * xi_error[axis] + integral_gain * integral[axis]
+            for axis in (0, 1)
+        ]
         # 2. distribution: each foot's CoP target, and the load ratio
         targets = [self._nearest_in_sole(zmp_desired, soles[side]) for side in (0, 1)]
         if planned_contact[0] and planned_contact[1]:
-            ax, ay = soles[0, 0] - soles[1, 0], soles[0, 1] - soles[1, 1]
-            along = (zmp_desired[0] - soles[1, 0]) * ax + (zmp_desired[1] - soles[1, 1]) * ay
+            ax, ay = soles[0][0] - soles[1][0], soles[0][1] - soles[1][1]
+            along = (zmp_desired[0] - soles[1][0]) * ax + (zmp_desired[1] - soles[1][1]) * ay
             ratio = min(1.0, max(0.0, along / (ax * ax + ay * ay)))
             out.zmp_desired[:] = zmp_desired
         else:
@@ -193,28 +205,32 @@ class Stabiliser:
         out.left_load_ratio = ratio
         # 3. foot damping: tilt each loaded ankle toward its CoP target
         rate_max, tilt_max = cfg.foot_tilt_rate_max, cfg.foot_tilt_max_rad
+        tilts = out.foot_tilt.tolist()
         for side in (0, 1):
-            tilt = out.foot_tilt[side]
+            tilt, (x, y, _, yaw), force = tilts[side], soles[side], forces[side]
             if loaded[side]:
-                fz = wrenches[side, 2]
-                cop_x = soles[side, 0] - wrenches[side, 4] / fz
-                cop_y = soles[side, 1] + wrenches[side, 3] / fz
+                fz = force[2]
+                cop_x = x - force[4] / fz
+                cop_y = y + force[3] / fz
                 # torque error in the world frame (about x, about y), then in the sole's
                 tx = fz * (cop_y - targets[side][1])
                 ty = -fz * (cop_x - targets[side][0])
-                c, s = np.cos(soles[side, 3]), np.sin(soles[side, 3])
+                c, s = math.cos(yaw), math.sin(yaw)
                 for i, error in enumerate((c * tx + s * ty, -s * tx + c * ty)):
                     rate = min(rate_max, max(-rate_max, cfg.foot_damping * error))
                     tilt[i] = min(tilt_max, max(-tilt_max, tilt[i] + dt * rate))
             else:
-                tilt -= dt / cfg.foot_tilt_leak_s * tilt
+                leak = dt / cfg.foot_tilt_leak_s
+                tilt[0] -= leak * tilt[0]
+                tilt[1] -= leak * tilt[1]
+        out.foot_tilt[:] = tilts
         # 4. foot force difference in double support
-        heights = out.foot_height
+        heights = out.foot_height.tolist()
         dz = 0.0
-        scheduled_double = reference.scheduled_contact.all()
+        scheduled_double = bool(reference.scheduled_contact.all())
         if loaded[0] and loaded[1] and scheduled_double:
             desired_difference = (2.0 * ratio - 1.0) * self.weight_n
-            measured_difference = wrenches[0, 2] - wrenches[1, 2]
+            measured_difference = forces[0][2] - forces[1][2]
             dz = cfg.force_difference_gain * (desired_difference - measured_difference)
         height_max, leak = cfg.force_difference_max_m, dt / cfg.force_difference_leak_s
         for side, sign in ((0, -0.5), (1, 0.5)):
@@ -223,9 +239,10 @@ class Stabiliser:
                 # the landing foot bears nothing in double support (lifted by the stance
                 # ankle's roll, or not down yet): lowered toward its share of the weight
                 share = (ratio if side == 0 else 1.0 - ratio) * self.weight_n
-                value -= dt * cfg.force_difference_gain * (share - max(0.0, wrenches[side, 2]))
+                value -= dt * cfg.force_difference_gain * (share - max(0.0, forces[side][2]))
             value -= leak * value
             heights[side] = min(height_max, max(-height_max, value))
+        out.foot_height[:] = heights
         # 5. CoM admittance
         if (
             cfg.com_admittance > 0.0
@@ -236,12 +253,11 @@ class Stabiliser:
             np.clip(out.com_offset, -cfg.com_offset_max_m, cfg.com_offset_max_m, out=out.com_offset)
         return out
 
-    def _nearest_in_sole(self, point: np.ndarray, sole: np.ndarray) -> tuple[float, float]:
-        """The point of the sole (shrunk by the margin) nearest ``point``, world frame."""
-        c, s = np.cos(sole[3]), np.sin(sole[3])
+    def _nearest_in_sole(self, point: list[float], sole: list[float]) -> tuple[float, float]:
+        """The point of the sole (x, y, z, yaw; shrunk by the margin) nearest ``point``, world."""
+        c, s = math.cos(sole[3]), math.sin(sole[3])
         dx, dy = point[0] - sole[0], point[1] - sole[1]
-        hx = self.sole_half[0] - self.config.zmp_margin_m
-        hy = self.sole_half[1] - self.config.zmp_margin_m
+        hx, hy = self._inner_half
         lx = min(hx, max(-hx, c * dx + s * dy))
         ly = min(hy, max(-hy, -s * dx + c * dy))
         return (sole[0] + c * lx - s * ly, sole[1] + s * lx + c * ly)

@@ -66,13 +66,17 @@ def quintic(p0: np.ndarray, v0: np.ndarray, a0: np.ndarray, p1: np.ndarray, dura
     return np.stack([p0, v0, a0 / 2.0, c3, c4, c5])
 
 
+_EXPONENTS = np.arange(6)  # of t in a quintic, ascending
+_SECOND_DERIVATIVE_FACTORS = np.array([2.0, 6.0, 12.0, 20.0])  # k (k - 1), k = 2..5
+
+
 def evaluate(coefficients: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Position, velocity and acceleration of a polynomial (ascending coefficients) at t."""
     c = coefficients
-    powers = t ** np.arange(6)
+    powers = t**_EXPONENTS
     pos = powers @ c
-    vel = (np.arange(1, 6) * powers[:5]) @ c[1:]
-    acc = (np.array([2.0, 6.0, 12.0, 20.0]) * powers[:4]) @ c[2:]
+    vel = (_EXPONENTS[1:] * powers[:5]) @ c[1:]
+    acc = (_SECOND_DERIVATIVE_FACTORS * powers[:4]) @ c[2:]
     return pos, vel, acc
 
 
@@ -163,7 +167,7 @@ class SwingFoot:
         if t > self.land_s:
             return self._late_descent(t - self.land_s)
         duration = self.land_s - self.lift_s
-        s = np.clip((t - self.lift_s) / duration, 0.0, 1.0)
+        s = min(1.0, max(0.0, (t - self.lift_s) / duration))
         bell = 4.0 * s * (1.0 - s)
         z = cfg.apex_m * bell**3
         dz = cfg.apex_m * 3.0 * bell**2 * 4.0 * (1.0 - 2.0 * s) / duration
@@ -171,7 +175,7 @@ class SwingFoot:
         z += self._landing_m * s**4 * (1.0 - s)
         dz += cfg.late_speed_m_s * s**3 * (4.0 - 5.0 * s)
         if self.start_height_m != 0.0:
-            blend, rate = smoothstep(float(s))
+            blend, rate = smoothstep(s)
             z += self.start_height_m * (1.0 - blend)
             dz -= self.start_height_m * rate / duration
         return float(z), float(dz)

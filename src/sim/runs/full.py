@@ -62,6 +62,8 @@ def simulate_full(
     push_force = np.zeros(3)
     use_truth = scenario.control.estimation == "ground_truth"
     polygons = _SupportPolygons(physics)
+    logged = _TickBuffers()
+    log.bind(_log_sources(physics, controller, push_force, logged))
     end = "completed"
     n_logged = 0
     start = time.perf_counter()
@@ -81,9 +83,10 @@ def simulate_full(
                         push_force += push.force_n
                 physics.apply_base_force(push_force)
                 physics.step(q[7:])
-                _log_tick(log.arrays, n, t + dt, physics, controller, push_force, polygons)
-                link_poses[n, :, :3] = physics.data.xpos[bodies]
-                link_poses[n, :, 3:] = physics.data.xquat[bodies]
+                logged.update(t + dt, physics, controller, polygons, n)
+                log.record(n)
+                link_poses[n, :, :3] = physics.data.xpos[1:]  # the bodies but the world
+                link_poses[n, :, 3:] = physics.data.xquat[1:]
                 n_logged = n + 1
                 if progress and n_logged % 1000 == 0:
                     print(f"  t = {t + dt:4.1f} s / {scenario.duration_s:g} s", file=sys.stderr)
@@ -142,38 +145,84 @@ def walking_controller(
     )
 
 
-def _log_tick(
-    log, n, t, physics: Physics, controller: WalkingController, push_force, polygons
-) -> None:
+class _TickBuffers:
+    """What the log reads each tick that is not already a live buffer (see :func:`_log_sources`).
+
+    Attributes:
+        t: time at the end of the tick [s], 0-d.
+        waist_yaw_ref: the reference's waist yaw [rad], 0-d.
+        zmp_margin: the measured ZMP's distance inside the support polygon [m], 0-d.
+        left_sole_quat: left sole orientation, w x y z (4,).
+        right_sole_quat: right sole orientation, w x y z (4,).
+    """
+
+    def __init__(self):
+        self.t = np.zeros(())
+        self.waist_yaw_ref = np.zeros(())
+        self.zmp_margin = np.zeros(())
+        self.left_sole_quat = np.zeros(4)
+        self.right_sole_quat = np.zeros(4)
+
+    def update(
+        self,
+        t: float,
+        physics: Physics,
+        controller: WalkingController,
+        polygons: "_SupportPolygons",
+        n: int,
+    ) -> None:
+        """Refresh the buffers, and the simulator's derived quantities the log reads."""
+        physics.foot_wrenches()  # this tick's wrenches, CoPs, ZMP and contacts
+        physics.com_velocity()  # computed on demand
+        physics.sole_quaternion("left", self.left_sole_quat)
+        physics.sole_quaternion("right", self.right_sole_quat)
+        self.t[()] = t
+        self.waist_yaw_ref[()] = controller.reference.waist_yaw
+        self.zmp_margin[()] = polygons.zmp_margin(n)
+
+
+def _log_sources(
+    physics: Physics,
+    controller: WalkingController,
+    push_force: np.ndarray,
+    buffers: _TickBuffers,
+) -> dict[str, np.ndarray]:
+    """The live buffer of every series of :data:`WALK_SERIES`, for :meth:`TrajectoryLog.bind`.
+
+    Views of MuJoCo's state and of the physics' sensor buffers, the controller's reference,
+    estimate and corrections (all updated in place), and ``buffers`` for the rest.
+    """
     ref, correction = controller.reference, controller.correction
     wrenches = physics.foot_wrenches()
-    log["t"][n] = t
-    log["base_pos"][n] = physics.base_position()
-    log["base_quat"][n] = physics.base_quaternion()
-    log["com"][n] = physics.com_position()
-    log["com_vel"][n] = physics.com_velocity()
-    log["com_ref"][n] = ref.com[0]
-    log["com_estimate"][n] = controller.estimate.position_m
-    log["zmp"][n] = physics.zmp()
-    log["zmp_ref"][n] = ref.zmp
-    log["zmp_desired"][n] = correction.zmp_desired
-    log["left_sole"][n] = physics.sole_position("left")
-    log["right_sole"][n] = physics.sole_position("right")
-    physics.sole_quaternion("left", log["left_sole_quat"][n])
-    physics.sole_quaternion("right", log["right_sole_quat"][n])
-    log["left_sole_ref"][n] = ref.sole_pose[LEFT, :3]
-    log["right_sole_ref"][n] = ref.sole_pose[RIGHT, :3]
-    log["left_force"][n] = wrenches[LEFT, :3]
-    log["right_force"][n] = wrenches[RIGHT, :3]
-    log["contact"][n] = physics.contacts()
-    log["contact_ref"][n] = ref.in_contact
-    log["waist_yaw_ref"][n] = ref.waist_yaw
-    log["dcm_error"][n] = correction.dcm_error
-    log["com_offset"][n] = correction.com_offset
-    log["foot_tilt"][n] = correction.foot_tilt.ravel()
-    log["foot_height"][n] = correction.foot_height
-    log["push_force"][n] = push_force
-    log["zmp_margin"][n] = polygons.zmp_margin(n)
+    return {
+        "t": buffers.t,
+        "base_pos": physics.base_position(),
+        "base_quat": physics.base_quaternion(),
+        "com": physics.com_position(),
+        "com_vel": physics.com_velocity(),
+        "com_ref": ref.com[0],
+        "com_estimate": controller.estimate.position_m,
+        "zmp": physics.zmp(),
+        "zmp_ref": ref.zmp,
+        "zmp_desired": correction.zmp_desired,
+        "left_sole": physics.sole_position("left"),
+        "right_sole": physics.sole_position("right"),
+        "left_sole_quat": buffers.left_sole_quat,
+        "right_sole_quat": buffers.right_sole_quat,
+        "left_sole_ref": ref.sole_pose[LEFT, :3],
+        "right_sole_ref": ref.sole_pose[RIGHT, :3],
+        "left_force": wrenches[LEFT, :3],
+        "right_force": wrenches[RIGHT, :3],
+        "contact": physics.contacts(),
+        "contact_ref": ref.in_contact,
+        "waist_yaw_ref": buffers.waist_yaw_ref,
+        "dcm_error": correction.dcm_error,
+        "com_offset": correction.com_offset,
+        "foot_tilt": correction.foot_tilt.reshape(4),  # a view: (2, 2) is contiguous
+        "foot_height": correction.foot_height,
+        "zmp_margin": buffers.zmp_margin,
+        "push_force": push_force,
+    }
 
 
 class _SupportPolygons:
@@ -187,17 +236,17 @@ class _SupportPolygons:
         self.physics = physics
         self._contacts = None
         self._built_at = -10
-        self._polygon = np.zeros((0, 2))
+        self._edges: list[tuple[float, float, float, float, float]] = []
 
     def zmp_margin(self, n: int) -> float:
         """[m], negative outside, -inf with no foot on the ground."""
-        contacts = tuple(self.physics.contacts())
+        contacts = self.physics.contacts().tolist()
         if contacts != self._contacts or n - self._built_at >= 10:
-            self._polygon = self.physics.support_polygon().copy()
+            self._edges = maths.polygon_edges(self.physics.support_polygon())
             self._contacts, self._built_at = contacts, n
-        if not len(self._polygon):
+        if not self._edges:
             return -np.inf
-        return maths.polygon_margin_m(self.physics.zmp(), self._polygon)
+        return maths.edges_margin_m(self.physics.zmp(), self._edges)
 
 
 def _trajectory(log, n_logged: int, schedule: SupportSchedule, footholds, dt: float) -> dict:

@@ -94,8 +94,39 @@ class TrajectoryLog:
             for key in keys
         }
 
+        self._bound: list[tuple[np.ndarray, np.ndarray]] = []
+
     def __getitem__(self, key: str) -> np.ndarray:
         return self.arrays[key]
+
+    def bind(self, sources: dict[str, np.ndarray]) -> None:
+        """Log each series from a live buffer: :meth:`record` copies them all.
+
+        Args:
+            sources: for every series of the log, an array of the sample's shape that the
+                loop updates in place (a view of the simulator's state, a controller's
+                output buffer); it is read at every :meth:`record`, so it must never be
+                replaced by a new array.
+
+        Raises:
+            KeyError: if a series has no source, or a source no series.
+            ValueError: if a source's shape is not its series'.
+        """
+        if set(sources) != set(self.arrays):
+            raise KeyError(
+                f"sources differ from the log's series: {sorted(set(sources) ^ set(self.arrays))}"
+            )
+        for key, source in sources.items():
+            if np.shape(source) != TICK_SERIES[key].shape:
+                raise ValueError(
+                    f"source {key!r}: shape {np.shape(source)}, expected {TICK_SERIES[key].shape}"
+                )
+        self._bound = [(self.arrays[key], source) for key, source in sources.items()]
+
+    def record(self, n: int) -> None:
+        """Copy every bound source into sample ``n``."""
+        for series, source in self._bound:
+            series[n] = source
 
     def trimmed(self, n_logged: int) -> dict[str, np.ndarray]:
         """The first ``n_logged`` samples of every series (views)."""

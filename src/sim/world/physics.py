@@ -16,6 +16,7 @@ acted over it), as a real sensor's last sample would.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -314,5 +315,5 @@ class Physics:
         """Whether the base is lower or more tilted than the config's fall thresholds."""
         return bool(
             self.data.qpos[2] < self.config.fall_base_height_m
-            or np.degrees(self.base_tilt_rad()) > self.config.fall_tilt_deg
+            or math.degrees(self.base_tilt_rad()) > self.config.fall_tilt_deg
         )

@@ -40,11 +40,12 @@ class JointVelocityBounds:
             q_joints: joint positions (the reduced q[7:]) [rad].
             dt_s: tick period [s].
         """
-        np.subtract(self.q_min, q_joints, out=self.lower)
-        np.subtract(self.q_max, q_joints, out=self.upper)
-        for bound in (self.lower, self.upper):
+        for bound, limit in ((self.lower, self.q_min), (self.upper, self.q_max)):
+            np.subtract(limit, q_joints, out=bound)
             bound /= dt_s
-            np.clip(bound, self._minus_v_max, self.v_max, out=bound)
+            # np.clip's result, without its Python layers
+            np.maximum(bound, self._minus_v_max, out=bound)
+            np.minimum(bound, self.v_max, out=bound)
 
     def hold(self, v_joints: np.ndarray) -> bool:
         """Whether joint velocities ``v_joints`` [rad/s] are within the bounds."""

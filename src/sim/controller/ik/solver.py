@@ -49,6 +49,15 @@ from sim.robot.model import Robot
 
 _UNBOUNDED = 1e10  # a box bound proxsuite treats as none
 
+try:
+    # the LAPACK gesv gufunc that np.linalg.solve calls, called directly (same result): the
+    # normal equations are positive definite (damped), so the checks around it buy nothing
+    from numpy.linalg._umath_linalg import solve1 as _gesv
+except ImportError:  # another numpy layout: the public function
+
+    def _gesv(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
+        out[:] = np.linalg.solve(a, b)
+
 
 def reduced_model(robot: Robot, joint_prefixes: tuple[str, ...]) -> tuple[pin.Model, np.ndarray]:
     """Talos with only the joints named ``joint_prefixes*`` free, the rest at half-sitting.
@@ -143,6 +152,8 @@ class WholeBodyIk:
         self._gradient = np.zeros(nv)
         self._joint_views = [(task, self._gradient[task.dofs]) for task in joint_tasks]
         self._v = np.zeros(nv)
+        self._v_joints = self._v[6:]
+        self._q_joints = self._q[7:]
         self._step = np.zeros(nv)
         self._frames = (
             model.getFrameId(robot.left_sole_frame),
@@ -280,15 +291,12 @@ class WholeBodyIk:
             The new configuration (full Pinocchio order; the joint targets are ``q[7:]``).
             It is an internal buffer, overwritten by the next tick: copy what you keep.
         """
-        model, data, q, views = self.model, self.data, self._q, self._views
-        # kinematics, once; then every task's Jacobian, errors and task velocities
+        model, data, q = self.model, self.data, self._q
+        # kinematics once (joint placements and Jacobians); then each task's rows
         pin.computeJointJacobians(model, data, q)
-        pin.updateFramePlacements(model, data)
-        for task, jacobian, _, _ in views:
+        for task, jacobian, error, velocity in self._views:
             task.jacobian(model, data, jacobian)
-        for task, _, error, _ in views:
             task.error(model, data, q, targets, error)
-        for task, _, error, velocity in views:
             task.velocity(error, targets, velocity)
         # normal equations: (Jᵀ W J + R) v = Jᵀ W (K e + ẋ*) + Σ joint tasks' w u
         weighted = np.multiply(
@@ -301,7 +309,7 @@ class WholeBodyIk:
         np.matmul(weighted.T, velocity, out=self._gradient)
         for task, gradient in self._joint_views:
             task.add_gradient(q, targets, gradient)
-        self.bounds.update(q[7:], self.config.dt_s)
+        self.bounds.update(self._q_joints, self.config.dt_s)
         self._solve_velocity()
         # integrate the reference robot
         np.multiply(self._v, self.config.dt_s, out=self._step)
@@ -317,8 +325,8 @@ class WholeBodyIk:
         proxsuite (warm-started from its previous solution, as bounds tend to stay active
         over consecutive ticks).
         """
-        v, v_joints, bounds = self._v, self._v[6:], self.bounds
-        v[:] = np.linalg.solve(self._hessian, self._gradient)
+        v, v_joints, bounds = self._v, self._v_joints, self.bounds
+        _gesv(self._hessian, self._gradient, out=v)
         if bounds.hold(v_joints):
             self.limits_active = False
             return

@@ -10,9 +10,9 @@ with e its error (target minus current, world frame), J its Jacobian over the re
 model's DoFs (Pinocchio frames in ``LOCAL_WORLD_ALIGNED``: the frame origin's linear
 velocity, then the angular velocity, both in world axes), K e + ẋ* its commanded task
 velocity and w its weight per row. The solver stacks the rows of every task of its list,
-in list order, into one matrix; each tick it calls, on every task, :meth:`Task.jacobian`
-(all tasks), then :meth:`Task.error` (all tasks), then :meth:`Task.velocity`, each writing
-into its own rows of the solver's preallocated buffers (no per-tick allocation here).
+in list order, into one matrix; each tick it calls, task after task, :meth:`Task.jacobian`,
+:meth:`Task.error` and :meth:`Task.velocity`, each writing into the task's own rows of the
+solver's preallocated buffers (no per-tick allocation here).
 
 A :class:`JointTask` (the posture) acts on joint coordinates directly: its Jacobian is a
 selection of DoFs, so ``JᵀWJ`` is diagonal and the solver adds it to the Hessian's diagonal
@@ -26,6 +26,7 @@ reads its target from its own attributes needs no field of
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 
 import numpy as np
@@ -39,7 +40,7 @@ LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 def yaw_rotation(yaw_rad: float, out: np.ndarray) -> np.ndarray:
     """Write Rz(yaw) into ``out`` (3, 3), whose third row and column must be (0, 0, 1)."""
-    c, s = np.cos(yaw_rad), np.sin(yaw_rad)
+    c, s = math.cos(yaw_rad), math.sin(yaw_rad)
     out[0, 0], out[0, 1], out[1, 0], out[1, 1] = c, -s, s, c
     return out
 
@@ -84,8 +85,9 @@ class Task(ABC):
     def jacobian(self, model: pin.Model, data: pin.Data, out: np.ndarray) -> None:
         """Write the task Jacobian (dim, nv) into ``out``.
 
-        Called after ``computeJointJacobians`` and ``updateFramePlacements`` at the tick's
-        start-of-tick configuration.
+        Called after ``computeJointJacobians`` at the tick's start-of-tick configuration
+        (joint placements and Jacobians). Frame placements are not updated for all frames:
+        ``getFrameJacobian`` updates its frame's ``data.oMf``, which :meth:`error` may read.
         """
 
     @abstractmethod

@@ -7,6 +7,8 @@ for what the solver asks of them. Errors are target minus current, in world axes
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pinocchio as pin
 
@@ -52,7 +54,7 @@ class ComTask(Task):
 
     def velocity(self, error: np.ndarray, targets: IkTargets, out: np.ndarray) -> None:
         """K times the clipped error, plus the feedforward [m/s]."""
-        norm = np.linalg.norm(error)
+        norm = math.sqrt(error.dot(error))  # as np.linalg.norm, without its overhead
         scale = min(1.0, self.max_error_m / norm) if norm > 0.0 else 1.0
         np.multiply(error, self.gain * scale, out=out)
         out += targets.com_vel_m_s
