@@ -123,13 +123,29 @@ def measure_ik_us(repeats: int = 5, config: IkConfig | None = None) -> dict:
     }
 
 
+def measure_with_peers(repeats: int = 5) -> dict:
+    """:func:`measure_ik_us`, plus ``peers``: pink on the same stride and tasks.
+
+    pink's row carries ``ratio_to_ours`` (its median tick over ours), or says ``skipped``
+    when pink is not installed (:mod:`sim.bench.ik_pink`).
+    """
+    from sim.bench.ik_pink import measure_pink_us
+
+    ours = measure_ik_us(repeats)
+    pink = measure_pink_us(repeats)
+    if "tick_us" in pink:
+        pink["ratio_to_ours"] = pink["tick_us"]["median"] / ours["tick_us"]["median"]
+    return {**ours, "peers": {"pink": pink}}
+
+
 def main(argv: list[str] | None = None) -> int:
     """Print the measurement as JSON."""
     return timing_main(
         argv,
         "python -m sim bench-ik",
-        "Time the whole-body IK alone over a walking-like stride; prints JSON.",
-        measure_ik_us,
+        "Time the whole-body IK alone over a walking-like stride, and pink on the same "
+        "stride when it is installed; prints JSON.",
+        measure_with_peers,
     )
 
 

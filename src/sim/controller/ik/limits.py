@@ -30,8 +30,10 @@ class JointVelocityBounds:
         self.q_max = model.upperPositionLimit[7:].copy()
         self.v_max = velocity_limit_scale * model.velocityLimit[6:].copy()
         self._minus_v_max = -self.v_max
-        self.lower = np.zeros(model.nv - 6)
-        self.upper = np.zeros(model.nv - 6)
+        # lower and upper as the rows of one array: each step of update() is one call
+        self._position_limits = np.stack([self.q_min, self.q_max])
+        self._bounds = np.zeros((2, model.nv - 6))
+        self.lower, self.upper = self._bounds
 
     def update(self, q_joints: np.ndarray, dt_s: float) -> None:
         """Set :attr:`lower` and :attr:`upper` for a tick starting at ``q_joints`` [rad].
@@ -40,12 +42,12 @@ class JointVelocityBounds:
             q_joints: joint positions (the reduced q[7:]) [rad].
             dt_s: tick period [s].
         """
-        for bound, limit in ((self.lower, self.q_min), (self.upper, self.q_max)):
-            np.subtract(limit, q_joints, out=bound)
-            bound /= dt_s
-            # np.clip's result, without its Python layers
-            np.maximum(bound, self._minus_v_max, out=bound)
-            np.minimum(bound, self.v_max, out=bound)
+        bounds = self._bounds
+        np.subtract(self._position_limits, q_joints, out=bounds)
+        bounds /= dt_s
+        # np.clip(bounds, -v_max, v_max)'s result, without its Python layers
+        np.maximum(bounds, self._minus_v_max, out=bounds)
+        np.minimum(bounds, self.v_max, out=bounds)
 
     def hold(self, v_joints: np.ndarray) -> bool:
         """Whether joint velocities ``v_joints`` [rad/s] are within the bounds."""
