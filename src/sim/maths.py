@@ -63,7 +63,7 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
     Returns:
         (k, 2) hull vertices, counter-clockwise, no repeated first vertex.
     """
-    pts = sorted(map(tuple, np.asarray(points, dtype=float)))
+    pts = sorted(map(tuple, np.asarray(points, dtype=float).tolist()))  # floats: faster
 
     def half(sequence: list[tuple[float, float]]) -> list[tuple[float, float]]:
         chain: list[tuple[float, float]] = []

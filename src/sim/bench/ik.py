@@ -126,15 +126,30 @@ def measure_ik_us(repeats: int = 5, config: IkConfig | None = None) -> dict:
 def measure_with_peers(repeats: int = 5) -> dict:
     """:func:`measure_ik_us`, plus ``peers``: pink on the same stride and tasks.
 
-    pink's row carries ``ratio_to_ours`` (its median tick over ours), or says ``skipped``
-    when pink is not installed (:mod:`sim.bench.ik_pink`).
+    After our own repeats, ours and pink alternate, one stride each, ``repeats`` times (so
+    the machine's load hits both alike): pink's row is over its strides, and
+    ``ratio_to_ours`` is the median over the pairs of pink's median tick over ours. The
+    row says ``skipped`` when pink is not installed (:mod:`sim.bench.ik_pink`).
     """
-    from sim.bench.ik_pink import measure_pink_us
+    from sim.bench.ik_pink import measure_pink_us, pink_missing
 
     ours = measure_ik_us(repeats)
-    pink = measure_pink_us(repeats)
-    if "tick_us" in pink:
-        pink["ratio_to_ours"] = pink["tick_us"]["median"] / ours["tick_us"]["median"]
+    missing = pink_missing()
+    if missing:
+        return {**ours, "peers": {"pink": {"skipped": missing}}}
+    ratios, pink_medians, pink = [], [], {}
+    for _ in range(repeats):
+        mine = measure_ik_us(1)["tick_us"]["median"]
+        pink = measure_pink_us(1)
+        pink_medians.append(pink["tick_us"]["median"])
+        ratios.append(pink_medians[-1] / mine)
+    pink["tick_us"]["median"] = float(np.median(pink_medians))
+    pink["per_repeat_median_us"] = [round(m, 2) for m in pink_medians]
+    pink["repeats"] = repeats
+    pink["ratio_to_ours"] = {
+        "median": float(np.median(ratios)),
+        "per_pair": [round(r, 2) for r in ratios],
+    }
     return {**ours, "peers": {"pink": pink}}
 
 

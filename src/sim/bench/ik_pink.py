@@ -31,6 +31,15 @@ from sim.controller.ik import IkConfig, WholeBodyIk, reduced_model
 from sim.robot.model import load_robot
 
 
+def pink_missing() -> str | None:
+    """Why pink cannot be measured here (not installed), or None."""
+    try:
+        import pink  # noqa: F401
+    except ImportError as error:
+        return f"pink is not installed ({error}): see docs/benchmarks.md"
+    return None
+
+
 def measure_pink_us(repeats: int = 5, config: IkConfig | None = None) -> dict:
     """Time pink's tick (``solve_ik``, then ``integrate_inplace``) over bench-ik's stride.
 
@@ -40,13 +49,14 @@ def measure_pink_us(repeats: int = 5, config: IkConfig | None = None) -> dict:
 
     Returns:
         As :func:`sim.bench.ik.measure_ik_us` (times and worst tracking errors), plus
-        ``pink_version``; or ``{"skipped": reason}`` when pink is not installed.
+        ``pink_version``.
+
+    Raises:
+        ImportError: if pink is not installed (:func:`pink_missing` says so first).
     """
-    try:
-        import pink
-        from pink.tasks import ComTask, FrameTask, PostureTask
-    except ImportError as error:
-        return {"skipped": f"pink is not installed ({error}): see docs/benchmarks.md"}
+    import pink
+    from pink.tasks import ComTask, FrameTask, PostureTask
+
     c = config if config is not None else IkConfig()
     dt = c.dt_s
     robot = load_robot()

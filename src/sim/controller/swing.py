@@ -74,9 +74,9 @@ def evaluate(coefficients: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray
     """Position, velocity and acceleration of a polynomial (ascending coefficients) at t."""
     c = coefficients
     powers = t**_EXPONENTS
-    pos = powers @ c
-    vel = (_EXPONENTS[1:] * powers[:5]) @ c[1:]
-    acc = (_SECOND_DERIVATIVE_FACTORS * powers[:4]) @ c[2:]
+    pos = powers.dot(c)  # ndarray.dot: the BLAS call of @, with less Python around it
+    vel = (_EXPONENTS[1:] * powers[:5]).dot(c[1:])
+    acc = (_SECOND_DERIVATIVE_FACTORS * powers[:4]).dot(c[2:])
     return pos, vel, acc
 
 

@@ -34,8 +34,9 @@ def ground_wrench_world(
     Returns:
         ``out``.
     """
-    np.matmul(rotation, sensor_force, out=out[:3])
-    np.matmul(rotation, sensor_torque, out=out[3:])
+    # ndarray.dot: np.matmul's BLAS call and result, with less Python around it
+    rotation.dot(sensor_force, out=out[:3])
+    rotation.dot(sensor_torque, out=out[3:])
     np.negative(out, out=out)
     out[2] += sole_weight_n
     return out

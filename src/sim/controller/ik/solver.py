@@ -302,11 +302,12 @@ class WholeBodyIk:
         weighted = np.multiply(
             self._jacobian, self._sqrt_weight_column, out=self._weighted_jacobian
         )
-        np.matmul(weighted.T, weighted, out=self._hessian)
+        # ndarray.dot: the BLAS calls of np.matmul (syrk, gemv), with less Python around them
+        weighted.T.dot(weighted, out=self._hessian)
         self._hessian_diagonal += self._regulariser
         velocity = self._task_velocity
         velocity *= self._sqrt_weight
-        np.matmul(weighted.T, velocity, out=self._gradient)
+        weighted.T.dot(velocity, out=self._gradient)
         for task, gradient in self._joint_views:
             task.add_gradient(q, targets, gradient)
         self.bounds.update(self._q_joints, self.config.dt_s)

@@ -88,7 +88,7 @@ class _FrameTask(Task):
 
     def _orientation_error(self, target: np.ndarray, rotation: np.ndarray, out: np.ndarray):
         """``log(R* Rᵀ)`` of a target R* against the frame's rotation R, world axes [rad]."""
-        np.matmul(target, rotation.T, out=self._rotation_error)
+        target.dot(rotation.T, out=self._rotation_error)  # np.matmul's result, sooner
         out[:] = pin.log3(self._rotation_error)
 
 
