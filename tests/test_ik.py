@@ -1,10 +1,13 @@
 """Whole-body IK: Jacobians, convergence, limits, and Talos standing on its output in MuJoCo."""
 
+import sys
+
 import numpy as np
 import pinocchio as pin
 import pytest
 
 from sim.bench.ik import measure_ik_us
+from sim.bench.ik_pink import measure_pink_us, pink_missing
 from sim.controller.ik import (
     IkConfig,
     JointVelocityBounds,
@@ -356,3 +359,15 @@ def test_the_posture_task_alone_drives_the_joints_back_at_its_gain(robot):
     expected = -10.0 * offset * 1e-3 / (1e-3 + config.damping)
     np.testing.assert_allclose(ik.v[6:], expected, rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(ik.v[:6], 0.0, atol=1e-12)
+
+
+def test_bench_ik_says_why_pink_is_skipped(monkeypatch):
+    monkeypatch.setitem(sys.modules, "pink", None)  # `import pink` raises ImportError
+    assert "pink is not installed" in pink_missing()
+
+
+def test_pink_tracks_the_bench_stride_as_ours_does():
+    pytest.importorskip("pink")
+    pink, ours = measure_pink_us(repeats=1), measure_ik_us(repeats=1)
+    for key in ("max_com_error_mm", "max_sole_position_error_mm"):
+        assert pink[key] < 2.0 * ours[key] + 1e-3  # the same tasks: errors alike, not worse

@@ -145,6 +145,22 @@ def test_polygon_margin_signs():
     assert maths.polygon_margin_m(np.array([1.2, 0.5]), square) == pytest.approx(-0.2)
 
 
+def test_polygon_edges_give_the_polygon_margin_exactly():
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        polygon = maths.convex_hull(rng.normal(size=(8, 2)))
+        edges = maths.polygon_edges(polygon)
+        assert len(edges) == len(polygon)
+        for point in rng.normal(size=(5, 2)):
+            margin = maths.polygon_margin_m(point, polygon)
+            assert maths.edges_margin_m(point, edges) == margin
+            # against the definition: the nearest edge's signed distance, inside positive
+            b = np.roll(polygon, -1, axis=0)
+            e = b - polygon
+            signed = (polygon - point)[:, 0] * e[:, 1] - (polygon - point)[:, 1] * e[:, 0]
+            assert margin == pytest.approx(np.min(signed / np.hypot(e[:, 0], e[:, 1])))
+
+
 def test_bench_reports_tick_cost():
     result = measure_tick_us(n_ticks=20, repeats=2)
     assert result["substeps"] * result["timestep_s"] == pytest.approx(0.001)

@@ -33,3 +33,27 @@ def test_a_log_holds_only_schema_series_with_their_shapes_and_types():
     assert log.trimmed(3)["t"].tolist() == [0.001, 0.002, 0.003]
     with pytest.raises(KeyError):
         TrajectoryLog(10, ("t", "velocity"))
+
+
+def test_a_bound_log_records_its_live_sources_each_tick():
+    log = TrajectoryLog(3, ("t", "com", "contact"))
+    clock, com, contact = np.zeros(()), np.zeros(3), np.zeros(2, dtype=bool)
+    log.bind({"t": clock, "com": com, "contact": contact})
+    for n in range(3):
+        clock[()] = 0.001 * (n + 1)
+        com[:] = (n, 2.0 * n, 1.0)  # updated in place, as the loop's buffers are
+        contact[n % 2] = True
+        log.record(n)
+    assert log["t"].tolist() == [0.001, 0.002, 0.003]
+    assert log["com"][:, 1].tolist() == [0.0, 2.0, 4.0]
+    assert log["contact"].tolist() == [[True, False], [True, True], [True, True]]
+
+
+def test_bind_refuses_missing_or_unknown_sources_and_bad_shapes():
+    log = TrajectoryLog(3, ("t", "com"))
+    with pytest.raises(KeyError):
+        log.bind({"t": np.zeros(())})
+    with pytest.raises(KeyError):
+        log.bind({"t": np.zeros(()), "com": np.zeros(3), "zmp": np.zeros(2)})
+    with pytest.raises(ValueError):
+        log.bind({"t": np.zeros(()), "com": np.zeros(2)})
