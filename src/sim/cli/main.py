@@ -1,4 +1,4 @@
-"""Command line: ``python -m sim run|bench|replay|robustness|sweep|figure|bench-ik|bench-physics``.
+"""Command line: ``python -m sim run|bench|replay|robustness|sweep|figure|bench-*``.
 
 Exit codes: 0 completed; 1 the robot fell, the run was interrupted (Ctrl-C) or
 terminated (SIGTERM), or it failed; 2 bad input (one line on stderr, no traceback).
@@ -101,6 +101,7 @@ _DELEGATED = {
     "figure": ("sim.recording.figure", "the README's picture of a run (PNG)"),
     "bench-ik": ("sim.bench.ik", "time the whole-body IK alone"),
     "bench-physics": ("sim.bench.physics", "time one MuJoCo control tick alone"),
+    "bench-tick": ("sim.bench.tick", "time each stage of the 1 kHz tick of a walk"),
 }
 
 
