@@ -343,6 +343,8 @@ class RotatedRows:
         self._cos = np.ones(n_rows)
         self._sin = np.zeros(n_rows)
         self._offset = np.zeros(n_rows)
+        if self._inner_rows.size:  # the bounds at zero yaws, as the first solve walking straight
+            self._widen_inner(np.zeros(self._angle_map.shape[1]))
 
     def update(self, yaw_involved: np.ndarray, offsets: np.ndarray) -> None:
         """Write C, l and u for this solve.

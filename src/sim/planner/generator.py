@@ -299,7 +299,7 @@ class PatternGenerator:
         beta = wts.cop if np.count_nonzero(velocity_ref) else wts.cop_at_rest
         known = qp.known
         known[:6] = com.ravel()
-        known[6:] = footholds.take(qp.fixed_xy)
+        footholds.take(qp.fixed_xy, out=known[6:])
         g_and_offsets = qp.affine[beta] @ known
         n = qp.n_variables
         # the heading-frame command, to be rotated into the world by the planned waist yaw
@@ -349,28 +349,31 @@ class PatternGenerator:
         jerk = trajectory[:n_p]
         states = trajectory[n_p : 4 * n_p].reshape(n_p, 3, 2)
         zmp = trajectory[4 * n_p :]
-        planned = np.array(footholds, dtype=float, order="C")  # so that ravel is a view
-        planned.ravel()[qp.free_xy] = x[n_c:]
-        planned.ravel()[qp.involved_yaw] = yaw_involved
-        cycle_ms = (time.perf_counter() - start) * 1e3
-        n_var = result.x.shape[0]
-        return Plan(
-            k=k,
-            com_jerk=jerk,
-            com=states,
-            zmp=zmp,
-            yaw=yaw,
-            footholds=planned,
-            stats=SolveStats(
-                cycle_ms=cycle_ms,
-                solver_ms=result.solve_ms + yaw.result.solve_ms,
-                iterations=result.iterations,
-                yaw_iterations=yaw.result.iterations,
-                n_variables=n_var,
-                n_constraints=result.z.shape[0],
-                status=result.status,
-                feasible=ok,
-            ),
-            start_com=np.array(com, dtype=float),
-            start_yaw=np.array(yaw_state, dtype=float),
+        planned = np.array(footholds, dtype=float, order="C")  # put indexes it flat
+        planned.put(qp.free_xy, x[n_c:])
+        planned.put(qp.involved_yaw, yaw_involved)
+        yaw_result = yaw.result
+        # positional: the cycle's own objects, made with as few calls as possible
+        stats = SolveStats(
+            0.0,
+            result.solve_ms + yaw_result.solve_ms,
+            result.iterations,
+            yaw_result.iterations,
+            x.shape[0],
+            result.z.shape[0],
+            result.status,
+            ok,
         )
+        plan = Plan(
+            k,
+            jerk,
+            states,
+            zmp,
+            yaw,
+            planned,
+            stats,
+            np.array(com, dtype=float),
+            np.array(yaw_state, dtype=float),
+        )
+        stats.cycle_ms = (time.perf_counter() - start) * 1e3
+        return plan

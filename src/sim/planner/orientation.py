@@ -44,9 +44,9 @@ class YawLimits:
     pred: np.ndarray
 
 
-@dataclass(frozen=True)
+@dataclass
 class YawPlan:
-    """Result of the orientation QP.
+    """Result of the orientation QP (one per solve: not frozen, whose init costs 3x more).
 
     Attributes:
         coefficients: c_θ.
@@ -108,6 +108,7 @@ class OrientationQp:
         self._response = self._per_coefficient @ coefficients
         self._response[n : n + n_p, :3] += s_p  # the state's own share of θ and θ̇
         self._response[n + n_p : n + 2 * n_p, :3] += s_v
+        self._no_multipliers: dict[int, np.ndarray] = {}  # per limit row count, read-only
 
     def limits(self, layout: HorizonLayout) -> YawLimits:
         """Condense the limit rows of a layout (once per layout)."""
@@ -167,13 +168,16 @@ class OrientationQp:
                 )
                 plan = plan + self._per_coefficient @ (result.x - plan[:n])
         if result is None:
-            no_multipliers = np.zeros(limits.rows.shape[0])
+            n_rows = limits.rows.shape[0]
+            no_multipliers = self._no_multipliers.get(n_rows)
+            if no_multipliers is None:
+                no_multipliers = self._no_multipliers[n_rows] = np.zeros(n_rows)
             result = QpResult(plan[:n], no_multipliers, True, "UNCONSTRAINED", 0, 0.0)
         return YawPlan(
-            coefficients=plan[:n],
-            jerk=plan[n + 2 * n_p :],
-            yaw=plan[n : n + n_p],
-            yaw_rate=plan[n + n_p : n + 2 * n_p],
-            result=result,
-            build_ms=build_ms,
+            plan[:n],
+            plan[n + 2 * n_p :],
+            plan[n : n + n_p],
+            plan[n + n_p : n + 2 * n_p],
+            result,
+            build_ms,
         )

@@ -17,9 +17,12 @@ class Bases:
     yaw: Basis
 
 
-@dataclass(frozen=True)
+@dataclass
 class SolveStats:
     """Cost and outcome of one MPC cycle (both QPs).
+
+    Not frozen, nor is :class:`Plan`: one of each is made every cycle, and a frozen
+    dataclass's init costs about three times a plain one's (a tenth of the cycle's Python).
 
     Attributes:
         cycle_ms: build + solve of both QPs [ms].
@@ -42,7 +45,7 @@ class SolveStats:
     feasible: bool
 
 
-@dataclass(frozen=True)
+@dataclass
 class Plan:
     """One solve's plan over the horizon (world frame, SI units).
 

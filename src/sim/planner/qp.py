@@ -77,6 +77,8 @@ class DenseQpSolver:
         self.settings = settings or SolverSettings()
         self._solvers: dict[tuple[int, int], proxsuite.proxqp.dense.QP] = {}
         self._zeros: dict[int, np.ndarray] = {}  # the multipliers' start, per row count
+        self._reuse = self.settings.reuse_preconditioner
+        self._warm = self.settings.warm_start
 
     def _new_solver(self, n: int, n_in: int) -> proxsuite.proxqp.dense.QP:
         qp = proxsuite.proxqp.dense.QP(n, 0, n_in)
@@ -96,19 +98,6 @@ class DenseQpSolver:
         )
         return qp
 
-    def _set_up(self, h, g, c, lower, upper) -> proxsuite.proxqp.dense.QP:
-        """The solver for this size, holding this problem."""
-        key = (h.shape[0], c.shape[0])
-        qp = self._solvers.get(key)
-        if qp is None:
-            qp = self._solvers[key] = self._new_solver(*key)
-            qp.init(h, g, None, None, c, lower, upper)
-        elif self.settings.reuse_preconditioner:
-            qp.update(h, g, None, None, c, lower, upper, update_preconditioner=False)
-        else:
-            qp.init(h, g, None, None, c, lower, upper)
-        return qp
-
     def solve(
         self,
         h: np.ndarray,
@@ -122,7 +111,9 @@ class DenseQpSolver:
         """Solve one QP; never raises on an infeasible or failed problem.
 
         The arrays are handed to proxsuite as they are (Fortran-ordered H and C are not
-        faster to update).
+        faster to update). The first problem of a size is set up with ``init``, later ones
+        with ``update`` (positional arguments: proxsuite's keyword parsing costs as much as
+        a small product), keeping the equilibration unless ``reuse_preconditioner`` is off.
 
         Args:
             h: Hessian H (n x n).
@@ -134,28 +125,31 @@ class DenseQpSolver:
             z0: inequality multipliers to start from; zeros if None.
         """
         start = time.perf_counter()
-        qp = self._set_up(h, g, c, lower, upper)
-        if self.settings.warm_start and x0 is not None:
+        n_in = c.shape[0]
+        key = (h.shape[0], n_in)
+        qp = self._solvers.get(key)
+        if qp is None:
+            qp = self._solvers[key] = self._new_solver(*key)
+            qp.init(h, g, None, None, c, lower, upper)
+        elif self._reuse:
+            qp.update(h, g, None, None, c, lower, upper)  # update_preconditioner=False
+        else:
+            qp.init(h, g, None, None, c, lower, upper)
+        if self._warm and x0 is not None:
             if z0 is None:
-                z0 = self._zeros.get(c.shape[0])
+                z0 = self._zeros.get(n_in)
                 if z0 is None:
-                    z0 = self._zeros[c.shape[0]] = np.zeros(c.shape[0])
+                    z0 = self._zeros[n_in] = np.zeros(n_in)
             qp.solve(x0, None, z0)
         else:
             qp.solve()
         solve_ms = (time.perf_counter() - start) * 1e3
         results = qp.results
         info = results.info
-        solved = info.status == _SOLVED
+        status = info.status
+        solved = status == _SOLVED
         x = results.x.copy()
         if not (solved and np.isfinite(x).all()):
             solved = False
             x = x0.copy() if x0 is not None else np.zeros(h.shape[0])
-        return QpResult(
-            x=x,
-            z=results.z.copy(),
-            solved=solved,
-            status=_STATUS_NAMES[info.status],
-            iterations=int(info.iter),
-            solve_ms=solve_ms,
-        )
+        return QpResult(x, results.z.copy(), solved, _STATUS_NAMES[status], info.iter, solve_ms)
