@@ -101,6 +101,8 @@ _DELEGATED = {
     "figure": ("sim.recording.figure", "the README's picture of a run (PNG)"),
     "bench-ik": ("sim.bench.ik", "time the whole-body IK alone"),
     "bench-physics": ("sim.bench.physics", "time one MuJoCo control tick alone"),
+    "bench-peers": ("sim.bench.peers", "our MPC cycle beside qpmpc's and placo's"),
+    "bench-accuracy": ("sim.bench.accuracy", "the bases compared at equal accuracy"),
 }
 
 
