@@ -54,9 +54,8 @@ def single_axis_problems(result):
     for plan in result.plans:
         layout = schedule.layout(plan.k)
         centres = layout.weights @ plan.footholds[layout.footholds, 0]
-        command = np.array(
-            [scenario.velocity_at((plan.k + i + 1) * period)[0] for i in range(HORIZON)]
-        )
+        # held over the horizon, as the walker holds it
+        command = np.full(HORIZON, scenario.velocity_at(plan.k * period)[0])
         out.append((plan.start_com[:, 0].copy(), centres, command))
     return out
 

@@ -15,6 +15,7 @@ import proxsuite
 
 _SOLVED = proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
 _STATUS_NAMES = {s: s.name for s in proxsuite.proxqp.QPSolverOutput.__members__.values()}
+_SOLVED_NAME = _SOLVED.name
 
 
 @dataclass(frozen=True)
@@ -152,4 +153,5 @@ class DenseQpSolver:
         if not (solved and np.isfinite(x).all()):
             solved = False
             x = x0.copy() if x0 is not None else np.zeros(h.shape[0])
-        return QpResult(x, results.z.copy(), solved, _STATUS_NAMES[status], info.iter, solve_ms)
+        name = _SOLVED_NAME if status == _SOLVED else _STATUS_NAMES[status]  # enums hash slowly
+        return QpResult(x, results.z.copy(), solved, name, info.iter, solve_ms)
