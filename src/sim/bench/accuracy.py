@@ -33,6 +33,7 @@ WEIGHT_SETS: dict[str, dict[str, float]] = {
     "herdt": {"velocity": 1.0, "mean_velocity": 0.0, "cop": 1e-6, "jerk": 1e-5},
     "cop1": {"cop": 1.0},
     "cop3": {"cop": 3.0},
+    "cop0.3": {"cop": 0.3},
     "cop0.1": {"cop": 0.1},
 }
 #: the axis whose error a table reports: forward x, sidewalk y, turn x
