@@ -102,6 +102,8 @@ _DELEGATED = {
     "bench-ik": ("sim.bench.ik", "time the whole-body IK alone"),
     "bench-physics": ("sim.bench.physics", "time one MuJoCo control tick alone"),
     "bench-tick": ("sim.bench.tick", "time each stage of the 1 kHz tick of a walk"),
+    "bench-peers": ("sim.bench.peers", "our MPC cycle beside qpmpc's and placo's"),
+    "bench-accuracy": ("sim.bench.accuracy", "the bases compared at equal accuracy"),
 }
 
 
