@@ -29,6 +29,12 @@ class ControlConfig:
             remaining horizontal travel time of where the foot was heading, so the plan
             puts it where the foot can still get to [m/s].
         estimation: ``odometry`` (encoders, IMU, sole forces) or ``ground_truth``.
+        stepping: ``commanded``: the robot steps while the command is non-zero and stands
+            between (the support schedule is planned from the scenario's walking
+            intervals, known ahead); ``throughout``: it steps from the first initial
+            double support to the end of the run, in place while the command is zero.
+            A teleoperated session steps throughout: its command is not known ahead,
+            and a schedule planned from it would foresee its stops.
     """
 
     replan_dcm_threshold_m: float = math.inf
@@ -36,3 +42,4 @@ class ControlConfig:
     step_dcm_deadband_m: float = 0.03
     step_reach_m_s: float = 0.5
     estimation: str = "odometry"
+    stepping: str = "commanded"

@@ -106,6 +106,8 @@ class WalkingController:
         self.estimate = ComEstimate()
         self._loaded = np.zeros(2, dtype=bool)
         self._corrected = {0, 1}  # footholds already set where the foot really is
+        #: the command source's velocity at the last MPC sample (v_x, v_y, ω_z)
+        self.velocity_command = np.zeros(3)
 
     @property
     def plans(self) -> list[Plan]:
@@ -132,6 +134,7 @@ class WalkingController:
             self.replans_from_measured += 1
         self._correct_landed_footholds(k * period)
         velocity = self.command.velocity_at(k * period)
+        self.velocity_command = velocity
         landed = self.interpolator.landed_early()
         if landed is not None:
             # a foot down before its planned land time: its foothold is where it is

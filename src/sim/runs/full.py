@@ -154,7 +154,9 @@ def walking_controller(
 ) -> WalkingController:
     """The controller of a scenario's walk: its command (or ``command``), gait, gains."""
     config = dataclasses.replace(scenario.config, com_height_m=robot.com_height_m)
-    schedule = walks_schedule(config.timing, scenario.walks_s, config.period_s, config.horizon)
+    schedule = walks_schedule(
+        config.timing, stepping_walks_s(scenario), config.period_s, config.horizon
+    )
     return WalkingController(
         robot,
         config,
@@ -165,6 +167,21 @@ def walking_controller(
         scenario.control,
         stabiliser,
     )
+
+
+def stepping_walks_s(scenario: Scenario) -> tuple[tuple[float, float], ...]:
+    """The walks the support schedule steps: the scenario's, or one throughout the run.
+
+    With ``[control] stepping = "throughout"`` the one walk ends past anything a horizon
+    sees from within the run (the duration, the horizon and two steps later), so the
+    plans of a run do not depend on its duration: a teleoperated session and its
+    re-run as a scenario (which ends when the session ended) plan the same steps.
+    """
+    if scenario.control.stepping != "throughout":
+        return scenario.walks_s
+    config = scenario.config
+    beyond_s = config.horizon * config.period_s + 2.0 * config.timing.step_s
+    return ((0.0, scenario.duration_s + beyond_s),)
 
 
 def _log_tick(
@@ -198,6 +215,7 @@ def _log_tick(
     log["foot_tilt"][n] = correction.foot_tilt.ravel()
     log["foot_height"][n] = correction.foot_height
     log["push_force"][n] = push_force
+    log["command"][n] = controller.velocity_command
     log["zmp_margin"][n] = polygons.zmp_margin(n)
 
 

@@ -4,12 +4,19 @@ This is the one place that picks the loop; the command line and :func:`sim.walk`
 through it.
 """
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
 from sim.errors import BadInput, ScenarioError
 from sim.planner.basis_choice import BasisChoice
 from sim.planner.config import MAX_HORIZON, MIN_HORIZON
 from sim.runs.lipm import simulate_lipm
 from sim.runs.results import RunResult
 from sim.scenario import Scenario, load
+
+if TYPE_CHECKING:  # the full model's modules load Pinocchio and MuJoCo: only when it runs
+    from sim.planner.command import CommandSource
+    from sim.runs.observers import RunObserver
 
 MODELS = ("lipm", "full")
 
@@ -56,6 +63,8 @@ def simulate(
     stabiliser: bool = True,
     seed: int = 0,
     progress: bool = False,
+    command: "CommandSource | None" = None,
+    observers: "Sequence[RunObserver]" = (),
 ) -> RunResult:
     """Run ``scenario`` with ``basis`` on ``model`` (``lipm`` or ``full``).
 
@@ -70,6 +79,9 @@ def simulate(
         stabiliser: close the balance loop (full model).
         seed: seed of the sensor noise; the same seed gives the same run bit for bit.
         progress: print a line to stderr every simulated second (full model).
+        command: the velocity command's source (full model; default the scenario's).
+        observers: watch the full model's loop (a viewer); a standing scenario is then
+            balanced by the walking controller, so there is a loop to watch.
     """
     if check_model(model) == "lipm":
         check_lipm_scenario(scenario)
@@ -77,7 +89,8 @@ def simulate(
     if model == "lipm":
         return simulate_lipm(scenario, bases, basis.label)
     perturbed = bool(scenario.pushes) or not scenario.model_errors.nominal
-    if scenario.walking_until_s > 0.0 or perturbed:
+    stepping = scenario.control.stepping == "throughout"
+    if scenario.walking_until_s > 0.0 or perturbed or stepping or observers or command is not None:
         from sim.controller.stabiliser import StabiliserConfig
         from sim.runs.full import simulate_full
 
@@ -88,6 +101,8 @@ def simulate(
             StabiliserConfig(enabled=stabiliser),
             progress=progress,
             seed=seed,
+            command=command,
+            observers=observers,
         )
     from sim.runs.stand import stand_result
 

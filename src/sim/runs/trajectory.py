@@ -59,6 +59,9 @@ TICK_SERIES: dict[str, Series] = {
     "foot_height": Series((2,), "m", "stabiliser's left, right sole height offsets"),
     "zmp_margin": Series((), "m", "measured ZMP's distance inside the support polygon"),
     "push_force": Series((3,), "N", "external force on the base, world frame"),
+    "command": Series((3,), "m/s, m/s, rad/s", "velocity command the walker planned for"),
+    "drag_force": Series((3,), "N", "viewer mouse drag's force on drag_point, world frame"),
+    "drag_point": Series((3,), "m", "CoM of the body the viewer drags (0 when none)"),
 }
 
 #: Per-run arrays that are not one row a tick.

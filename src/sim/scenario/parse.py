@@ -220,6 +220,11 @@ def _check_feasible(scenario: Scenario, source: str) -> None:
             f"{source}: [control] estimation must be 'odometry' or 'ground_truth', "
             f"got {scenario.control.estimation!r}"
         )
+    if scenario.control.stepping not in ("commanded", "throughout"):
+        raise ScenarioError(
+            f"{source}: [control] stepping must be 'commanded' or 'throughout', "
+            f"got {scenario.control.stepping!r}"
+        )
     if scenario.config.timing.first_swing not in ("left", "right"):
         raise ScenarioError(f"{source}: [gait] first_swing must be 'left' or 'right'")
     timing = scenario.config.timing

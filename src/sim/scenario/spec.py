@@ -123,20 +123,11 @@ class Scenario:
     def limited_command(self, sample: int) -> np.ndarray:
         """The command at MPC sample k (t = k T), rate-limited by ``limits``, (3,)."""
         period = self.config.period_s
-        step = period * np.array(
-            [
-                self.limits.linear_accel_m_s2,
-                self.limits.linear_accel_m_s2,
-                self.limits.yaw_accel_rad_s2,
-            ]
-        )
+        step = ramp_step(self.limits, period)
         raw = self.command_at(period * np.arange(sample + 1))
         command = np.zeros(3)
         for target in raw:
-            # speeding up is limited, slowing down is not: the steps end with the command;
-            # reversing (a sign change) is speeding up in the other direction
-            slowing = (np.abs(target) < np.abs(command)) & (target * command >= 0.0)
-            command = np.where(slowing, target, command + np.clip(target - command, -step, step))
+            command = ramped(command, target, step)
         return command
 
     def command_at(self, times_s: np.ndarray) -> np.ndarray:
@@ -147,3 +138,22 @@ class Scenario:
             active = (times_s >= seg.start_s - 1e-9) & (times_s < seg.end_s - 1e-9)
             out[active] = seg.velocity
         return out
+
+
+def ramp_step(limits: CommandLimits, period_s: float) -> np.ndarray:
+    """(3,) the largest increase of v_x, v_y, ω_z from one MPC sample to the next."""
+    return period_s * np.array(
+        [limits.linear_accel_m_s2, limits.linear_accel_m_s2, limits.yaw_accel_rad_s2]
+    )
+
+
+def ramped(command: np.ndarray, target: np.ndarray, step: np.ndarray) -> np.ndarray:
+    """The command one MPC sample on, towards ``target``, rate-limited by ``step``.
+
+    Speeding up is limited, slowing down is not: the steps end with the command;
+    reversing (a sign change) is speeding up in the other direction. Every command
+    source that ramps (a scenario, a keyboard) ramps with this, so a keyboard's session
+    replayed as a scenario gets the same command bit for bit.
+    """
+    slowing = (np.abs(target) < np.abs(command)) & (target * command >= 0.0)
+    return np.where(slowing, target, command + np.clip(target - command, -step, step))

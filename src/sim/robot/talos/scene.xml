@@ -8,13 +8,16 @@
 
   <visual>
     <headlight diffuse="0.6 0.6 0.6" ambient="0.3 0.3 0.3" specular="0 0 0"/>
-    <global azimuth="150" elevation="-20"/>
+    <global azimuth="150" elevation="-20"
+      offwidth="1920" offheight="1080"/>
   </visual>
 
   <asset>
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.55 0.7 0.9" rgb2="0.95 0.95 1"
+      width="512" height="3072"/>
     <texture name="grid" type="2d" builtin="checker" rgb1="0.2 0.3 0.4" rgb2="0.1 0.2 0.3"
       width="512" height="512" mark="edge" markrgb="0.8 0.8 0.8"/>
-    <material name="grid" texture="grid" texrepeat="5 5" texuniform="true" reflectance="0.2"/>
+    <material name="grid" texture="grid" texrepeat="5 5" texuniform="true" reflectance="0"/>
   </asset>
 
   <worldbody>
