@@ -1,4 +1,4 @@
-"""Command line: ``python -m sim run|bench|replay|robustness|sweep|figure|bench-ik|bench-physics``.
+"""Command line: ``python -m sim run|teleop|bench|replay|robustness|sweep|figure|bench-ik|...``.
 
 Exit codes: 0 completed; 1 the robot fell, the run was interrupted (Ctrl-C) or
 terminated (SIGTERM), or it failed; 2 bad input (one line on stderr, no traceback).
@@ -72,6 +72,33 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--summary", type=Path, default=None, help="write the summary JSON here")
     run.add_argument("--trajectory", type=Path, default=None, help="write the trajectory NPZ here")
     run.add_argument("--seed", type=int, default=0, help="random seed")
+    _viewer_arguments(run)
+
+    teleop = commands.add_parser(
+        "teleop", help="walk Talos with the keyboard in MuJoCo's viewer (a display is needed)"
+    )
+    teleop.add_argument(
+        "--duration", type=float, default=60.0, help="the session's length [s] (default 60)"
+    )
+    teleop.add_argument(
+        "--save-scenario",
+        type=Path,
+        default=None,
+        help="write the session as a scenario file (.toml) that re-runs it bit for bit",
+    )
+    teleop.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help="rerun recording (default recordings/teleop-pulse.rrd)",
+    )
+    teleop.add_argument("--no-record", action="store_true", help="write no rerun recording")
+    teleop.add_argument("--summary", type=Path, default=None, help="write the summary JSON here")
+    teleop.add_argument(
+        "--trajectory", type=Path, default=None, help="write the trajectory NPZ here"
+    )
+    teleop.add_argument("--seed", type=int, default=0, help="random seed")
+    _viewer_arguments(teleop, always=True)
 
     bench = commands.add_parser(
         "bench", help="the paper's Tables 1-4 and the horizon scaling, measured here"
@@ -92,6 +119,21 @@ def _parser() -> argparse.ArgumentParser:
         delegated = commands.add_parser(name, help=text[1], add_help=False)
         delegated.add_argument("arguments", nargs=argparse.REMAINDER, help="its own options")
     return parser
+
+
+def _viewer_arguments(parser: argparse.ArgumentParser, always: bool = False) -> None:
+    if not always:
+        parser.add_argument(
+            "--viewer",
+            action="store_true",
+            help="show the run in MuJoCo's viewer as it is computed (a display is needed)",
+        )
+    parser.add_argument(
+        "--speed",
+        default="1",
+        help="viewer: simulated seconds per wall-clock second, e.g. 0.25 (slow motion), 1 "
+        "(real time, the default) or max (as fast as it goes)",
+    )
 
 
 #: Commands whose options their own module parses: command -> (module, help).
@@ -135,6 +177,7 @@ def _basis_choice(args: argparse.Namespace) -> BasisChoice:
 
 def _run(args: argparse.Namespace) -> int:
     from sim.cli.run import RunOptions, execute, print_summary
+    from sim.cli.teleop import viewer_observers
 
     options = RunOptions(
         scenario=args.scenario,
@@ -151,7 +194,10 @@ def _run(args: argparse.Namespace) -> int:
     )
     if args.spawn and args.no_record:
         raise BadInput("--spawn shows the recording: it cannot go with --no-record")
-    result, summary = execute(options)
+    if args.viewer and args.model == "lipm":
+        raise BadInput("--viewer shows Talos in MuJoCo: it cannot go with --model lipm")
+    observers = viewer_observers(args.speed) if args.viewer else ()
+    result, summary = execute(options, observers=observers)
     print_summary(summary)
     late = interrupts.pending()
     if late is not None:  # came while the outputs were written: they are complete
@@ -162,6 +208,12 @@ def _run(args: argparse.Namespace) -> int:
 
         record.replay(Path(summary["recording"]))
     return 1 if result.fell or result.end != "completed" else 0
+
+
+def _teleop(args: argparse.Namespace) -> int:
+    from sim.cli.teleop import teleop
+
+    return teleop(args)
 
 
 def _bench(args: argparse.Namespace) -> int:
@@ -181,7 +233,7 @@ def _replay(args: argparse.Namespace) -> int:
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit code."""
     argv = sys.argv[1:] if argv is None else list(argv)
-    if argv and argv[0] == "run":
+    if argv and argv[0] in ("run", "teleop"):
         # first thing: SIGTERM ends the run like Ctrl-C; neither stops the outputs' writing
         interrupts.install()
     if argv and argv[0] in _DELEGATED:
@@ -189,5 +241,5 @@ def main(argv: list[str] | None = None) -> int:
         args = argparse.Namespace(command=argv[0], arguments=argv[1:])
         return exit_code(lambda: _delegate(args))
     args = _parser().parse_args(argv)
-    handlers = {"run": _run, "bench": _bench, "replay": _replay}
+    handlers = {"run": _run, "bench": _bench, "replay": _replay, "teleop": _teleop}
     return exit_code(lambda: handlers[args.command](args))

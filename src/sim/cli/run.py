@@ -1,8 +1,10 @@
 """One run: load the scenario, build the bases, run the model, write what it produced."""
 
 import sys
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from sim import files
 from sim import scenario as scenarios
@@ -11,6 +13,11 @@ from sim.planner.basis_choice import BasisChoice
 from sim.recording.outputs import output_dir
 from sim.runs.results import RunResult, summarise, write_summary, write_trajectory
 from sim.runs.simulate import check_model, simulate, with_horizon
+from sim.scenario import Scenario
+
+if TYPE_CHECKING:  # loaded with the full model only
+    from sim.planner.command import CommandSource
+    from sim.runs.observers import RunObserver
 
 
 @dataclass(frozen=True)
@@ -64,16 +71,26 @@ def check_distinct(paths: dict[str, Path | None]) -> None:
         seen[resolved] = option
 
 
-def execute(options: RunOptions) -> tuple[RunResult, dict]:
+def execute(
+    options: RunOptions,
+    observers: "Sequence[RunObserver]" = (),
+    command: "CommandSource | None" = None,
+    scenario: Scenario | None = None,
+) -> tuple[RunResult, dict]:
     """Validate everything, run, and write the outputs; returns the result and summary.
 
     Every output is written under a temporary name and renamed into place
     (:mod:`sim.files`), so an interrupted write leaves the previous file, never half a new
     one. Once the command line has installed :mod:`sim.interrupts`, Ctrl-C or SIGTERM
     during the writes waits until they are done (``interrupts.pending()`` then says so).
+
+    ``observers`` watch the run (a viewer), ``command`` replaces the scenario's command
+    source (a keyboard), ``scenario`` the one ``options.scenario`` names; a command source
+    that records (``recorded(result)``, the teleop) puts the scenario it recorded into the
+    result before it is summarised and written.
     """
     model = check_model(options.model or "full")
-    scenario = scenarios.load(options.scenario)
+    scenario = scenario or scenarios.load(options.scenario)
     if options.horizon is not None:
         scenario = with_horizon(scenario, options.horizon)
     out = options.out
@@ -101,7 +118,12 @@ def execute(options: RunOptions) -> tuple[RunResult, dict]:
         stabiliser=options.stabiliser,
         seed=options.seed,
         progress=options.progress,
+        command=command,
+        observers=observers,
     )
+    recorded = getattr(command, "recorded", None)
+    if recorded is not None:
+        result = recorded(result)
     summary = summarise(result)
     if options.summary is not None:
         write_summary(summary, options.summary)

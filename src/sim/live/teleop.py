@@ -19,6 +19,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from sim.runs.observers import NoObserver
+from sim.runs.results import RunResult
 from sim.scenario import CommandSegment, Scenario, parse, velocity_limits
 from sim.scenario.spec import ramp_step, ramped
 from sim.world.perturbations import Push
@@ -235,6 +236,16 @@ class Teleop(NoObserver):
             commands=self.segments(duration_s),
             pushes=tuple(p for p in self.pushes if p.time_s < duration_s),
         )
+
+    def recorded(self, result: RunResult) -> RunResult:
+        """``result`` as the run of the session's scenario (its command and pushes)."""
+        scenario = self.scenario(result.sim_time_s)
+        extra = dict(result.extra)
+        extra["pushes"] = [
+            {"time_s": p.time_s, "force_n": list(p.force_n), "impulse_n_s": p.impulse_n_s}
+            for p in scenario.pushes
+        ]
+        return replace(result, scenario=scenario, extra=extra)
 
     def status(self) -> str:
         """Two lines for the viewer: the target and the command."""
