@@ -16,7 +16,8 @@ ALLOWED = {
     "scenario": {"planner", "controller", "world"},
     "runs": {"scenario", "planner", "controller", "world", "robot"},
     "recording": {"runs", "planner", "scenario", "world", "robot"},
-    "cli": {"runs", "recording", "scenario", "planner", "bench"},
+    "live": {"runs", "scenario", "planner", "controller", "world", "robot"},
+    "cli": {"runs", "recording", "scenario", "planner", "bench", "live"},
     "sweep": {"runs", "scenario", "planner", "controller", "world"},
     "bench": {"runs", "recording", "scenario", "planner", "controller", "world", "robot", "sweep"},
 }

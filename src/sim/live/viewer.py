@@ -2,8 +2,9 @@
 
 :class:`ViewerObserver` is a :class:`sim.runs.observers.RunObserver`: it opens the viewer
 when the run starts, draws the markers (:mod:`sim.live.markers`) and syncs about 60 times a
-wall-clock second, sleeps so that the simulated time keeps to the wall clock times the speed,
-and ends the run (``KeyboardInterrupt``, outputs kept) when the window is closed.
+wall-clock second (fewer when the viewer is slow to draw: :data:`FRAME_SHARE`), sleeps so
+that the simulated time keeps to the wall clock times the speed, and ends the run
+(``KeyboardInterrupt``, outputs kept) when the window is closed.
 
 The viewer's mouse drag (double-click a body, then Ctrl + right-drag to pull it) acts on the
 robot: the viewer writes its spring force into ``xfrc_applied`` when it syncs; the observer
@@ -27,6 +28,10 @@ from sim.runs.observers import NoObserver
 
 #: Frames a wall-clock second the viewer is synced at (at most).
 FRAME_RATE_HZ = 60.0
+#: The largest share of the wall time the loop spends waiting for the viewer: a sync waits
+#: for the frame being drawn, which takes tens of ms with software OpenGL (Xvfb); frames are
+#: then spaced out rather than slowing the run down.
+FRAME_SHARE = 0.1
 
 
 def check_display() -> None:
@@ -109,7 +114,7 @@ class ViewerObserver(NoObserver):
         self.viewer = None
         self._drag = None  # (bodies, wrenches) the viewer's drag put on them at the last sync
         self._wall_start = 0.0
-        self._last_frame = -np.inf
+        self._next_frame = -np.inf
 
     def started(self, physics, controller) -> None:
         """Open the window, the camera tracking the base."""
@@ -154,11 +159,13 @@ class ViewerObserver(NoObserver):
             if now < due:
                 time.sleep(due - now)
                 now = due
-        if now - self._last_frame >= 1.0 / FRAME_RATE_HZ:
+        if now >= self._next_frame:
             if np.isfinite(self.speed):
                 self.pace.behind_s.append(max(0.0, now - (self._wall_start + t_s / self.speed)))
             self._frame(physics, controller, t_s)
-            self._last_frame = now
+            # waiting for the viewer (its lock, the sync) takes at most FRAME_SHARE of the time
+            cost = time.perf_counter() - now
+            self._next_frame = now + max(1.0 / FRAME_RATE_HZ, cost / FRAME_SHARE)
 
     def finished(self, end: str) -> None:
         """Close the window; say how well it kept the pace."""

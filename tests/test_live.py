@@ -1,10 +1,13 @@
-"""A scripted keyboard session, without a display: it walks, turns, stops, walks on, is pushed,
-and its record re-runs as a scenario file to the same trajectory bit for bit."""
+"""The live package without a display: a scripted keyboard session walks, turns, stops, walks
+on and is pushed, its record re-runs as a scenario file bit for bit, and the viewer's markers
+are drawn where the plan and the measurements say."""
 
+import mujoco
 import numpy as np
 import pytest
 
-from sim.live import teleop
+from sim.cli.main import main
+from sim.live import markers, teleop
 from sim.planner.basis_choice import BasisChoice
 from sim.runs.observers import NoObserver
 from sim.runs.simulate import simulate
@@ -36,23 +39,44 @@ class ScriptedKeys(NoObserver):
             self.callback(self.script.pop(0)[1])
 
 
+class MarkerProbe(NoObserver):
+    """Draws the viewer's markers into a scene of its own at given ticks, and keeps what it saw."""
+
+    def __init__(self, ticks):
+        self.ticks = set(ticks)
+        self.seen = {}
+
+    def after_step(self, n, physics, controller, log):
+        if n in self.ticks:
+            scene = mujoco.MjvScene(physics.model, maxgeom=100)
+            count = markers.draw(scene, physics, controller, (n + 1) * 1e-3)
+            geoms = [(int(g.type), np.array(g.pos), np.array(g.rgba)) for g in scene.geoms[:count]]
+            self.seen[n] = (
+                geoms,
+                physics.zmp().copy(),
+                physics.com_position().copy(),
+                physics.support_polygon().copy(),
+            )
+
+
 @pytest.fixture(scope="module")
 def session(tmp_path_factory):
     scenario = teleop.teleop_scenario(DURATION_S)
     keys = teleop.Teleop(scenario)
+    probe = MarkerProbe((999, 1899))
     result = simulate(
         scenario,
         BasisChoice(),
         command=keys,
-        observers=[ScriptedKeys(keys.key, SCRIPT), keys],
+        observers=[ScriptedKeys(keys.key, SCRIPT), keys, probe],
     )
     path = tmp_path_factory.mktemp("teleop") / "session.toml"
     path.write_text(teleop.scenario_toml(keys.scenario(result.sim_time_s)))
-    return keys, result, path
+    return keys, result, path, probe
 
 
 def test_the_session_walks_turns_stops_and_walks_on(session):
-    keys, result, _ = session
+    keys, result, _, _ = session
     assert result.end == "completed"
     traj = result.trajectory
     t, command = traj["t"], traj["command"]
@@ -75,7 +99,7 @@ def test_the_session_walks_turns_stops_and_walks_on(session):
 
 
 def test_the_recorded_session_reruns_bit_for_bit(session):
-    keys, result, path = session
+    keys, result, path, _ = session
     replayed_scenario = load(str(path))
     assert replayed_scenario.control.stepping == "throughout"
     assert len(replayed_scenario.commands) == 3 and len(replayed_scenario.pushes) == 1
@@ -99,3 +123,36 @@ def test_keys_stay_within_the_validated_limits():
     keys.key(12345)  # not a teleop key: ignored
     keys.velocity_at(0.1)
     assert not keys.target.any()
+
+
+def test_the_markers_are_where_the_plan_and_the_measurements_are(session):
+    *_, probe = session
+    for n, (geoms, zmp, com, polygon) in probe.seen.items():
+        by_colour = {}
+        for kind, pos, rgba in geoms:
+            by_colour.setdefault(tuple(np.round(rgba, 3)), []).append((kind, pos))
+        zmp_marks = by_colour[tuple(np.round(np.float32(markers.ZMP), 3))]
+        assert np.allclose(zmp_marks[0][1][:2], zmp), n
+        com_marks = [p for k, p in by_colour[tuple(np.round(np.float32(markers.COM), 3))]]
+        assert any(np.allclose(p, com) for p in com_marks), n  # the sphere on the CoM
+        assert any(np.allclose(p[:2], com[:2]) and p[2] < 0.01 for p in com_marks), n  # disc
+        # one edge per polygon vertex, and both feet's footholds ahead or under the robot
+        assert len(by_colour[tuple(np.round(np.float32(markers.POLYGON), 3))]) == len(polygon)
+        assert by_colour[tuple(np.round(np.float32(markers.LEFT_FOOTHOLD), 3))]
+        assert by_colour[tuple(np.round(np.float32(markers.RIGHT_FOOTHOLD), 3))]
+
+
+def test_without_a_display_the_viewer_is_one_line_and_exit_2(monkeypatch, capsys):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    assert main(["run", "forward", "--viewer", "--no-record"]) == 2
+    assert main(["teleop", "--no-record"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and all(line.startswith("error: ") for line in err)
+    assert "display" in err[0]
+
+
+@pytest.mark.parametrize("speed", ["0", "-1", "fast", "nan"])
+def test_a_bad_speed_is_bad_input(speed, capsys):
+    assert main(["run", "forward", "--viewer", "--speed", speed, "--no-record"]) == 2
+    assert "--speed" in capsys.readouterr().err
