@@ -49,7 +49,7 @@ class MarkerProbe(NoObserver):
     def after_step(self, n, physics, controller, log):
         if n in self.ticks:
             scene = mujoco.MjvScene(physics.model, maxgeom=100)
-            count = markers.draw(scene, physics, controller, (n + 1) * 1e-3)
+            count = markers.draw(scene, markers.shapes(physics, controller, (n + 1) * 1e-3))
             geoms = [(int(g.type), np.array(g.pos), np.array(g.rgba)) for g in scene.geoms[:count]]
             self.seen[n] = (
                 geoms,

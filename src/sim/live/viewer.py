@@ -1,21 +1,21 @@
 """A run shown in MuJoCo's passive viewer as it is computed, paced, with the plan drawn in.
 
-:class:`ViewerObserver` is a :class:`sim.runs.observers.RunObserver`: it opens the viewer
-when the run starts, draws the markers (:mod:`sim.live.markers`) and syncs about 60 times a
-wall-clock second (fewer when the viewer is slow to draw: :data:`FRAME_SHARE`), sleeps so
-that the simulated time keeps to the wall clock times the speed, and ends the run
+:class:`ViewerObserver` is a :class:`sim.runs.observers.RunObserver`: it starts the window's
+process (:mod:`sim.live.window`) when the run starts, sends it a frame (the robot's pose, the
+markers of :mod:`sim.live.markers`, the text) at most 60 times a wall-clock second and only
+once the previous one is drawn (a slow window gets fewer frames, the run does not wait),
+sleeps so that the simulated time keeps to the wall clock times the speed, and ends the run
 (``KeyboardInterrupt``, outputs kept) when the window is closed.
 
 The viewer's mouse drag (double-click a body, then Ctrl + right-drag to pull it) acts on the
-robot: the viewer writes its spring force into ``xfrc_applied`` when it syncs; the observer
-takes it from there, clears it, and applies it on every tick until the next sync, logging it
-as ``drag_force`` on ``drag_point`` (the body's CoM). Only the force is logged; a rotational
-drag's torque acts but is not logged.
+robot: at each frame the window's viewer computes its spring force on the body (into the
+window's copy of ``xfrc_applied``) and sends it back; the run applies it on every tick until
+the next frame and logs it as ``drag_force`` on ``drag_point`` (the body's CoM). Only the
+force is logged; a rotational drag's torque acts but is not logged.
 """
 
 import os
 import sys
-import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -28,10 +28,8 @@ from sim.runs.observers import NoObserver
 
 #: Frames a wall-clock second the viewer is synced at (at most).
 FRAME_RATE_HZ = 60.0
-#: The largest share of the wall time the loop spends waiting for the viewer: a sync waits
-#: for the frame being drawn, which takes tens of ms with software OpenGL (Xvfb); frames are
-#: then spaced out rather than slowing the run down.
-FRAME_SHARE = 0.1
+#: How long the window may take to open [s].
+OPEN_TIMEOUT_S = 60.0
 
 
 def check_display() -> None:
@@ -86,12 +84,13 @@ class PaceLog:
 
 
 class ViewerObserver(NoObserver):
-    """Shows a run in MuJoCo's passive viewer; see the module's docstring.
+    """Shows a run in MuJoCo's viewer, in a process of its own; see the module's docstring.
 
     Args:
         speed: simulated seconds per wall-clock second (1 real time, 0.25 slow motion,
             ``inf`` as fast as possible).
-        key_callback: called with each key's GLFW code (the teleop's keys).
+        key_callback: called with each key's GLFW code (the teleop's keys), in the run's
+            thread, after the tick during which the window reported it.
         status: returns the text shown top left (the teleop's target and command); by
             default the command the walker plans for.
         show_ui: MuJoCo's side panels.
@@ -111,31 +110,42 @@ class ViewerObserver(NoObserver):
         self.status = status
         self.show_ui = show_ui
         self.pace = PaceLog(speed)
-        self.viewer = None
-        self._drag = None  # (bodies, wrenches) the viewer's drag put on them at the last sync
+        self.frames = 0
+        #: wall time the window took to open, and the run took once it was open [s]
+        self.open_s = self.shown_s = 0.0
+        self._conn = None
+        self._process = None
+        self._ready = False  # the window has drawn the last frame sent
+        self._drag = None  # (bodies, wrenches) of the viewer's drag at its last frame
         self._wall_start = 0.0
         self._next_frame = -np.inf
 
     def started(self, physics, controller) -> None:
-        """Open the window, the camera tracking the base."""
-        import mujoco
-        import mujoco.viewer
+        """Start the window's process and wait until it shows the scene."""
+        import multiprocessing
 
-        self.viewer = mujoco.viewer.launch_passive(
-            physics.model,
-            physics.data,
-            key_callback=self.key_callback,
-            show_left_ui=self.show_ui,
-            show_right_ui=self.show_ui,
+        from sim.live import window
+
+        opening = time.perf_counter()
+        context = multiprocessing.get_context("spawn")  # no fork of a process with threads
+        self._conn, child = context.Pipe()
+        self._process = context.Process(
+            target=window.serve,
+            args=(child, str(physics.config.scene_path), self.show_ui),
+            name="sim-viewer",
+            daemon=True,
         )
-        with self.viewer.lock():
-            cam = self.viewer.cam
-            cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
-            cam.trackbodyid = physics.model.body("base_link").id
-            cam.distance, cam.azimuth, cam.elevation = 3.2, 120.0, -28.0
-        self._overlay = _Overlay(self.viewer)
-        self._frame(physics, controller, 0.0)
+        self._process.start()
+        child.close()
+        if not self._conn.poll(OPEN_TIMEOUT_S):
+            raise RuntimeError(f"the viewer did not open within {OPEN_TIMEOUT_S:g} s")
+        reply = self._conn.recv()
+        if reply[0] != "ready":
+            raise RuntimeError(f"the viewer did not open: {reply[-1]}")
+        self._ready = True
+        self._send_frame(physics, controller, 0.0)
         self._wall_start = time.perf_counter()
+        self.open_s = self._wall_start - opening
 
     def before_step(self, n, physics, controller) -> None:
         """The viewer's drag acts on its body, on top of the run's own pushes."""
@@ -144,14 +154,12 @@ class ViewerObserver(NoObserver):
             physics.data.xfrc_applied[bodies] += wrenches
 
     def after_step(self, n, physics, controller, log) -> None:
-        """Log the drag; pace; draw and sync a frame when one is due; stop if closed."""
+        """Log the drag; take the window's reply; pace; send a frame when one is due."""
         if self._drag is not None:
             bodies, wrenches = self._drag
             log["drag_force"][n] = wrenches[:, :3].sum(axis=0)
             log["drag_point"][n] = physics.data.xipos[bodies[0]]
-        viewer = self.viewer
-        if viewer is None or not viewer.is_running():
-            raise KeyboardInterrupt  # the window was closed: end like Ctrl-C
+        self._take_replies()
         t_s = (n + 1) * physics.config.control_period_s
         now = time.perf_counter()
         if np.isfinite(self.speed):
@@ -159,76 +167,49 @@ class ViewerObserver(NoObserver):
             if now < due:
                 time.sleep(due - now)
                 now = due
-        if now >= self._next_frame:
+        if self._ready and now >= self._next_frame:
             if np.isfinite(self.speed):
                 self.pace.behind_s.append(max(0.0, now - (self._wall_start + t_s / self.speed)))
-            self._frame(physics, controller, t_s)
-            # waiting for the viewer (its lock, the sync) takes at most FRAME_SHARE of the time
-            cost = time.perf_counter() - now
-            self._next_frame = now + max(1.0 / FRAME_RATE_HZ, cost / FRAME_SHARE)
+            self._send_frame(physics, controller, t_s)
+            self._next_frame = now + 1.0 / FRAME_RATE_HZ
 
     def finished(self, end: str) -> None:
         """Close the window; say how well it kept the pace."""
-        if self.viewer is not None:
-            self._overlay.stop()
-            self.viewer.close()
-        print(f"  {self.pace.summary()}", file=sys.stderr)
+        if self._process is not None:
+            try:
+                self._conn.send(("close",))
+            except (BrokenPipeError, OSError):
+                pass
+            self._process.join(timeout=5.0)
+            if self._process.is_alive():
+                self._process.terminate()
+        self.shown_s = time.perf_counter() - self._wall_start
+        print(
+            f"  {self.pace.summary()}; {self.frames} frames drawn in {self.shown_s:.1f} s "
+            f"(the window took {self.open_s:.1f} s to open)",
+            file=sys.stderr,
+        )
 
-    def _frame(self, physics, controller, t_s: float) -> None:
-        viewer = self.viewer
-        data = physics.data
-        # what acts before the sync (the run's pushes) is set again by the loop every tick
-        data.xfrc_applied[:] = 0.0
-        with viewer.lock():
-            markers.draw(viewer.user_scn, physics, controller, t_s)
+    def _take_replies(self) -> None:
+        conn = self._conn
+        while conn.poll():
+            reply = conn.recv()
+            if reply[0] == "done":
+                _, keys, bodies, wrenches = reply
+                self._ready = True
+                self.frames += 1
+                self._drag = (bodies, wrenches) if len(bodies) else None
+                if self.key_callback is not None:
+                    for key in keys:
+                        self.key_callback(key)
+            else:  # closed (or failed): end like Ctrl-C
+                raise KeyboardInterrupt
+
+    def _send_frame(self, physics, controller, t_s: float) -> None:
         v = controller.velocity_command
         text = f"command v_x {v[0]:+.2f} m/s  v_y {v[1]:+.3f} m/s  w_z {v[2]:+.2f} rad/s"
         if self.status is not None:
             text = self.status()
-        self._overlay.show(f"t = {t_s:5.1f} s", text)
-        viewer.sync()
-        # the viewer's drag, if any, is what the sync wrote
-        bodies = np.flatnonzero(data.xfrc_applied.any(axis=1))
-        self._drag = (bodies, data.xfrc_applied[bodies].copy()) if len(bodies) else None
-        data.xfrc_applied[:] = 0.0
-
-
-class _Overlay:
-    """The text top left, set from a thread of its own.
-
-    ``Handle.set_texts`` waits for the viewer to draw the text (about a second a call under
-    Xvfb's software OpenGL), so the simulation only hands over the latest text and goes on.
-    """
-
-    def __init__(self, viewer):
-        self._viewer = viewer
-        self._text: tuple[str, str] | None = None
-        self._changed = threading.Condition()
-        self._running = True
-        self._thread = threading.Thread(target=self._loop, name="viewer-overlay", daemon=True)
-        self._thread.start()
-
-    def show(self, left: str, right: str) -> None:
-        """Show this text next (the previous one if it has not been shown yet is dropped)."""
-        with self._changed:
-            self._text = (left, right)
-            self._changed.notify()
-
-    def stop(self) -> None:
-        """End the thread (it may finish a call under way)."""
-        with self._changed:
-            self._running = False
-            self._changed.notify()
-        self._thread.join(timeout=2.0)
-
-    def _loop(self) -> None:
-        shown = None
-        while True:
-            with self._changed:
-                while self._running and self._text == shown:
-                    self._changed.wait()
-                if not self._running:
-                    return
-                shown = self._text
-            if self._viewer.is_running():
-                self._viewer.set_texts((None, None, *shown))
+        shapes = markers.shapes(physics, controller, t_s)
+        self._conn.send(("frame", physics.data.qpos.copy(), shapes, f"t = {t_s:5.2f} s", text))
+        self._ready = False
