@@ -28,8 +28,8 @@ from sim.runs.observers import NoObserver
 
 #: Frames a wall-clock second the viewer is synced at (at most).
 FRAME_RATE_HZ = 60.0
-#: How long the window may take to open [s].
-OPEN_TIMEOUT_S = 60.0
+#: How long the window may take to open [s] (about 10 s on a loaded 2-core machine).
+OPEN_TIMEOUT_S = 300.0
 
 
 def check_display() -> None:
@@ -137,8 +137,11 @@ class ViewerObserver(NoObserver):
         )
         self._process.start()
         child.close()
-        if not self._conn.poll(OPEN_TIMEOUT_S):
-            raise RuntimeError(f"the viewer did not open within {OPEN_TIMEOUT_S:g} s")
+        while not self._conn.poll(1.0):
+            if not self._process.is_alive():
+                raise RuntimeError("the viewer's process ended before its window opened")
+            if time.perf_counter() - opening > OPEN_TIMEOUT_S:
+                raise RuntimeError(f"the viewer did not open within {OPEN_TIMEOUT_S:g} s")
         reply = self._conn.recv()
         if reply[0] != "ready":
             raise RuntimeError(f"the viewer did not open: {reply[-1]}")
@@ -183,6 +186,8 @@ class ViewerObserver(NoObserver):
             self._process.join(timeout=5.0)
             if self._process.is_alive():
                 self._process.terminate()
+        if not self._wall_start:
+            return  # it never opened
         self.shown_s = time.perf_counter() - self._wall_start
         print(
             f"  {self.pace.summary()}; {self.frames} frames drawn in {self.shown_s:.1f} s "
