@@ -48,16 +48,13 @@ def serve(conn, scene_path: str, show_ui: bool = False) -> None:
         viewer = mujoco_viewer.launch_passive(
             model, data, key_callback=pressed, show_left_ui=show_ui, show_right_ui=show_ui
         )
-        with viewer.lock():
-            cam = viewer.cam
-            cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
-            cam.trackbodyid = model.body("base_link").id
-            cam.distance, cam.azimuth, cam.elevation = CAMERA
+        base = model.body("base_link").id
     except Exception as error:  # noqa: BLE001 - reported to the run, which says it in one line
         conn.send(("failed", f"{type(error).__name__}: {error}"))
         return
     conn.send(("ready",))
     overlay = _Overlay(viewer)
+    tracked = False
     while True:
         if not viewer.is_running():
             overlay.stop()
@@ -75,6 +72,13 @@ def serve(conn, scene_path: str, show_ui: bool = False) -> None:
         mujoco.mj_forward(model, data)
         with viewer.lock():
             markers.draw(viewer.user_scn, shapes)
+            cam = viewer.cam
+            if cam.type != mujoco.mjtCamera.mjCAMERA_TRACKING and not tracked:
+                # once the viewer has loaded the scene (it resets the camera when it does)
+                cam.type, cam.trackbodyid = mujoco.mjtCamera.mjCAMERA_TRACKING, base
+                cam.distance, cam.azimuth, cam.elevation = CAMERA
+            elif cam.type == mujoco.mjtCamera.mjCAMERA_TRACKING:
+                tracked = True  # from now on the user may change it
         overlay.show(left, right)
         data.xfrc_applied[:] = 0.0
         viewer.sync()
