@@ -25,8 +25,9 @@ CAMERA = (3.2, 120.0, -28.0)
 
 
 #: The window's process runs this much nicer than the run: MuJoCo's viewer draws as often as
-#: it can, and with software OpenGL (Xvfb) that would take the CPU from the run it shows.
-NICENESS = 10
+#: it can, and with software OpenGL (Xvfb) that takes CPU from the run it shows. Not more:
+#: at 10, on a machine loaded by other jobs, the window took minutes to load the scene.
+NICENESS = 3
 
 
 def serve(conn, scene_path: str, show_ui: bool = False) -> None:
