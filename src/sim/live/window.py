@@ -22,6 +22,9 @@ from sim.live import markers
 
 #: The camera (tracking the base): distance [m], azimuth [deg], elevation [deg].
 CAMERA = (3.2, 120.0, -28.0)
+#: Over its first frames the window puts the camera back on the base if it is not there
+#: (the viewer resets it when it has loaded the scene); later, the user's camera is kept.
+TRACK_FRAMES = 100
 
 
 #: The window's process runs this much nicer than the run: MuJoCo's viewer draws as often as
@@ -55,7 +58,7 @@ def serve(conn, scene_path: str, show_ui: bool = False) -> None:
         return
     conn.send(("ready",))
     overlay = _Overlay(viewer)
-    tracked = False
+    frames = 0
     while True:
         if not viewer.is_running():
             overlay.stop()
@@ -74,12 +77,11 @@ def serve(conn, scene_path: str, show_ui: bool = False) -> None:
         with viewer.lock():
             markers.draw(viewer.user_scn, shapes)
             cam = viewer.cam
-            if cam.type != mujoco.mjtCamera.mjCAMERA_TRACKING and not tracked:
-                # once the viewer has loaded the scene (it resets the camera when it does)
+            if cam.type != mujoco.mjtCamera.mjCAMERA_TRACKING and frames < TRACK_FRAMES:
+                # again until the viewer has loaded the scene (it resets the camera then)
                 cam.type, cam.trackbodyid = mujoco.mjtCamera.mjCAMERA_TRACKING, base
                 cam.distance, cam.azimuth, cam.elevation = CAMERA
-            elif cam.type == mujoco.mjtCamera.mjCAMERA_TRACKING:
-                tracked = True  # from now on the user may change it
+            frames += 1
         overlay.show(left, right)
         data.xfrc_applied[:] = 0.0
         viewer.sync()
