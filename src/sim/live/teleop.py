@@ -117,7 +117,6 @@ class Teleop(NoObserver):
         self.pushes: list[Push] = []
         self._pushing: Push | None = None
         self._push_force = np.zeros(3)
-        self._push_pending = False
 
     # -- input, any thread
 
