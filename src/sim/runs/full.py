@@ -157,7 +157,9 @@ def walking_controller(
 ) -> WalkingController:
     """The controller of a scenario's walk: its command (or ``command``), gait, gains."""
     config = dataclasses.replace(scenario.config, com_height_m=robot.com_height_m)
-    schedule = walks_schedule(config.timing, scenario.walks_s, config.period_s, config.horizon)
+    schedule = walks_schedule(
+        config.timing, stepping_walks_s(scenario), config.period_s, config.horizon
+    )
     return WalkingController(
         robot,
         config,
@@ -170,6 +172,21 @@ def walking_controller(
     )
 
 
+def stepping_walks_s(scenario: Scenario) -> tuple[tuple[float, float], ...]:
+    """The walks the support schedule steps: the scenario's, or one throughout the run.
+
+    With ``[control] stepping = "throughout"`` the one walk ends past anything a horizon
+    sees from within the run (the duration, the horizon and two steps later), so the
+    plans of a run do not depend on its duration: a teleoperated session and its
+    re-run as a scenario (which ends when the session ended) plan the same steps.
+    """
+    if scenario.control.stepping != "throughout":
+        return scenario.walks_s
+    config = scenario.config
+    beyond_s = config.horizon * config.period_s + 2.0 * config.timing.step_s
+    return ((0.0, scenario.duration_s + beyond_s),)
+
+
 class _TickBuffers:
     """What the log reads each tick that is not already a live buffer (see :func:`_log_sources`).
 
@@ -179,6 +196,8 @@ class _TickBuffers:
         zmp_margin: the measured ZMP's distance inside the support polygon [m], 0-d.
         left_sole_quat: left sole orientation, w x y z (4,).
         right_sole_quat: right sole orientation, w x y z (4,).
+        drag_force: 0 (3,): a viewer's drag is logged by the viewer (``after_step``).
+        drag_point: 0 (3,), as ``drag_force``.
     """
 
     def __init__(self):
@@ -187,6 +206,8 @@ class _TickBuffers:
         self.zmp_margin = np.zeros(())
         self.left_sole_quat = np.zeros(4)
         self.right_sole_quat = np.zeros(4)
+        self.drag_force = np.zeros(3)  # zero here: a viewer writes its drag after the tick
+        self.drag_point = np.zeros(3)
 
     def update(
         self,
@@ -247,6 +268,9 @@ def _log_sources(
         "foot_height": correction.foot_height,
         "zmp_margin": buffers.zmp_margin,
         "push_force": push_force,
+        "command": controller.velocity_command,
+        "drag_force": buffers.drag_force,
+        "drag_point": buffers.drag_point,
     }
 
 
