@@ -212,3 +212,26 @@ def test_the_report_plots_against_a_named_field_and_marks_failed_runs(tmp_path):
     assert report.plot(sweep, rows, tmp_path / "p.png").stat().st_size > 0
     text = report.markdown(sweep, rows)
     assert "3 completed" in text and "1 error" in text and "error (a / b)" in text
+
+
+def test_the_benchs_runs_as_sweep_tasks_pool_what_they_pool_run_here(local_ray):
+    from sim.bench.cases import Case
+    from sim.bench.measure import bench_task, measure
+    from sim.sweep.runner import run_specs
+
+    cases = [Case("1", "forward", b, ("x",), duration_s=1.0) for b in ("pulse", "laguerre")]
+    order = []
+
+    def on_ray(specs):
+        order.extend(s["bench_case"]["family"] for s in specs)
+        return run_specs(specs, workers=2, task=bench_task)
+
+    here = measure(cases, repeats=2)
+    swept = measure(cases, repeats=2, run_batch=on_ray)
+    assert order == ["pulse", "laguerre", "laguerre", "pulse"]  # the same rotation
+    for case in cases:
+        a, b = here[case], swept[case]
+        assert b.repeats == 2 and b.first is not None
+        for name in ("iterations", "feasible", "qp_variables", "velocity_error_pct", "fell"):
+            assert getattr(a, name) == getattr(b, name), name
+        assert (a.first.trajectory["com"] == b.first.trajectory["com"]).all()

@@ -7,6 +7,11 @@ times are pooled over the repeats before taking medians. A run is the LIPM loop
 (``sim.runs.lipm``) or the full robot in MuJoCo (``sim.runs.full``), as the case says;
 for the full robot the IK tick times, the realtime factor and the falls are kept too.
 
+A repeat's runs can also go through the sweep engine (``run_batch``, e.g.
+:func:`sim.sweep.runner.run_specs` with :func:`bench_task`): the same runs in the same
+order, as Ray tasks, their costs pooled in that order, so every row but the timings is
+the same as run here one after the other.
+
 The yaw QP (eq. 9 of the paper, docs/model.md) is solved in closed form in the loop
 whenever its limits are inactive (iterations 0, no proxsuite call), so its loop time
 says nothing about a QP solver. :func:`resolve_yaw_qps` re-solves every recorded yaw QP
@@ -189,6 +194,31 @@ def run_case(case: Case, wall_limit_s: float | None = None) -> RunResult:
     return simulate_lipm(scenario, bases, case.family, wall_limit_s)
 
 
+def case_spec(case: Case, keep: bool) -> dict:
+    """A bench run as a sweep run spec (plain data): the case, and whether to send the run back."""
+    return {"bench_case": dataclasses.asdict(case), "keep": keep}
+
+
+def bench_task(run: dict, timeout_s: float | None = None) -> dict:
+    """One bench run from its :func:`case_spec`, as a sweep task (plain Python, no Ray).
+
+    Returns:
+        ``end``, ``wall_s``, ``stats`` (:class:`RunStats`, None when the run timed out)
+        and ``result`` (the run without its link poses, when the spec keeps it).
+    """
+    fields = dict(run["bench_case"])
+    fields["axes"] = tuple(fields["axes"])
+    case = Case(**fields)
+    result = run_case(case, timeout_s)
+    out = {"end": result.end, "wall_s": result.wall_time_s, "stats": None, "result": None}
+    if result.end != WALL_LIMIT_END:
+        result.trajectory.pop("link_poses", None)  # the 3D view's; large
+        result.link_meshes = None
+        out["stats"] = run_stats(case, result)
+        out["result"] = result if run["keep"] else None
+    return out
+
+
 def _groups(cases: list[Case]) -> list[list[Case]]:
     """Consecutive cases of one table (and horizon): the bases compared with each other."""
     groups: list[list[Case]] = []
@@ -208,6 +238,7 @@ def measure(
     timeout_s: float | None = None,
     progress: Callable[[str], None] | None = None,
     total_budget_s: float = float("inf"),
+    run_batch: Callable[[list[dict]], list[dict]] | None = None,
 ) -> dict[Case, Pool]:
     """Run every case ``repeats`` times, interleaved, and pool the solves.
 
@@ -225,6 +256,9 @@ def measure(
         total_budget_s: no repeat is started that would end after this much wall time in
             all, judged by the longest repeat so far (every case then has the same
             number of repeats, fewer than ``repeats``; the rows say how many).
+        run_batch: runs a repeat's :func:`case_spec` specs and returns the
+            :func:`bench_task` answers in order (the sweep engine); None: each run here,
+            one after the other.
     """
     pools = {case: Pool(case) for case in cases}
     groups = _groups(cases)
@@ -241,6 +275,7 @@ def measure(
                     f"{total_budget_s:g} s budget ({elapsed:.0f} s so far)"
                 )
             break
+        todo = []  # (case, its progress line) in this repeat's order
         for group in groups:
             shift = r % len(group)
             for case in group[shift:] + group[:shift]:
@@ -256,20 +291,46 @@ def measure(
                         )
                         progress(f"{line}: skipped, {reason}")
                     continue
+                todo.append((case, line))
+        if run_batch is None:
+            for case, line in todo:
                 if progress:
                     progress(line)
-                result = run_case(case, timeout_s)
-                if result.end == WALL_LIMIT_END:
-                    pool.timed_out = True
-                    pool.wall_s.append(result.wall_time_s)
-                    if progress:
-                        progress(f"{line}: timed out after {timeout_s:g} s")
-                    continue
-                result.trajectory.pop("link_poses", None)  # the 3D view's; large
-                result.link_meshes = None
-                pool.add(run_stats(case, result), result if keep_trajectories else None)
+                keep = keep_trajectories and pools[case].first is None
+                _pool_answer(
+                    pools[case],
+                    bench_task(case_spec(case, keep), timeout_s),
+                    line,
+                    timeout_s,
+                    progress,
+                )
+        else:
+            if progress:
+                progress(f"repeat {r + 1}/{repeats}: {len(todo)} runs as sweep tasks")
+            specs = [
+                case_spec(case, keep_trajectories and pools[case].first is None) for case, _ in todo
+            ]
+            answers = run_batch(specs)
+            for (case, line), answer in zip(todo, answers, strict=True):
+                if answer.get("stats") is None and answer.get("end") != WALL_LIMIT_END:
+                    raise RuntimeError(
+                        f"{case.label}: the run ended {answer.get('end')}: "
+                        f"{answer.get('error', '')}"
+                    )
+                _pool_answer(pools[case], answer, line, timeout_s, progress)
         longest = max(longest, time.perf_counter() - start - elapsed)
     return pools
+
+
+def _pool_answer(pool: Pool, answer: dict, line: str, timeout_s, progress) -> None:
+    """Add one :func:`bench_task` answer to its case's pool (or mark the case timed out)."""
+    if answer["stats"] is None:
+        pool.timed_out = True
+        pool.wall_s.append(answer["wall_s"])
+        if progress:
+            progress(f"{line}: timed out after {timeout_s:g} s")
+        return
+    pool.add(answer["stats"], answer["result"])
 
 
 def stderr_progress(line: str) -> None:

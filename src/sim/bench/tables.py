@@ -20,7 +20,7 @@ from pathlib import Path
 from sim import files
 from sim.bench import plots, report
 from sim.bench.cases import HORIZONS, QUICK_HORIZONS, scaling_cases, table_cases
-from sim.bench.measure import measure, stderr_progress
+from sim.bench.measure import bench_task, measure, stderr_progress
 from sim.bench.rows import build_rows
 from sim.errors import BadInput
 from sim.recording.outputs import output_dir
@@ -44,6 +44,12 @@ SCALING_NOTE_FULL = (
 )
 
 
+def _workers(workers: int) -> str:
+    if workers == 1:
+        return "the runs one after the other in one process"
+    return f"the runs as sweep tasks on Ray, {workers} at a time (timings with them all busy)"
+
+
 def _check_writable(path: Path | None) -> None:
     if path is not None:
         files.check_writable(Path(path))
@@ -61,10 +67,49 @@ def _end_progress(progress) -> None:
         sys.stderr.write("\n")
 
 
-def run_full(quick: bool = False, progress=stderr_progress) -> tuple[list, list[dict], dict]:
+def sweep_runner(workers: int | None = None, address: str | None = None):
+    """How the full model's repeats run: through the sweep engine on Ray, or here.
+
+    Args:
+        workers: Ray tasks at a time (None: the CPUs Ray has; 1, or Ray not installed:
+            in this process, one run after the other).
+        address: a Ray cluster's address (None: start Ray on this machine).
+
+    Returns:
+        (run_batch, stop, workers): ``run_batch`` for :func:`sim.bench.measure.measure`
+        (None: in this process); ``stop`` shuts down the Ray this started; ``workers``
+        the tasks at a time (1 without Ray).
+    """
+    from sim.sweep import runner
+
+    try:
+        import ray
+    except ImportError:
+        ray = None
+    if workers == 1 or ray is None:
+        if address is not None:
+            runner.import_ray()  # says how to install it
+            raise BadInput("--address needs more than one worker")
+        return None, lambda: None, 1
+    started = runner.start_ray(address, workers)
+    at_a_time = workers or int(ray.cluster_resources().get("CPU", 1))
+
+    def run_batch(specs: list[dict]) -> list[dict]:
+        return runner.run_specs(specs, workers=workers, task=bench_task)
+
+    return run_batch, (ray.shutdown if started else lambda: None), at_a_time
+
+
+def run_full(
+    quick: bool = False,
+    progress=stderr_progress,
+    workers: int | None = None,
+    address: str | None = None,
+) -> tuple[list, list[dict], dict]:
     """Tables 1-4 on Talos in MuJoCo; returns the pools, the rows and the run's settings.
 
-    ``quick``: Table 4 only (both controllers), one run per basis of 2 s.
+    ``quick``: Table 4 only (both controllers), one run per basis of 2 s. ``workers`` and
+    ``address``: see :func:`sweep_runner` (each repeat is one batch of sweep tasks).
     """
     cases = (
         table_cases("full", FULL_QUICK_TABLES, FULL_QUICK_DURATION_S)
@@ -73,7 +118,14 @@ def run_full(quick: bool = False, progress=stderr_progress) -> tuple[list, list[
     )
     repeats = 1 if quick else FULL_TABLE_REPEATS
     start = time.perf_counter()
-    pools = list(measure(cases, repeats, total_budget_s=FULL_BUDGET_S, progress=progress).values())
+    run_batch, stop, at_a_time = sweep_runner(workers, address)
+    try:
+        pools = measure(
+            cases, repeats, total_budget_s=FULL_BUDGET_S, progress=progress, run_batch=run_batch
+        )
+    finally:
+        stop()
+    pools = list(pools.values())
     _end_progress(progress)
     settings = {
         "model": "full",
@@ -82,6 +134,7 @@ def run_full(quick: bool = False, progress=stderr_progress) -> tuple[list, list[
         "budget_s": FULL_BUDGET_S,
         "duration_s": FULL_QUICK_DURATION_S if quick else None,
         "wall_time_s": time.perf_counter() - start,
+        "workers": at_a_time,
         "machine": _machine(),
     }
     return pools, build_rows(pools), settings
@@ -158,7 +211,8 @@ def _header_full(settings: dict, quick: bool) -> str:
         "whole-body IK per 1 kHz tick (median over all ticks); worst ZMP margin = least "
         "distance of the measured ZMP inside the support polygon (negative: outside); stance "
         "slip = largest drift of a planned-stance sole; tilt = largest base tilt."
-        f"{shortened} Machine: {settings['machine']}; wall time {settings['wall_time_s']:.1f} s."
+        f"{shortened} Machine: {settings['machine']}; wall time {settings['wall_time_s']:.1f} s, "
+        f"{_workers(settings['workers'])}."
     )
 
 
@@ -167,6 +221,8 @@ def main(
     json_path: Path | str | None = None,
     markdown_path: Path | str | None = None,
     quick: bool = False,
+    workers: int | None = None,
+    address: str | None = None,
 ) -> int:
     """Run the benchmark and write its outputs; returns the exit code.
 
@@ -177,19 +233,28 @@ def main(
         markdown_path: write the markdown report here; the PNGs go beside it.
         quick: one repeat; lipm: horizons 16 and 32 only; full: Table 4 only, 2 s runs
             (checks the structure, seconds).
+        workers: full model: sweep tasks at a time on Ray (None: the CPUs Ray has; 1, or
+            Ray not installed: one run after the other in this process).
+        address: full model: a running Ray cluster's address (None: start Ray here).
 
     A run in which the robot falls is reported in its row (``fell``); the exit code is
     still 0: the benchmark itself completed.
     """
     if model not in ("lipm", "full"):
         raise BadInput(f"unknown model {model!r}; choose from lipm, full")
+    if model != "full" and (workers not in (None, 1) or address is not None):
+        raise BadInput(
+            "--workers and --address are for --model full (the LIPM rows time one process)"
+        )
+    if workers is not None and workers < 1:
+        raise BadInput(f"--workers must be at least 1, got {workers}")
     json_path = None if json_path is None else Path(json_path)
     markdown_path = None if markdown_path is None else Path(markdown_path)
     for path in (json_path, markdown_path):
         _check_writable(path)
 
     if model == "full":
-        pools, rows, settings = run_full(quick)
+        pools, rows, settings = run_full(quick, workers=workers, address=address)
         text = report.markdown(rows, _header_full(settings, quick), SCALING_NOTE_FULL)
     else:
         pools, rows, settings = run(quick)

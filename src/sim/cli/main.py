@@ -82,6 +82,16 @@ def _parser() -> argparse.ArgumentParser:
     bench.add_argument(
         "--quick", action="store_true", help="a few repeats only (checks the structure)"
     )
+    bench.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        help="--model full: runs at a time as Ray sweep tasks (default: the CPUs Ray has; "
+        "1: one after the other here, without Ray)",
+    )
+    bench.add_argument(
+        "--address", default=None, help="--model full: a running Ray cluster's address"
+    )
 
     replay = commands.add_parser(
         "replay", help="open a recording (or summarise it without a display)"
@@ -168,7 +178,12 @@ def _bench(args: argparse.Namespace) -> int:
     from sim.bench import tables as bench
 
     return bench.main(
-        model=args.model, json_path=args.json, markdown_path=args.markdown, quick=args.quick
+        model=args.model,
+        json_path=args.json,
+        markdown_path=args.markdown,
+        quick=args.quick,
+        workers=args.workers,
+        address=args.address,
     )
 
 

@@ -86,7 +86,8 @@ def run_specs(
     workers: int | None = None,
     timeout_s: float | None = None,
     use_ray: bool = True,
-) -> list[dict]:
+    task: Callable | None = None,
+) -> list:
     """Run a batch of run specs; their rows (:func:`sim.sweep.task.execute`), in order.
 
     With ``use_ray``, the runs are Ray tasks, ``workers`` at a time (default: the CPUs
@@ -101,20 +102,25 @@ def run_specs(
         workers: tasks at a time (Ray only).
         timeout_s: per-run time limit [s] (None: none).
         use_ray: run them as Ray tasks.
+        task: what runs a spec, ``task(run, timeout_s)``, instead of
+            :func:`~sim.sweep.task.execute`: a module-level function (Ray ships it by
+            reference), whose answer comes back as it is (the bench's full-model runs
+            return their per-solve costs).
 
     Returns:
-        One row per spec, in the order of ``runs``; a task lost past its retries is a
+        One answer per spec, in the order of ``runs``; a task lost past its retries is a
         ``lost`` row.
     """
     from sim.sweep.task import execute
 
+    task = task or execute
     if not use_ray:
-        return [execute(run, timeout_s) for run in runs]
+        return [task(run, timeout_s) for run in runs]
     ray = import_ray()
     start_ray(None, workers)
     at_a_time = max(1, workers or int(ray.cluster_resources().get("CPU", 1)))
-    remote = ray.remote(num_cpus=1, max_retries=MAX_RETRIES, retry_exceptions=False)(execute)
-    rows: list[dict | None] = [None] * len(runs)
+    remote = ray.remote(num_cpus=1, max_retries=MAX_RETRIES, retry_exceptions=False)(task)
+    rows: list = [None] * len(runs)
     in_flight: dict = {}  # ref -> index
     pending = list(reversed(range(len(runs))))
     while pending or in_flight:
