@@ -188,7 +188,7 @@ def test_rows_widen_the_inner_bound_with_the_relative_yaw_and_the_hold_obeys_it(
 
 
 @pytest.mark.parametrize(
-    "velocity", [(0.0, 0.0, 0.5), (0.0, 0.0, -0.5), (0.1, -0.1, 0.3), (-0.1, 0.1, -0.3)]
+    "velocity", [(0.0, 0.0, 0.5), (0.0, 0.0, -0.5), (0.15, -0.1, 0.2), (-0.15, 0.1, -0.2)]
 )
 def test_planned_footholds_keep_the_soles_a_centimetre_apart_turning_at_the_limit(velocity):
     from sim import walk

@@ -133,3 +133,37 @@ def test_the_steady_window_starts_two_steps_after_the_command(tmp_path):
         )
     )
     assert s.walking_from_s == 3.0 and s.walking_until_s == 7.0
+
+
+def _command(velocity) -> str:
+    return GOOD.replace("[0.1, 0.0, 0.0]", str(list(velocity)))
+
+
+@pytest.mark.parametrize("velocity", [(0.1, -0.1, 0.3), (-0.1, 0.1, -0.3), (0.0, 0.1, 0.2)])
+def test_turning_while_side_stepping_beyond_the_leak_limit_is_refused(tmp_path, velocity):
+    # each axis is within its own limit: only the combination is refused
+    with pytest.raises(ScenarioError, match="beyond what the gait does together") as caught:
+        scenarios.load(write(tmp_path, _command(velocity)))
+    assert "off its v_x" in str(caught.value) and "\n" not in str(caught.value)
+
+
+def test_a_refused_combination_exits_2_with_one_line(tmp_path, capsys):
+    from sim.cli.main import main
+
+    assert main(["run", write(tmp_path, _command((0.1, -0.1, 0.3))), "--no-record"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "together" in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("velocity", [(0.15, -0.1, 0.2), (0.15, 0.1, 0.2)])
+def test_combined_commands_inside_the_limit_are_walked_within_15_percent(velocity):
+    from sim import walk
+    from sim.scenario import parse
+
+    data = {
+        "description": "turning while side-stepping",
+        "duration_s": 6.0,
+        "command": [{"start_s": 0.0, "end_s": 4.0, "velocity": list(velocity)}],
+    }
+    errors = walk(parse(data, name="combined"), model="lipm").summary["velocity_error_pct"]
+    assert all(abs(e) < 15.0 for e in errors if e is not None), errors

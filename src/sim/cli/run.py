@@ -156,7 +156,7 @@ def print_summary(summary: dict, stream=sys.stdout) -> None:
             why = (
                 "the basis may be too coarse for this command (Laguerre on the y jerk, say), "
                 "or its speeds together may exceed what the gait and the foot hull allow "
-                "(the limits are checked one axis at a time)"
+                "(the validator checks each axis and turning while side-stepping, not every mix)"
             )
         print(f"  warning: {lab} missed its command by {e:+.0f} %; {why}", file=stream)
     if len(segments) > 1:

@@ -125,6 +125,36 @@ def velocity_limits(
     return vx, vy, wz
 
 
+#: Turning while side-stepping, the gait walks about this long times v_y ω_z off its v_x
+#: [s]: the slope of the steady v_x error against v_y ω_z over 17 combined commands on the
+#: LIPM with the shipped gait (0.6-0.9 s; the full model misses by the same, ±20 % of
+#: v_x at (0.1, -0.1, 0.3) and (-0.1, 0.1, -0.3)).
+TURN_SIDESTEP_LEAK_S = 0.7
+#: That leak may be at most this fraction of |v_x| (10 %: with the few % that turning
+#: alone costs, the steady v_x stays within 15 % of its command).
+TURN_SIDESTEP_LEAK_FRACTION = 0.1
+
+
+def check_combined(velocity: tuple[float, float, float]) -> str | None:
+    """Why the gait cannot do (v_x, v_y, ω_z) together, or None (the axes are checked alone).
+
+    Turning while side-stepping leaks v_y ω_z into v_x (``TURN_SIDESTEP_LEAK_S``); the
+    leak must stay within ``TURN_SIDESTEP_LEAK_FRACTION`` of |v_x|, so side-stepping while
+    turning needs some forward (or backward) speed.
+    """
+    vx, vy, wz = velocity
+    leak = TURN_SIDESTEP_LEAK_S * abs(vy * wz)
+    allowed = TURN_SIDESTEP_LEAK_FRACTION * abs(vx)
+    if leak <= allowed + 1e-12:
+        return None
+    return (
+        f"v_y = {vy:g} m/s with ω_z = {wz:g} rad/s is beyond what the gait does together: "
+        f"turning while side-stepping it walks about {TURN_SIDESTEP_LEAK_S:g} s x |v_y ω_z| = "
+        f"{leak:.3f} m/s off its v_x, and at most {TURN_SIDESTEP_LEAK_FRACTION:.0%} of "
+        f"|v_x| = {abs(vx):g} m/s ({allowed:.3f} m/s) is allowed; lower v_y or ω_z, or raise |v_x|"
+    )
+
+
 def _check_feasible(scenario: Scenario, source: str) -> None:
     config = scenario.config
     steps = scenario.duration_s / config.period_s
@@ -188,6 +218,9 @@ def _check_feasible(scenario: Scenario, source: str) -> None:
                     f"(|{label}| <= {limit:.3f} {unit} with {scenario.config.timing.step_s:g} s "
                     "steps, this foot hull and this yaw rate); lower it or widen [hull]"
                 )
+        why = check_combined(seg.velocity)
+        if why is not None:
+            raise ScenarioError(f"{source}: {why}")
     limits = scenario.limits
     for name, value in dataclasses.asdict(limits).items():
         if value <= 0:
