@@ -17,6 +17,13 @@ been heading (a step adjustment); one that has felt nothing by the planned land 
 keeps descending (to a bound) and stays a swing foot until it does. The support schedule,
 and so the CoM and ZMP references, stay on the clock. Without contacts, landing is by the
 clock.
+
+A stance foot's reference starts where its swing stopped. When the plan later moves its
+foothold (the walking controller puts a landed foothold where the foot is measured), the
+reference follows only while the other foot is in the air, and at a bounded rate
+(``glide_m_s``, ``glide_rad_s``): with the robot on that foot alone, moving its reference
+moves the body over the foot, not the foot on the ground; in double support it would
+change the distance between two feet held by friction, and the lighter one would slide.
 """
 
 from dataclasses import dataclass, field
@@ -59,9 +66,22 @@ class ReferenceInterpolator:
     Args:
         walker: the planner, whose committed plan and footholds are followed.
         swing: swing-foot shape.
+        glide_m_s: how fast a stance foot's reference follows its moved foothold, in
+            single support only [m/s]. 5 cm/s takes a 1 cm correction (the largest seen
+            under realistic sensor noise) in 0.2 s, a quarter of a single support, so it
+            is done before the next double support; its CoM acceleration relative to the
+            foot (0.25 m/s² over 0.2 s) is small beside a step's.
+        glide_rad_s: the same for its yaw [rad/s] (0.5 rad/s: 5 cm/s at the sole's 10 cm
+            half length).
     """
 
-    def __init__(self, walker: Walker, swing: SwingConfig | None = None):
+    def __init__(
+        self,
+        walker: Walker,
+        swing: SwingConfig | None = None,
+        glide_m_s: float = 0.05,
+        glide_rad_s: float = 0.5,
+    ):
         self.walker = walker
         self.schedule = schedule = walker.schedule
         self.com_height_m = walker.config.com_height_m
@@ -77,6 +97,13 @@ class ReferenceInterpolator:
         # each side's footholds in landing order, and which of them the foot is on
         self._side_footholds = {side: np.flatnonzero(schedule.sides == side) for side in (0, 1)}
         self._stance = {0: 0, 1: 0}
+        self.glide_m_s = glide_m_s
+        self.glide_rad_s = glide_rad_s
+        # each stance foot's reference (x, y, yaw), and the foothold it is on (-1: none yet)
+        self._stance_pose = np.zeros((2, 3))
+        self._stance_on = [-1, -1]
+        self._glide = np.zeros((2, 3))  # this tick's move of each stance reference
+        self._last_t: float | None = None
 
     @property
     def footholds(self) -> np.ndarray:
@@ -113,20 +140,23 @@ class ReferenceInterpolator:
         """The foot in the air (or landed early, before its planned land time), or None."""
         return self._swing
 
-    def _update_feet(
-        self, t: float, touching: np.ndarray | None, soles: np.ndarray | None
-    ) -> None:
+    def _update_feet(self, t: float, touching: np.ndarray | None, soles: np.ndarray | None) -> None:
         ref = self.reference
+        dt = 0.0 if self._last_t is None else max(0.0, t - self._last_t)
+        self._last_t = t
         swinging = self.schedule.swing_foothold(t)
         if swinging >= 0 and swinging != self._swing_foothold:
             self._end_swing(t, touching is None)  # a late foot still in the air: stance now
             side = int(self.schedule.sides[swinging])
             j = swinging - 1  # the step that lands this foothold
+            # from where its stance reference is (a glide may not have finished)
+            lifted = swinging - 2
+            start = self._stance_pose[side] if self._stance_on[side] == lifted else None
             self._swing = SwingFoot(
                 self.swing_config,
                 float(self.schedule.lift_times_s[j - 1]),
                 float(self.schedule.land_times_s[swinging]),
-                self.footholds[swinging - 2],
+                self.footholds[lifted] if start is None else start,
                 self._stance_height_m[side],
             )
             self._swing.retarget(t, self.footholds[swinging])
@@ -155,11 +185,41 @@ class ReferenceInterpolator:
                 ref.scheduled_contact[side] = swinging < 0
             else:
                 foothold = self._stance_foothold(t, side)
-                x, y, yaw = self.footholds[foothold]
+                alone = self._swing is not None and self._swing.touchdown_s is None
+                x, y, yaw = self._stance_reference(side, foothold, alone, dt)
                 ref.sole_pose[side] = (x, y, self._stance_height_m[side], yaw)
                 ref.sole_velocity[side] = 0.0
+                if alone and dt > 0.0:
+                    ref.sole_velocity[side, [0, 1, 3]] = self._glide[side] / dt
                 ref.in_contact[side] = True
                 ref.scheduled_contact[side] = True
+
+    def _stance_reference(self, side: int, foothold: int, alone: bool, dt: float) -> np.ndarray:
+        """The stance foot's reference (x, y, yaw): its foothold, or gliding toward it.
+
+        A new stance starts on its foothold (where the swing stopped). Later moves of the
+        foothold are followed only with ``alone`` (the other foot in the air), at most
+        ``glide_m_s`` and ``glide_rad_s`` over ``dt``; ``self._glide[side]`` keeps the move.
+        """
+        pose = self._stance_pose[side]
+        target = self.footholds[foothold]
+        self._glide[side] = 0.0
+        if self._stance_on[side] != foothold:
+            pose[:] = target
+            self._stance_on[side] = foothold
+        elif alone and (pose != target).any():
+            move = target - pose
+            distance = float(np.hypot(move[0], move[1]))
+            reach, turn = self.glide_m_s * dt, self.glide_rad_s * dt
+            if distance <= reach and abs(move[2]) <= turn:
+                pose[:] = target  # arrived: exactly on the foothold
+            else:
+                if distance > reach:
+                    move[:2] *= reach / distance
+                move[2] = min(max(move[2], -turn), turn)
+                pose += move
+            self._glide[side] = move
+        return pose
 
     def _touch_down(self, t: float, swing: SwingFoot) -> None:
         """Stop the swing foot at t where its reference is; its foothold in the plan goes there.

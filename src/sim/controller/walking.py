@@ -197,7 +197,10 @@ class WalkingController:
 
         Feet land a few mm off the plan, and the error adds up over a walk: the plan
         drifts from the real feet. The estimator's sole poses are in the frame the CoM
-        estimate is in, so the references and the estimate stay consistent.
+        estimate is in, so the references and the estimate stay consistent. The plan's
+        foothold moves at once; the stance foot's reference the IK tracks follows it only
+        in single support and at a bounded rate (:class:`ReferenceInterpolator`), so the
+        move never slides a foot held by friction in double support.
         """
         schedule = self.schedule
         footholds = self.walker.footholds
