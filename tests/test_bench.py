@@ -182,7 +182,11 @@ def test_a_total_budget_stops_the_repeats_for_every_case_alike():
 def quick_full(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench_full")
     code = bench.main(
-        model="full", json_path=out / "bench.json", markdown_path=out / "bench.md", quick=True
+        model="full",
+        json_path=out / "bench.json",
+        markdown_path=out / "bench.md",
+        quick=True,
+        workers=1,  # in this process; tests/test_sweep.py runs the bench's tasks on Ray
     )
     rows = json.loads((out / "bench.json").read_text())
     return code, rows, out
