@@ -1,3 +1,4 @@
+import io
 import json
 import subprocess
 import sys
@@ -122,16 +123,25 @@ def test_a_run_plans_over_the_horizon_it_is_given(tmp_path):
 
 
 def test_a_command_the_robot_falls_well_short_of_is_warned_about(tmp_path):
-    # each axis is within its limit; together (fast, sideways and turning) they are not
+    # each axis is within its limit; together (fast, sideways and turning) they are not:
+    # the validator refuses it (it walked 22 % slow when it was accepted)
     scenario = tmp_path / "greedy.toml"
     scenario.write_text(
         "duration_s = 8.0\n[[command]]\nstart_s = 0.0\nend_s = 6.0\nvelocity = [0.27, 0.15, 0.45]\n"
     )
     done = sim("run", str(scenario), "--model", "lipm", "--no-record")
-    assert done.returncode == 0, done.stderr
-    assert "warning: v_x missed its command" in done.stdout
-    done = sim("run", "forward", "--model", "lipm", "--no-record")
-    assert "warning" not in done.stdout
+    assert done.returncode == 2 and "does together" in done.stderr, done.stderr
+    from sim import scenario as scenarios
+    from sim import walk
+    from sim.cli.run import print_summary
+
+    summary = walk(scenarios.load("forward"), model="lipm").summary
+    out = io.StringIO()
+    print_summary(summary, out)
+    assert "warning" not in out.getvalue()
+    summary["segments"][0]["velocity_error_pct"][0] = -22.0  # as that command walked
+    print_summary(summary, out)
+    assert "warning: v_x missed its command by -22 %" in out.getvalue()
 
 
 def test_the_default_recording_goes_under_the_working_directory(tmp_path):
