@@ -29,6 +29,16 @@ class ControlConfig:
             remaining horizontal travel time of where the foot was heading, so the plan
             puts it where the foot can still get to [m/s].
         estimation: ``odometry`` (encoders, IMU, sole forces) or ``ground_truth``.
+        step_timing: step timing adaptation (controller/step_timing.py): with a DCM error
+            beyond the dead band, the swing foot's touchdown time is decided with its
+            foothold (sooner or later, the rest of the walk moved with it) instead of
+            the foothold alone. False: today's location-only step adjustment.
+        min_single_support_s: shortest single support a retimed step may have [s].
+        max_single_support_s: longest single support a retimed step may have [s].
+        swing_speed_m_s: with step timing, the mean horizontal speed the swing foot may
+            travel at to a new foothold in the time left [m/s].
+        timing_cost_m_s: with step timing, what moving a landing by 1 s costs against
+            the DCM offset the step cannot catch [m/s].
     """
 
     replan_dcm_threshold_m: float = math.inf
@@ -36,3 +46,8 @@ class ControlConfig:
     step_dcm_deadband_m: float = 0.03
     step_reach_m_s: float = 0.5
     estimation: str = "odometry"
+    step_timing: bool = False
+    min_single_support_s: float = 0.45
+    max_single_support_s: float = 0.8
+    swing_speed_m_s: float = 1.0
+    timing_cost_m_s: float = 0.2

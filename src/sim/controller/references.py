@@ -88,6 +88,11 @@ class ReferenceInterpolator:
         if self._swing is not None:
             self._swing.retarget(t, self.footholds[self._swing_foothold])
 
+    def retime_swing(self, t: float, foothold: int, land_s: float) -> None:
+        """The swing foot landing ``foothold`` is to land at ``land_s`` (timing adapted)."""
+        if self._swing is not None and self._swing_foothold == foothold:
+            self._swing.retime(t, land_s)
+
     def at(
         self, t: float, touching: np.ndarray | None = None, soles: np.ndarray | None = None
     ) -> WalkReference:
@@ -113,9 +118,7 @@ class ReferenceInterpolator:
         """The foot in the air (or landed early, before its planned land time), or None."""
         return self._swing
 
-    def _update_feet(
-        self, t: float, touching: np.ndarray | None, soles: np.ndarray | None
-    ) -> None:
+    def _update_feet(self, t: float, touching: np.ndarray | None, soles: np.ndarray | None) -> None:
         ref = self.reference
         swinging = self.schedule.swing_foothold(t)
         if swinging >= 0 and swinging != self._swing_foothold:
@@ -139,9 +142,10 @@ class ReferenceInterpolator:
                 swing.touchdown_s is None
                 and touching[side]
                 and swing.phase(t) >= self.swing_config.arm_phase
-                and (swinging < 0 or self._near_target(swing, sole))
+                and (swinging < 0 or swing.retimed or self._near_target(swing, sole))
             ):
-                self._touch_down(t, swing)
+                near = swinging < 0 or sole is None or self._near_target(swing, sole)
+                self._touch_down(t, swing, None if near else self._measured_pose(swing, sole))
         landed = touching is None or (swing is not None and swing.touchdown_s is not None)
         if swing is not None and swinging < 0 and landed:
             self._end_swing(t, touching is None)  # planned land time passed, foot down
@@ -161,16 +165,23 @@ class ReferenceInterpolator:
                 ref.in_contact[side] = True
                 ref.scheduled_contact[side] = True
 
-    def _touch_down(self, t: float, swing: SwingFoot) -> None:
+    def _touch_down(self, t: float, swing: SwingFoot, pose: np.ndarray | None = None) -> None:
         """Stop the swing foot at t where its reference is; its foothold in the plan goes there.
 
         Otherwise, when the plan moves the foothold after the touchdown (a step
         adjustment), the stance reference jumps to it at the planned land time, under a
         loaded foot, and the CoM plan leans on a support that is not there.
         """
-        swing.touch_down(t)
+        swing.touch_down(t, pose)
         x, y, yaw = swing.landed_pose
         self.walker.set_foothold(self._swing_foothold, x, y, yaw)
+
+    @staticmethod
+    def _measured_pose(swing: SwingFoot, sole: np.ndarray) -> np.ndarray:
+        """(x, y, yaw) of a measured sole, its yaw unwrapped next to the swing's target."""
+        target_yaw = swing.target[2]
+        yaw = target_yaw + (sole[3] - target_yaw + np.pi) % (2.0 * np.pi) - np.pi
+        return np.array([sole[0], sole[1], yaw])
 
     def _near_target(self, swing: SwingFoot, sole: np.ndarray | None) -> bool:
         """The measured sole (None: its reference) is within ``arm_distance_m`` of its target."""

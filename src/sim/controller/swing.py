@@ -115,6 +115,33 @@ class SwingFoot:
         self._t0 = lift_s + config.flat_s
         self._coefficients = None
         self._move_until = land_s - config.flat_s
+        #: the landing was moved (step timing adaptation): a recovery step, which
+        #: lands on contact wherever the sole is (see ``touch_down``)
+        self.retimed = False
+        # the phase s(t) runs from (t_w, s_w) to (land_s, 1): (lift_s, 0) until retimed
+        self._warp = (lift_s, 0.0)
+
+    def retime(self, t: float, land_s: float) -> None:
+        """Land at ``land_s`` instead (step timing adaptation), re-planned from time t.
+
+        The phase of the single support from t on runs to 1 at the new land time, so the
+        height profile is sped up or slowed down from where it is, continuously; the
+        horizontal quintic is re-planned from the foot's current state to end
+        ``flat_s`` before the new land time. No effect once the foot has touched down.
+        """
+        if self._frozen is not None or land_s == self.land_s:
+            return
+        self.retimed = True
+        s_now = self.phase(t)
+        self._warp = (t, min(max(s_now, 0.0), 1.0)) if t > self.lift_s else (self.lift_s, 0.0)
+        self.land_s = land_s
+        move_until = land_s - self.config.flat_s
+        t0 = max(t, self.lift_s + self.config.flat_s)
+        if self._coefficients is not None and t0 < move_until - 1e-6:
+            p, v, a = self.horizontal(t0)
+            self._coefficients = quintic(p, v, a, self.target, move_until - t0)
+            self._t0 = t0
+        self._move_until = move_until
 
     def retarget(self, t: float, target: np.ndarray) -> None:
         """Aim the foot at a new foothold (x, y, yaw) from time t on."""
@@ -162,33 +189,46 @@ class SwingFoot:
             return z * (1.0 - blend), -z * rate / window
         if t > self.land_s:
             return self._late_descent(t - self.land_s)
-        duration = self.land_s - self.lift_s
-        s = np.clip((t - self.lift_s) / duration, 0.0, 1.0)
+        s = float(np.clip(self.phase(t), 0.0, 1.0))
+        span = self._phase_span()  # dt/ds: the single support's duration unless retimed
+        # the landing term's slope at land, -v unless retimed (then v times the speed-up)
+        landing = cfg.late_speed_m_s if self._warp[1] == 0.0 else self._landing_m / span
         bell = 4.0 * s * (1.0 - s)
         z = cfg.apex_m * bell**3
-        dz = cfg.apex_m * 3.0 * bell**2 * 4.0 * (1.0 - 2.0 * s) / duration
+        dz = cfg.apex_m * 3.0 * bell**2 * 4.0 * (1.0 - 2.0 * s) / span
         # landing term v T s⁴ (1 - s): 0 with zero slope at lift-off, 0 with slope -v at land
         z += self._landing_m * s**4 * (1.0 - s)
-        dz += cfg.late_speed_m_s * s**3 * (4.0 - 5.0 * s)
+        dz += landing * s**3 * (4.0 - 5.0 * s)
         if self.start_height_m != 0.0:
             blend, rate = smoothstep(float(s))
             z += self.start_height_m * (1.0 - blend)
-            dz -= self.start_height_m * rate / duration
+            dz -= self.start_height_m * rate / span
         return float(z), float(dz)
 
     def phase(self, t: float) -> float:
         """Phase of the single support at t: 0 at lift-off, 1 at the planned land time."""
-        return (t - self.lift_s) / (self.land_s - self.lift_s)
+        t_w, s_w = self._warp
+        return s_w + (t - t_w) / self._phase_span()
 
-    def touch_down(self, t: float) -> None:
+    def _phase_span(self) -> float:
+        """dt/ds of the phase [s]: constant from lift-off (or the last retime) to land."""
+        t_w, s_w = self._warp
+        return (self.land_s - t_w) / (1.0 - s_w)
+
+    def touch_down(self, t: float, pose: np.ndarray | None = None) -> None:
         """The sole felt the ground at t: freeze the foot where its reference is from now on.
 
         The reference, not the measured sole: a foot that lags its reference (sideways
         steps lag by 5-10 mm) would otherwise keep that shortfall, and the sidewalk's
-        steps came out short (velocity error -1.8 % → -5.0 %).
+        steps came out short (velocity error -1.8 % → -5.0 %). A recovery step (retimed)
+        that meets the ground short of its target is frozen at ``pose``, the measured
+        sole (x, y, yaw), when given: it is loaded there, and dragging it on toward the
+        target would tip the robot about it.
         """
         if self._frozen is None:
-            pose, _, _ = self.horizontal(t)
+            if pose is None:
+                pose, _, _ = self.horizontal(t)
+            pose = np.array(pose, dtype=float)
             z, _ = self.height(t)
             self._frozen = (pose, z)
             self.touchdown_s = t

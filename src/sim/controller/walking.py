@@ -22,6 +22,7 @@ from sim.controller.estimator import ComEstimate, ComEstimator
 from sim.controller.ik import IkTargets, WholeBodyIk
 from sim.controller.references import ReferenceInterpolator, WalkReference
 from sim.controller.stabiliser import Stabiliser, StabiliserConfig, StabiliserOutput
+from sim.controller.step_timing import TimingLimits, decide_landing
 from sim.maths import sole_rotation, yaw_of_rotation
 from sim.planner.command import CommandSource
 from sim.planner.config import GeneratorConfig
@@ -100,6 +101,13 @@ class WalkingController:
         self._sole_rotations = np.zeros((2, 3, 3))
         self.replans_from_measured = 0
         self.step_adjustments = 0
+        self.retimed_steps: set[int] = set()  # footholds whose landing time was adapted
+        self._timing_limits = TimingLimits(
+            min_single_support_s=self.control.min_single_support_s,
+            max_single_support_s=self.control.max_single_support_s,
+            swing_speed_m_s=self.control.swing_speed_m_s,
+            timing_cost_m_s=self.control.timing_cost_m_s,
+        )
         self.ik_us = 0.0
         self.reference: WalkReference = self.interpolator.reference
         self.correction: StabiliserOutput = self.stabiliser.out
@@ -138,11 +146,16 @@ class WalkingController:
             foothold, pose = landed
             plan = walker.solve(velocity, (foothold, pose[:2]))
         else:
-            plan = walker.solve(velocity)
-            adjusted = self._adjusted_step(k, plan)
-            if adjusted is not None:
-                plan = walker.solve(velocity, adjusted)
+            timed = self._timed_step(k) if self.control.step_timing else None
+            if timed is not None:
+                plan = walker.solve(velocity, timed)
                 self.step_adjustments += 1
+            else:
+                plan = walker.solve(velocity)
+                adjusted = self._adjusted_step(k, plan)
+                if adjusted is not None:
+                    plan = walker.solve(velocity, adjusted)
+                    self.step_adjustments += 1
         walker.commit(plan)
         if landed is not None:
             walker.set_foothold(foothold, *pose)  # the hold is x, y only: the yaw too
@@ -256,6 +269,55 @@ class WalkingController:
         reach = control.step_reach_m_s * max(0.0, float(travel_s))
         target = plan.footholds[swinging, :2] + control.step_dcm_gain * excess
         return swinging, heading + np.clip(target - heading, -reach, reach)
+
+    def _timed_step(self, k: int) -> tuple[int, np.ndarray] | None:
+        """Step timing adaptation: the swing's landing time and foothold, or None.
+
+        With the DCM error beyond the dead band, :func:`decide_landing` picks both; the
+        schedule, the generator's horizons and the swing foot are retimed to the new
+        landing, and the foothold is set (a foothold about to land is no longer
+        optimised, so a hold alone would not move it). Call before solving at k.
+        """
+        control = self.control
+        t = k * self.config.period_s
+        schedule = self.schedule
+        swinging = schedule.swing_foothold(t)
+        swing = self.interpolator.swing
+        if swinging < 0 or not self.plans or swing is None or swing.touchdown_s is not None:
+            return None
+        error = self._dcm_error()
+        deadband = control.step_dcm_deadband_m
+        excess = error - np.clip(error, -deadband, deadband)
+        if not excess.any():
+            return None
+        walker = self.walker
+        omega = walker.omega
+        xi_ref = walker.com_state[0] + walker.com_state[1] / omega
+        land_s = float(schedule.land_times_s[swinging])
+        position, _, _ = swing.horizontal(t)
+        decision = decide_landing(
+            self._timing_limits,
+            omega,
+            control.step_dcm_gain,
+            excess,
+            xi_ref,
+            walker.footholds[swinging - 1],
+            walker.footholds[swinging],
+            int(schedule.sides[swinging]),
+            self.config.hull,
+            position[:2],
+            self.interpolator.swing_config.flat_s,
+            land_s - t,
+            t - swing.lift_s,
+        )
+        new_land_s = round((t + decision.remaining_s) / self.dt_s) * self.dt_s
+        if abs(new_land_s - land_s) > 0.5 * self.dt_s:
+            walker.retime_landing(swinging, new_land_s)
+            self.interpolator.retime_swing(t, swinging, float(schedule.land_times_s[swinging]))
+            self.retimed_steps.add(swinging)
+        x, y = decision.target_xy
+        walker.set_foothold(swinging, x, y, walker.footholds[swinging, 2])
+        return swinging, decision.target_xy
 
     def _dcm_error(self) -> np.ndarray:
         """ξ_estimated - ξ_reference (x, y) at this sample [m] (0 before the first plan)."""

@@ -130,7 +130,28 @@ class PatternGenerator:
         # from this sample on every horizon sample is in the final double support
         end_s = schedule.end_of_walking_s + config.timing.final_transfer_s
         self._last_layout_k = max(0, math.ceil(end_s / config.period_s - 1e-9))
-        self._horizons = [self._condense(k) for k in range(self._last_layout_k + 1)]
+        self._horizons: list[HorizonQp | None] = [
+            self._condense(k) for k in range(self._last_layout_k + 1)
+        ]
+
+    def rescheduled(self, k: int) -> None:
+        """The schedule's times changed from sample k on (a retimed step): re-condense.
+
+        The horizons from k on are condensed again when first solved.
+        """
+        schedule = self.schedule
+        end_s = schedule.end_of_walking_s + self.config.timing.final_transfer_s
+        self._last_layout_k = max(0, math.ceil(end_s / self.config.period_s - 1e-9))
+        kept = self._horizons[: max(0, min(k, self._last_layout_k))]
+        self._horizons = kept + [None] * max(0, self._last_layout_k + 1 - len(kept))
+
+    def _horizon(self, k: int) -> HorizonQp:
+        """The condensed QP of the horizon at sample k (the last one past the walk)."""
+        k = min(k, self._last_layout_k)
+        qp = self._horizons[k]
+        if qp is None:
+            qp = self._horizons[k] = self._condense(k)
+        return qp
 
     def solve(
         self,
@@ -166,7 +187,7 @@ class PatternGenerator:
         if self._previous is not None and self._previous.k == k:
             self._previous, self._previous_x = self._replaced
         self._replaced = (self._previous, self._previous_x)
-        qp = self._horizons[min(k, self._last_layout_k)]
+        qp = self._horizon(k)
         layout = qp.layout
         velocity_ref = followed_command(velocity_ref, qp.stand_from)
         warm = self._warm_start(k)

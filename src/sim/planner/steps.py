@@ -209,11 +209,12 @@ class SupportSchedule:
         if t >= end_s - _EPS_S:
             lam = min(1.0, (t - end_s) / max(timing.final_transfer_s, _EPS_S))
             return {last - 1: 1.0 - 0.5 * lam, last: 0.5 * lam}
-        j = int(np.floor((t - self.walk_lifts_s[w]) / timing.step_s + _EPS_S)) + first
-        phase = t - self.lift_times_s[j - 1]
-        if phase < timing.single_support_s - _EPS_S:
+        # the last step lifted by t (lifts are ascending; a retimed step moves them)
+        j = int(np.searchsorted(self.lift_times_s, t + _EPS_S, side="right"))
+        land_s = self.land_times_s[j + 1]
+        if t < land_s - _EPS_S:
             return {j: 1.0}
-        lam = (phase - timing.single_support_s) / timing.double_support_s
+        lam = (t - land_s) / timing.double_support_s
         return {j: 1.0 - lam, j + 1: lam}
 
     def in_contact(self, t: float) -> tuple[bool, bool]:
@@ -228,9 +229,33 @@ class SupportSchedule:
         """The foothold the swing foot is travelling to at time t, or -1 in double support."""
         # the last step lifted by t (lifts are ascending)
         j = int(np.searchsorted(self.lift_times_s, t + _EPS_S, side="right"))
-        if j >= 1 and t < self.lift_times_s[j - 1] + self.timing.single_support_s - _EPS_S:
+        if j >= 1 and t < self.land_times_s[j + 1] - _EPS_S:
             return j + 1
         return -1
+
+    def retime_landing(self, foothold: int, land_s: float) -> float:
+        """Move the landing of ``foothold`` (a step not yet landed) to ``land_s``.
+
+        Step timing adaptation: the rest of its walk moves with it (the double support
+        after it and the later steps keep their durations), so the gait goes on from the
+        new landing; a later walk keeps its start, so a landing is never moved past what
+        would leave that walk's start before the robot has come to rest. Cached layouts
+        are dropped. Returns the shift applied [s].
+        """
+        w = int(np.searchsorted(self.walk_first_step + self.walk_steps, foothold))
+        last = int(self.walk_first_step[w] + self.walk_steps[w])  # the walk's closing foothold
+        delta = land_s - float(self.land_times_s[foothold])
+        if w + 1 < len(self.walk_starts_s):
+            rest_s = self.land_times_s[last] + self.timing.final_transfer_s
+            delta = min(delta, float(self.walk_starts_s[w + 1] - rest_s))
+        if abs(delta) < _EPS_S:
+            return 0.0
+        self.land_times_s[foothold : last + 1] += delta
+        # step j lands foothold j + 1 and lifts at lift_times_s[j - 1]: the later steps
+        self.lift_times_s[foothold - 1 : last - 1] += delta
+        self.walk_ends_s = self.land_times_s[self.walk_first_step + self.walk_steps]
+        self._layouts.clear()
+        return delta
 
     def layout(self, k: int) -> HorizonLayout:
         """The layout of the horizon that starts at sample k (t_k = k T), cached."""

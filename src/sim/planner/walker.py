@@ -112,6 +112,17 @@ class Walker:
         """Put a foothold where its foot really is (a landed foot, measured)."""
         self.footholds[index] = (x_m, y_m, yaw_rad)
 
+    def retime_landing(self, foothold: int, land_s: float) -> float:
+        """Move a swing foot's landing to ``land_s`` and the rest of its walk with it.
+
+        Step timing adaptation (:meth:`SupportSchedule.retime_landing`); the solves from
+        the next one on plan around the new timing. Returns the shift applied [s].
+        """
+        delta = self.schedule.retime_landing(foothold, land_s)
+        if delta:
+            self.generator.rescheduled(self.k)
+        return delta
+
     def restart_com(self, position_m: np.ndarray, velocity_m_s: np.ndarray) -> None:
         """Re-plan from a measured CoM position and velocity (x, y), keeping its acceleration."""
         self.com_state[0] = position_m

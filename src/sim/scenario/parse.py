@@ -206,7 +206,14 @@ def _check_feasible(scenario: Scenario, source: str) -> None:
     if min(errors.imu_noise_rad, errors.force_noise_n, errors.encoder_noise_rad) < 0:
         raise ScenarioError(f"{source}: [model] noise levels must not be negative")
     control = scenario.control
-    for name in ("step_dcm_gain", "step_dcm_deadband_m", "step_reach_m_s"):
+    if not 0 < control.min_single_support_s <= control.max_single_support_s:
+        raise ScenarioError(
+            f"{source}: [control] min_single_support_s must be positive and at most "
+            "max_single_support_s"
+        )
+    if control.swing_speed_m_s <= 0:
+        raise ScenarioError(f"{source}: [control] swing_speed_m_s must be positive")
+    for name in ("step_dcm_gain", "step_dcm_deadband_m", "step_reach_m_s", "timing_cost_m_s"):
         if getattr(control, name) < 0:
             raise ScenarioError(
                 f"{source}: [control] {name} = {getattr(control, name):g} must not be negative"
@@ -310,7 +317,11 @@ def _dataclass_from(cls, table, label: str):
             if not isinstance(value, str):
                 raise ScenarioError(f"{label}.{key} must be a string, got {value!r}")
             values[key] = value
-        elif isinstance(default, int) and not isinstance(default, bool):
+        elif isinstance(default, bool):
+            if not isinstance(value, bool):
+                raise ScenarioError(f"{label}.{key} must be true or false, got {value!r}")
+            values[key] = value
+        elif isinstance(default, int):
             if isinstance(value, bool) or not isinstance(value, int) or value < 0:
                 raise ScenarioError(f"{label}.{key} must be a non-negative integer, got {value!r}")
             values[key] = value
