@@ -41,7 +41,7 @@ def test_a_retimed_swing_stays_continuous_and_lands_at_its_new_time():
     z0, _ = swing.height(1.3)
     pose0, vel0, _ = swing.horizontal(1.3)
     swing.retime(1.3, 1.5)
-    assert swing.retimed and swing.land_s == 1.5
+    assert swing.land_s == 1.5
     z1, _ = swing.height(1.3)
     pose1, vel1, _ = swing.horizontal(1.3)
     assert z1 == pytest.approx(z0) and np.allclose(pose0, pose1) and np.allclose(vel0, vel1)

@@ -33,6 +33,11 @@ class ControlConfig:
             beyond the dead band, the swing foot's touchdown time is decided with its
             foothold (sooner or later, the rest of the walk moved with it) instead of
             the foothold alone. False: today's location-only step adjustment.
+        recovery_steps: with step timing, a robot pushed while standing, its DCM beyond
+            ``standing_step_margin_m`` inside its soles, takes this many steps (the last
+            a closing step beside the other foot) planned from its measured CoM.
+        standing_step_margin_m: how far inside the soles' outer edges the standing DCM
+            may go before the robot steps [m]; the polygon's CoP margin by default.
         min_single_support_s: shortest single support a retimed step may have [s].
         max_single_support_s: longest single support a retimed step may have [s].
         swing_speed_m_s: with step timing, the mean horizontal speed the swing foot may
@@ -47,6 +52,8 @@ class ControlConfig:
     step_reach_m_s: float = 0.5
     estimation: str = "odometry"
     step_timing: bool = False
+    recovery_steps: int = 4
+    standing_step_margin_m: float = 0.02
     min_single_support_s: float = 0.45
     max_single_support_s: float = 0.8
     swing_speed_m_s: float = 1.0

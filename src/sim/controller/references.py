@@ -88,6 +88,11 @@ class ReferenceInterpolator:
         if self._swing is not None:
             self._swing.retarget(t, self.footholds[self._swing_foothold])
 
+    def on_new_walk(self) -> None:
+        """The schedule gained a walk (recovery steps): learn its footholds' sides."""
+        sides = self.schedule.sides
+        self._side_footholds = {side: np.flatnonzero(sides == side) for side in (0, 1)}
+
     def retime_swing(self, t: float, foothold: int, land_s: float) -> None:
         """The swing foot landing ``foothold`` is to land at ``land_s`` (timing adapted)."""
         if self._swing is not None and self._swing_foothold == foothold:
@@ -142,10 +147,9 @@ class ReferenceInterpolator:
                 swing.touchdown_s is None
                 and touching[side]
                 and swing.phase(t) >= self.swing_config.arm_phase
-                and (swinging < 0 or swing.retimed or self._near_target(swing, sole))
+                and (swinging < 0 or self._near_target(swing, sole))
             ):
-                near = swinging < 0 or sole is None or self._near_target(swing, sole)
-                self._touch_down(t, swing, None if near else self._measured_pose(swing, sole))
+                self._touch_down(t, swing)
         landed = touching is None or (swing is not None and swing.touchdown_s is not None)
         if swing is not None and swinging < 0 and landed:
             self._end_swing(t, touching is None)  # planned land time passed, foot down
@@ -165,23 +169,16 @@ class ReferenceInterpolator:
                 ref.in_contact[side] = True
                 ref.scheduled_contact[side] = True
 
-    def _touch_down(self, t: float, swing: SwingFoot, pose: np.ndarray | None = None) -> None:
+    def _touch_down(self, t: float, swing: SwingFoot) -> None:
         """Stop the swing foot at t where its reference is; its foothold in the plan goes there.
 
         Otherwise, when the plan moves the foothold after the touchdown (a step
         adjustment), the stance reference jumps to it at the planned land time, under a
         loaded foot, and the CoM plan leans on a support that is not there.
         """
-        swing.touch_down(t, pose)
+        swing.touch_down(t)
         x, y, yaw = swing.landed_pose
         self.walker.set_foothold(self._swing_foothold, x, y, yaw)
-
-    @staticmethod
-    def _measured_pose(swing: SwingFoot, sole: np.ndarray) -> np.ndarray:
-        """(x, y, yaw) of a measured sole, its yaw unwrapped next to the swing's target."""
-        target_yaw = swing.target[2]
-        yaw = target_yaw + (sole[3] - target_yaw + np.pi) % (2.0 * np.pi) - np.pi
-        return np.array([sole[0], sole[1], yaw])
 
     def _near_target(self, swing: SwingFoot, sole: np.ndarray | None) -> bool:
         """The measured sole (None: its reference) is within ``arm_distance_m`` of its target."""

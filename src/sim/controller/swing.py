@@ -115,9 +115,6 @@ class SwingFoot:
         self._t0 = lift_s + config.flat_s
         self._coefficients = None
         self._move_until = land_s - config.flat_s
-        #: the landing was moved (step timing adaptation): a recovery step, which
-        #: lands on contact wherever the sole is (see ``touch_down``)
-        self.retimed = False
         # the phase s(t) runs from (t_w, s_w) to (land_s, 1): (lift_s, 0) until retimed
         self._warp = (lift_s, 0.0)
 
@@ -131,7 +128,6 @@ class SwingFoot:
         """
         if self._frozen is not None or land_s == self.land_s:
             return
-        self.retimed = True
         s_now = self.phase(t)
         self._warp = (t, min(max(s_now, 0.0), 1.0)) if t > self.lift_s else (self.lift_s, 0.0)
         self.land_s = land_s
@@ -145,7 +141,8 @@ class SwingFoot:
 
     def retarget(self, t: float, target: np.ndarray) -> None:
         """Aim the foot at a new foothold (x, y, yaw) from time t on."""
-        target = np.asarray(target, dtype=float)
+        # a copy: the caller's row (the walker's footholds) may be written in place later
+        target = np.array(target, dtype=float)
         if self._frozen is not None:
             return  # on the ground: it stays where it landed
         if np.array_equal(target, self.target) and self._coefficients is not None:
@@ -215,20 +212,15 @@ class SwingFoot:
         t_w, s_w = self._warp
         return (self.land_s - t_w) / (1.0 - s_w)
 
-    def touch_down(self, t: float, pose: np.ndarray | None = None) -> None:
+    def touch_down(self, t: float) -> None:
         """The sole felt the ground at t: freeze the foot where its reference is from now on.
 
         The reference, not the measured sole: a foot that lags its reference (sideways
         steps lag by 5-10 mm) would otherwise keep that shortfall, and the sidewalk's
-        steps came out short (velocity error -1.8 % → -5.0 %). A recovery step (retimed)
-        that meets the ground short of its target is frozen at ``pose``, the measured
-        sole (x, y, yaw), when given: it is loaded there, and dragging it on toward the
-        target would tip the robot about it.
+        steps came out short (velocity error -1.8 % → -5.0 %).
         """
         if self._frozen is None:
-            if pose is None:
-                pose, _, _ = self.horizontal(t)
-            pose = np.array(pose, dtype=float)
+            pose, _, _ = self.horizontal(t)
             z, _ = self.height(t)
             self._frozen = (pose, z)
             self.touchdown_s = t

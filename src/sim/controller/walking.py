@@ -9,7 +9,10 @@ joint targets. Every 0.1 s the walker re-plans for the command source's velocity
 The walker plans from its own reference state. Two ways let a push move the feet:
 ``ControlConfig.step_dcm_gain`` moves the swing foot's foothold by the DCM error and
 plans around it (on by default); ``ControlConfig.replan_dcm_threshold_m`` re-plans from
-the estimated CoM when the DCM error is larger (off by default).
+the estimated CoM when the DCM error is larger (off by default). With
+``ControlConfig.step_timing`` (off by default) the swing foot's touchdown time is decided
+with its foothold (controller/step_timing.py) and the schedule re-planned around it, and a
+robot pushed while standing takes recovery steps (a walk added to the schedule).
 """
 
 import time
@@ -30,6 +33,10 @@ from sim.planner.plan import Bases, Plan
 from sim.planner.steps import LEFT, RIGHT, SupportSchedule
 from sim.planner.walker import Walker
 from sim.robot.model import Robot
+
+#: a landing is moved only by at least this much, so noise in the DCM error does not
+#: jitter the timing of a step it barely changes [s]
+_RETIME_MIN_S = 0.02
 
 
 def initial_state(robot: Robot, schedule: SupportSchedule) -> tuple[np.ndarray, np.ndarray]:
@@ -102,6 +109,7 @@ class WalkingController:
         self.replans_from_measured = 0
         self.step_adjustments = 0
         self.retimed_steps: set[int] = set()  # footholds whose landing time was adapted
+        self.recovery_walks = 0  # walks added to recover from pushes while standing
         self._timing_limits = TimingLimits(
             min_single_support_s=self.control.min_single_support_s,
             max_single_support_s=self.control.max_single_support_s,
@@ -138,6 +146,11 @@ class WalkingController:
             # re-plan from where the robot is, so the footholds can catch it
             walker.restart_com(estimate.position_m[:2], estimate.velocity_m_s[:2])
             self.replans_from_measured += 1
+        if self.control.step_timing and self._dcm_beyond_the_feet(k * period):
+            # pushed while standing: recovery steps; the step adjustment places them
+            walker.append_walk(k * period, self.control.recovery_steps, period)
+            self.interpolator.on_new_walk()
+            self.recovery_walks += 1
         self._correct_landed_footholds(k * period)
         velocity = self.command.velocity_at(k * period)
         landed = self.interpolator.landed_early()
@@ -146,16 +159,14 @@ class WalkingController:
             foothold, pose = landed
             plan = walker.solve(velocity, (foothold, pose[:2]))
         else:
-            timed = self._timed_step(k) if self.control.step_timing else None
-            if timed is not None:
-                plan = walker.solve(velocity, timed)
-                self.step_adjustments += 1
+            plan = walker.solve(velocity)
+            if self.control.step_timing:
+                adjusted = self._timed_step(k, plan)
             else:
-                plan = walker.solve(velocity)
                 adjusted = self._adjusted_step(k, plan)
-                if adjusted is not None:
-                    plan = walker.solve(velocity, adjusted)
-                    self.step_adjustments += 1
+            if adjusted is not None:
+                plan = walker.solve(velocity, adjusted)
+                self.step_adjustments += 1
         walker.commit(plan)
         if landed is not None:
             walker.set_foothold(foothold, *pose)  # the hold is x, y only: the yaw too
@@ -270,13 +281,15 @@ class WalkingController:
         target = plan.footholds[swinging, :2] + control.step_dcm_gain * excess
         return swinging, heading + np.clip(target - heading, -reach, reach)
 
-    def _timed_step(self, k: int) -> tuple[int, np.ndarray] | None:
+    def _timed_step(self, k: int, plan: Plan) -> tuple[int, np.ndarray] | None:
         """Step timing adaptation: the swing's landing time and foothold, or None.
 
         With the DCM error beyond the dead band, :func:`decide_landing` picks both; the
         schedule, the generator's horizons and the swing foot are retimed to the new
         landing, and the foothold is set (a foothold about to land is no longer
-        optimised, so a hold alone would not move it). Call before solving at k.
+        optimised, so a hold alone would not move it). The nominal foothold is this
+        sample's plan's (solved without a hold), so adjustments do not add up from one
+        sample to the next. Call before committing ``plan``.
         """
         control = self.control
         t = k * self.config.period_s
@@ -302,7 +315,7 @@ class WalkingController:
             excess,
             xi_ref,
             walker.footholds[swinging - 1],
-            walker.footholds[swinging],
+            plan.footholds[swinging],
             int(schedule.sides[swinging]),
             self.config.hull,
             position[:2],
@@ -311,13 +324,38 @@ class WalkingController:
             t - swing.lift_s,
         )
         new_land_s = round((t + decision.remaining_s) / self.dt_s) * self.dt_s
-        if abs(new_land_s - land_s) > 0.5 * self.dt_s:
+        if abs(new_land_s - land_s) >= _RETIME_MIN_S:
             walker.retime_landing(swinging, new_land_s)
             self.interpolator.retime_swing(t, swinging, float(schedule.land_times_s[swinging]))
             self.retimed_steps.add(swinging)
         x, y = decision.target_xy
-        walker.set_foothold(swinging, x, y, walker.footholds[swinging, 2])
+        walker.set_foothold(swinging, x, y, plan.footholds[swinging, 2])
         return swinging, decision.target_xy
+
+    def _dcm_beyond_the_feet(self, t: float) -> bool:
+        """Standing, with the estimated DCM beyond what the ankles can hold.
+
+        Standing: no walk under way or ahead, the last one come to rest. What the ankles
+        hold: the box around both soles, ``standing_step_margin_m`` inside their edges, in
+        the frame of their mean yaw.
+        """
+        schedule = self.schedule
+        if schedule.n_steps:
+            rest_s = schedule.walk_ends_s[-1] + self.config.timing.final_transfer_s
+            if t < rest_s - 1e-9 or schedule.walk_starts_s[-1] > t:
+                return False
+        feet = self.walker.footholds[-2:]
+        yaw = 0.5 * (feet[0, 2] + feet[1, 2])
+        c, s = np.cos(yaw), np.sin(yaw)
+        rotation = np.array([[c, -s], [s, c]])
+        estimate = self.estimate
+        xi = estimate.position_m[:2] + estimate.velocity_m_s[:2] / self.walker.omega
+        local = (np.vstack([feet[:, :2], xi]) - feet[:, :2].mean(axis=0)) @ rotation
+        polygon = self.config.polygon
+        margin = self.control.standing_step_margin_m
+        half = np.array([polygon.sole_length_m, polygon.sole_width_m]) / 2.0 - margin
+        lo, hi = local[:2].min(axis=0) - half, local[:2].max(axis=0) + half
+        return bool(np.any(local[2] < lo) or np.any(local[2] > hi))
 
     def _dcm_error(self) -> np.ndarray:
         """ξ_estimated - ξ_reference (x, y) at this sample [m] (0 before the first plan)."""

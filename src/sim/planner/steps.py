@@ -13,6 +13,10 @@ double support between walks. The numbering carries on across walks: the next wa
 first step swings the foot that stood during the previous closing step, so the feet keep
 alternating and step j is still supported by foothold j.
 
+The times are those of the gait until the controller moves them: step timing adaptation
+moves a landing, and the rest of its walk with it (:meth:`SupportSchedule.retime_landing`),
+and a push while standing adds a walk of recovery steps (:meth:`SupportSchedule.append_walk`).
+
 The CoP reference ("centre") is an affine combination of footholds with known weights:
 the foothold's centre in single support, a point moving from one foot to the next in
 double support. That keeps the CoP constraints (eq. 10 of the paper, docs/model.md) and
@@ -202,7 +206,8 @@ class SupportSchedule:
         first = int(self.walk_first_step[w])  # stance foot of the walk's first step
         if t < self.walk_lifts_s[w] - _EPS_S:
             # from between the feet onto the first stance foot
-            lam = max(0.0, t - self.walk_starts_s[w]) / timing.initial_double_support_s
+            shift_s = self.walk_lifts_s[w] - self.walk_starts_s[w]  # a recovery walk's is short
+            lam = max(0.0, t - self.walk_starts_s[w]) / shift_s
             return {first - 1: 0.5 * (1.0 - lam), first: 0.5 * (1.0 + lam)}
         last = first + int(self.walk_steps[w])  # the walk's closing foothold
         end_s = self.walk_ends_s[w]
@@ -232,6 +237,44 @@ class SupportSchedule:
         if j >= 1 and t < self.land_times_s[j + 1] - _EPS_S:
             return j + 1
         return -1
+
+    def append_walk(self, start_s: float, n_steps: int, double_support_s: float) -> None:
+        """Add a walk of ``n_steps`` (its closing step included) from ``start_s`` on.
+
+        Recovery steps from standing: the robot stands after the schedule's last walk (or
+        has never walked) and is pushed beyond what its ankles can hold. The walk's initial
+        double support, which shifts the CoP onto the first stance foot, lasts
+        ``double_support_s`` instead of the gait's. Its first step swings the foot that
+        stood during the last closing step (the feet keep alternating).
+
+        Raises:
+            ValueError: a walk that begins before the last one has come to rest.
+        """
+        timing = self.timing
+        if self.n_steps and start_s < self.walk_ends_s[-1] + timing.final_transfer_s - _EPS_S:
+            raise ValueError("a walk begins before the previous one has come to rest")
+        lift_s = start_s + double_support_s
+        lifts = lift_s + np.arange(n_steps) * timing.step_s
+        if self.n_steps == 0:  # the schedule stood throughout: the walk replaces it
+            self.walk_steps = np.array([n_steps])
+            self.walk_starts_s = np.array([start_s])
+            self.walk_lifts_s = np.array([lift_s])
+            self.walk_first_step = np.array([1])
+            self.standing_s, self.first_lift_s = float(start_s), float(lift_s)
+        else:
+            self.walk_steps = np.append(self.walk_steps, n_steps)
+            self.walk_starts_s = np.append(self.walk_starts_s, start_s)
+            self.walk_lifts_s = np.append(self.walk_lifts_s, lift_s)
+            self.walk_first_step = np.append(self.walk_first_step, self.n_steps + 1)
+        self.n_steps += n_steps
+        sides = list(self.sides)
+        while len(sides) < self.n_steps + 2:
+            sides.append(sides[-2])
+        self.sides = np.array(sides)
+        self.lift_times_s = np.concatenate([self.lift_times_s, lifts])
+        self.land_times_s = np.concatenate([self.land_times_s, lifts + timing.single_support_s])
+        self.walk_ends_s = self.land_times_s[self.walk_first_step + self.walk_steps]
+        self._layouts.clear()
 
     def retime_landing(self, foothold: int, land_s: float) -> float:
         """Move the landing of ``foothold`` (a step not yet landed) to ``land_s``.

@@ -123,6 +123,20 @@ class Walker:
             self.generator.rescheduled(self.k)
         return delta
 
+    def append_walk(self, start_s: float, n_steps: int, double_support_s: float) -> None:
+        """Add a walk to the schedule (recovery steps from standing).
+
+        Its footholds are first guessed where each foot stands; the solves from the next
+        one on plan it.
+        """
+        schedule = self.schedule
+        old = schedule.n_footholds
+        schedule.append_walk(start_s, n_steps, double_support_s)
+        guesses = [self.footholds[i - 2] for i in range(old, old + 2)]
+        extra = np.array([guesses[(i - old) % 2] for i in range(old, schedule.n_footholds)])
+        self.footholds = np.vstack([self.footholds, extra])
+        self.generator.rescheduled(self.k)
+
     def restart_com(self, position_m: np.ndarray, velocity_m_s: np.ndarray) -> None:
         """Re-plan from a measured CoM position and velocity (x, y), keeping its acceleration."""
         self.com_state[0] = position_m

@@ -103,6 +103,8 @@ def simulate_full(
     extra = walking_metrics(trajectory) if n_logged else {}
     extra["replans_from_measured"] = controller.replans_from_measured
     extra["step_adjustments"] = controller.step_adjustments
+    extra["retimed_steps"] = len(controller.retimed_steps)
+    extra["recovery_walks"] = controller.recovery_walks
     extra["pushes"] = [
         {"time_s": p.time_s, "force_n": list(p.force_n), "impulse_n_s": p.impulse_n_s}
         for p in scenario.pushes

@@ -211,6 +211,8 @@ def _check_feasible(scenario: Scenario, source: str) -> None:
             f"{source}: [control] min_single_support_s must be positive and at most "
             "max_single_support_s"
         )
+    if control.recovery_steps < 1:
+        raise ScenarioError(f"{source}: [control] recovery_steps must be at least 1")
     if control.swing_speed_m_s <= 0:
         raise ScenarioError(f"{source}: [control] swing_speed_m_s must be positive")
     for name in ("step_dcm_gain", "step_dcm_deadband_m", "step_reach_m_s", "timing_cost_m_s"):
