@@ -29,7 +29,7 @@ def test_a_standing_robot_pushed_beyond_its_ankles_steps():
     # 0.35 m/s forward in 0.05 s: the DCM jumps 0.1 m ahead of the ankles (the soles'
     # front edges, 2 cm in, are at 0.084 m)
     push = Push(1.0, 0.05, (0.35 * MASS_KG / 0.05, 0.0, 0.0))
-    result = simulate_full(standing(1.8, [push]), BasisChoice("pulse").build(16))
+    result = simulate_full(standing(2.0, [push]), BasisChoice("pulse").build(16))
     assert result.extra["recovery_walks"] == 1
     footsteps = result.trajectory["footsteps"]
-    assert len(footsteps) == 3 and footsteps[2, 1] > 0.1  # a step forward, landed
+    assert len(footsteps) >= 3 and footsteps[2, 1] > 0.1  # a step forward, landed

@@ -162,10 +162,6 @@ def decide_landing(
     # sooner the sooner this one lands: weighed by its growth over τ (an inward push,
     # which the hull's inner bound blocks, is answered by landing at once)
     missed = unreachable * np.exp(omega * (taus - nominal))
-    import os
-
-    if os.environ.get("HPUSH_NOMISS"):
-        missed = unreachable
     cost = missed**2 + (limits.timing_cost_m_s * (taus - nominal)) ** 2
     best = int(np.argmin(cost))
     return StepDecision(float(taus[best]), reachable[best], float(unreachable[best]))

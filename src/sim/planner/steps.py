@@ -154,6 +154,8 @@ class SupportSchedule:
         self.land_times_s = np.concatenate(
             [[0.0, 0.0], self.lift_times_s + timing.single_support_s]
         )
+        #: per step, its single support [s]: the gait's, unless retimed
+        self.single_supports_s = np.full(self.n_steps, timing.single_support_s)
         #: per walk, the time its closing step lands [s] (0 if no steps at all)
         self.walk_ends_s = self.land_times_s[self.walk_first_step + walk_steps]
         stands_s = self.walk_ends_s[:-1] + timing.final_transfer_s
@@ -216,10 +218,11 @@ class SupportSchedule:
             return {last - 1: 1.0 - 0.5 * lam, last: 0.5 * lam}
         # the last step lifted by t (lifts are ascending; a retimed step moves them)
         j = int(np.searchsorted(self.lift_times_s, t + _EPS_S, side="right"))
-        land_s = self.land_times_s[j + 1]
-        if t < land_s - _EPS_S:
+        phase = t - self.lift_times_s[j - 1]
+        single_support_s = self.single_supports_s[j - 1]
+        if phase < single_support_s - _EPS_S:
             return {j: 1.0}
-        lam = (t - land_s) / timing.double_support_s
+        lam = (phase - single_support_s) / timing.double_support_s
         return {j: 1.0 - lam, j + 1: lam}
 
     def in_contact(self, t: float) -> tuple[bool, bool]:
@@ -234,7 +237,7 @@ class SupportSchedule:
         """The foothold the swing foot is travelling to at time t, or -1 in double support."""
         # the last step lifted by t (lifts are ascending)
         j = int(np.searchsorted(self.lift_times_s, t + _EPS_S, side="right"))
-        if j >= 1 and t < self.land_times_s[j + 1] - _EPS_S:
+        if j >= 1 and t < self.lift_times_s[j - 1] + self.single_supports_s[j - 1] - _EPS_S:
             return j + 1
         return -1
 
@@ -272,6 +275,9 @@ class SupportSchedule:
             sides.append(sides[-2])
         self.sides = np.array(sides)
         self.lift_times_s = np.concatenate([self.lift_times_s, lifts])
+        self.single_supports_s = np.concatenate(
+            [self.single_supports_s, np.full(n_steps, timing.single_support_s)]
+        )
         self.land_times_s = np.concatenate([self.land_times_s, lifts + timing.single_support_s])
         self.walk_ends_s = self.land_times_s[self.walk_first_step + self.walk_steps]
         self._layouts.clear()
@@ -294,6 +300,7 @@ class SupportSchedule:
         if abs(delta) < _EPS_S:
             return 0.0
         self.land_times_s[foothold : last + 1] += delta
+        self.single_supports_s[foothold - 2] += delta
         # step j lands foothold j + 1 and lifts at lift_times_s[j - 1]: the later steps
         self.lift_times_s[foothold - 1 : last - 1] += delta
         self.walk_ends_s = self.land_times_s[self.walk_first_step + self.walk_steps]
