@@ -41,7 +41,9 @@ class ControlConfig:
         min_single_support_s: shortest single support a retimed step may have [s].
         max_single_support_s: longest single support a retimed step may have [s].
         swing_speed_m_s: with step timing, the mean horizontal speed the swing foot may
-            travel at to a new foothold in the time left [m/s].
+            travel at to a new foothold in the time left [m/s]. As ``step_reach_m_s``: at
+            1.0 the robot fell from mid-swing pushes (0.38 m/s outward, 0.27 inward) that
+            it survives at 0.5.
         timing_cost_m_s: with step timing, what moving a landing by 1 s costs against
             the DCM offset the step cannot catch [m/s].
     """
@@ -56,5 +58,5 @@ class ControlConfig:
     standing_step_margin_m: float = 0.02
     min_single_support_s: float = 0.45
     max_single_support_s: float = 0.8
-    swing_speed_m_s: float = 1.0
+    swing_speed_m_s: float = 0.5
     timing_cost_m_s: float = 0.2

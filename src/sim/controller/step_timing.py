@@ -48,7 +48,7 @@ class TimingLimits:
     min_single_support_s: float = 0.45
     max_single_support_s: float = 0.8
     min_remaining_s: float = 0.15
-    swing_speed_m_s: float = 1.0
+    swing_speed_m_s: float = 0.5
     timing_cost_m_s: float = 0.2
     grid_s: float = 0.01
 
