@@ -35,6 +35,23 @@ class ControlConfig:
             double support to the end of the run, in place while the command is zero.
             A teleoperated session steps throughout: its command is not known ahead,
             and a schedule planned from it would foresee its stops.
+        step_timing: step timing adaptation (controller/step_timing.py): with a DCM error
+            beyond the dead band, the swing foot's touchdown time is decided with its
+            foothold (sooner or later, the rest of the walk moved with it) instead of
+            the foothold alone. False: today's location-only step adjustment.
+        recovery_steps: with step timing, a robot pushed while standing, its DCM beyond
+            ``standing_step_margin_m`` inside its soles, takes this many steps (the last
+            a closing step beside the other foot) planned from its measured CoM.
+        standing_step_margin_m: how far inside the soles' outer edges the standing DCM
+            may go before the robot steps [m]; the polygon's CoP margin by default.
+        min_single_support_s: shortest single support a retimed step may have [s].
+        max_single_support_s: longest single support a retimed step may have [s].
+        swing_speed_m_s: with step timing, the mean horizontal speed the swing foot may
+            travel at to a new foothold in the time left [m/s]. As ``step_reach_m_s``: at
+            1.0 the robot fell from mid-swing pushes (0.38 m/s outward, 0.27 inward) that
+            it survives at 0.5.
+        timing_cost_m_s: with step timing, what moving a landing by 1 s costs against
+            the DCM offset the step cannot catch [m/s].
     """
 
     replan_dcm_threshold_m: float = math.inf
@@ -43,3 +60,10 @@ class ControlConfig:
     step_reach_m_s: float = 0.5
     estimation: str = "odometry"
     stepping: str = "commanded"
+    step_timing: bool = False
+    recovery_steps: int = 4
+    standing_step_margin_m: float = 0.02
+    min_single_support_s: float = 0.45
+    max_single_support_s: float = 0.8
+    swing_speed_m_s: float = 0.5
+    timing_cost_m_s: float = 0.2

@@ -116,6 +116,16 @@ class ReferenceInterpolator:
         if self._swing is not None:
             self._swing.retarget(t, self.footholds[self._swing_foothold])
 
+    def on_new_walk(self) -> None:
+        """The schedule gained a walk (recovery steps): learn its footholds' sides."""
+        sides = self.schedule.sides
+        self._side_footholds = {side: np.flatnonzero(sides == side) for side in (0, 1)}
+
+    def retime_swing(self, t: float, foothold: int, land_s: float) -> None:
+        """The swing foot landing ``foothold`` is to land at ``land_s`` (timing adapted)."""
+        if self._swing is not None and self._swing_foothold == foothold:
+            self._swing.retime(t, land_s)
+
     def at(
         self, t: float, touching: np.ndarray | None = None, soles: np.ndarray | None = None
     ) -> WalkReference:

@@ -13,6 +13,10 @@ double support between walks. The numbering carries on across walks: the next wa
 first step swings the foot that stood during the previous closing step, so the feet keep
 alternating and step j is still supported by foothold j.
 
+The times are those of the gait until the controller moves them: step timing adaptation
+moves a landing, and the rest of its walk with it (:meth:`SupportSchedule.retime_landing`),
+and a push while standing adds a walk of recovery steps (:meth:`SupportSchedule.append_walk`).
+
 The CoP reference ("centre") is an affine combination of footholds with known weights:
 the foothold's centre in single support, a point moving from one foot to the next in
 double support. That keeps the CoP constraints (eq. 10 of the paper, docs/model.md) and
@@ -150,6 +154,8 @@ class SupportSchedule:
         self.land_times_s = np.concatenate(
             [[0.0, 0.0], self.lift_times_s + timing.single_support_s]
         )
+        #: per step, its single support [s]: the gait's, unless retimed
+        self.single_supports_s = np.full(self.n_steps, timing.single_support_s)
         #: per walk, the time its closing step lands [s] (0 if no steps at all)
         self.walk_ends_s = self.land_times_s[self.walk_first_step + walk_steps]
         stands_s = self.walk_ends_s[:-1] + timing.final_transfer_s
@@ -202,18 +208,21 @@ class SupportSchedule:
         first = int(self.walk_first_step[w])  # stance foot of the walk's first step
         if t < self.walk_lifts_s[w] - _EPS_S:
             # from between the feet onto the first stance foot
-            lam = max(0.0, t - self.walk_starts_s[w]) / timing.initial_double_support_s
+            shift_s = self.walk_lifts_s[w] - self.walk_starts_s[w]  # a recovery walk's is short
+            lam = max(0.0, t - self.walk_starts_s[w]) / shift_s
             return {first - 1: 0.5 * (1.0 - lam), first: 0.5 * (1.0 + lam)}
         last = first + int(self.walk_steps[w])  # the walk's closing foothold
         end_s = self.walk_ends_s[w]
         if t >= end_s - _EPS_S:
             lam = min(1.0, (t - end_s) / max(timing.final_transfer_s, _EPS_S))
             return {last - 1: 1.0 - 0.5 * lam, last: 0.5 * lam}
-        j = int(np.floor((t - self.walk_lifts_s[w]) / timing.step_s + _EPS_S)) + first
+        # the last step lifted by t (lifts are ascending; a retimed step moves them)
+        j = int(np.searchsorted(self.lift_times_s, t + _EPS_S, side="right"))
         phase = t - self.lift_times_s[j - 1]
-        if phase < timing.single_support_s - _EPS_S:
+        single_support_s = self.single_supports_s[j - 1]
+        if phase < single_support_s - _EPS_S:
             return {j: 1.0}
-        lam = (phase - timing.single_support_s) / timing.double_support_s
+        lam = (phase - single_support_s) / timing.double_support_s
         return {j: 1.0 - lam, j + 1: lam}
 
     def in_contact(self, t: float) -> tuple[bool, bool]:
@@ -228,9 +237,75 @@ class SupportSchedule:
         """The foothold the swing foot is travelling to at time t, or -1 in double support."""
         # the last step lifted by t (lifts are ascending)
         j = int(np.searchsorted(self.lift_times_s, t + _EPS_S, side="right"))
-        if j >= 1 and t < self.lift_times_s[j - 1] + self.timing.single_support_s - _EPS_S:
+        if j >= 1 and t < self.lift_times_s[j - 1] + self.single_supports_s[j - 1] - _EPS_S:
             return j + 1
         return -1
+
+    def append_walk(self, start_s: float, n_steps: int, double_support_s: float) -> None:
+        """Add a walk of ``n_steps`` (its closing step included) from ``start_s`` on.
+
+        Recovery steps from standing: the robot stands after the schedule's last walk (or
+        has never walked) and is pushed beyond what its ankles can hold. The walk's initial
+        double support, which shifts the CoP onto the first stance foot, lasts
+        ``double_support_s`` instead of the gait's. Its first step swings the foot that
+        stood during the last closing step (the feet keep alternating).
+
+        Raises:
+            ValueError: a walk that begins before the last one has come to rest.
+        """
+        timing = self.timing
+        if self.n_steps and start_s < self.walk_ends_s[-1] + timing.final_transfer_s - _EPS_S:
+            raise ValueError("a walk begins before the previous one has come to rest")
+        lift_s = start_s + double_support_s
+        lifts = lift_s + np.arange(n_steps) * timing.step_s
+        if self.n_steps == 0:  # the schedule stood throughout: the walk replaces it
+            self.walk_steps = np.array([n_steps])
+            self.walk_starts_s = np.array([start_s])
+            self.walk_lifts_s = np.array([lift_s])
+            self.walk_first_step = np.array([1])
+            self.standing_s, self.first_lift_s = float(start_s), float(lift_s)
+        else:
+            self.walk_steps = np.append(self.walk_steps, n_steps)
+            self.walk_starts_s = np.append(self.walk_starts_s, start_s)
+            self.walk_lifts_s = np.append(self.walk_lifts_s, lift_s)
+            self.walk_first_step = np.append(self.walk_first_step, self.n_steps + 1)
+        self.n_steps += n_steps
+        sides = list(self.sides)
+        while len(sides) < self.n_steps + 2:
+            sides.append(sides[-2])
+        self.sides = np.array(sides)
+        self.lift_times_s = np.concatenate([self.lift_times_s, lifts])
+        self.single_supports_s = np.concatenate(
+            [self.single_supports_s, np.full(n_steps, timing.single_support_s)]
+        )
+        self.land_times_s = np.concatenate([self.land_times_s, lifts + timing.single_support_s])
+        self.walk_ends_s = self.land_times_s[self.walk_first_step + self.walk_steps]
+        self._layouts.clear()
+
+    def retime_landing(self, foothold: int, land_s: float) -> float:
+        """Move the landing of ``foothold`` (a step not yet landed) to ``land_s``.
+
+        Step timing adaptation: the rest of its walk moves with it (the double support
+        after it and the later steps keep their durations), so the gait goes on from the
+        new landing; a later walk keeps its start, so a landing is never moved past what
+        would leave that walk's start before the robot has come to rest. Cached layouts
+        are dropped. Returns the shift applied [s].
+        """
+        w = int(np.searchsorted(self.walk_first_step + self.walk_steps, foothold))
+        last = int(self.walk_first_step[w] + self.walk_steps[w])  # the walk's closing foothold
+        delta = land_s - float(self.land_times_s[foothold])
+        if w + 1 < len(self.walk_starts_s):
+            rest_s = self.land_times_s[last] + self.timing.final_transfer_s
+            delta = min(delta, float(self.walk_starts_s[w + 1] - rest_s))
+        if abs(delta) < _EPS_S:
+            return 0.0
+        self.land_times_s[foothold : last + 1] += delta
+        self.single_supports_s[foothold - 2] += delta
+        # step j lands foothold j + 1 and lifts at lift_times_s[j - 1]: the later steps
+        self.lift_times_s[foothold - 1 : last - 1] += delta
+        self.walk_ends_s = self.land_times_s[self.walk_first_step + self.walk_steps]
+        self._layouts.clear()
+        return delta
 
     def layout(self, k: int) -> HorizonLayout:
         """The layout of the horizon that starts at sample k (t_k = k T), cached."""
