@@ -6,7 +6,7 @@ import pathlib
 import pytest
 
 SRC = pathlib.Path(__file__).resolve().parents[1] / "src" / "sim"
-SHARED = {"maths", "errors", "proxsuite_build", "files", "interrupts"}
+SHARED = {"maths", "errors", "proxsuite_build", "files", "interrupts", "progress"}
 #: package -> the sim packages it may import (besides itself and SHARED)
 ALLOWED = {
     "planner": set(),

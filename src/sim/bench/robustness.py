@@ -25,6 +25,7 @@ from sim import scenario as scenarios
 from sim.controller.config import ControlConfig
 from sim.errors import BadInput
 from sim.planner.basis_choice import BasisChoice
+from sim.progress import Lines
 from sim.runs.results import summarise
 from sim.world.perturbations import ModelErrors, Push
 
@@ -168,7 +169,7 @@ def bisect(
         forces = [(i, 0.5 * (s + f)) for i, (s, f) in enumerate(bounds)]
         for (i, force), summary in zip(forces, _summaries(specs(forces), run), strict=True):
             bounds[i][1 if summary["fell"] else 0] = force
-        log(f"bisection round {round_ + 1}/{iterations}: {len(forces)} runs done")
+        log(f"[{round_ + 1}/{iterations}] bisection rounds: {len(forces)} runs done")
     # survival is not monotonic in the force: check that weaker pushes are survived too
     weaker = [[round(share * s, 1) for share in WEAKER_SHARES] if s else [] for s, _ in bounds]
     checks = [(i, force) for i, forces in enumerate(weaker) for force in forces]
@@ -317,13 +318,14 @@ def main(argv: list[str] | None = None) -> int:
         raise BadInput(f"--workers must be at least 1, got {args.workers}")
     start = time.perf_counter()
     run, stop = batch_runner(args.workers, args.address)
-    log = lambda line: print(line, file=sys.stderr)  # noqa: E731
+    log = Lines("robustness")
     try:
         pairs = [(d, c) for d in DIRECTIONS for c in CONTROLLERS]
         pushes = bisect(pairs, args.iterations, run=run, log=log)
         errors = model_error_rows(list(MODEL_ERRORS), run=run)
         log(f"model errors: {len(errors)} runs done")
     finally:
+        log.close()
         stop()
     print(markdown(pushes, errors))
     print(f"\n({time.perf_counter() - start:.0f} s)")

@@ -20,9 +20,10 @@ from pathlib import Path
 from sim import files
 from sim.bench import plots, report
 from sim.bench.cases import HORIZONS, QUICK_HORIZONS, scaling_cases, table_cases
-from sim.bench.measure import measure, stderr_progress
+from sim.bench.measure import measure
 from sim.bench.rows import build_rows
 from sim.errors import BadInput
+from sim.progress import Lines
 from sim.recording.outputs import output_dir
 
 #: Where the plots go without ``--markdown``, under :func:`~sim.recording.outputs.output_dir`.
@@ -57,11 +58,12 @@ def _machine() -> str:
 
 
 def _end_progress(progress) -> None:
-    if progress is stderr_progress and sys.stderr.isatty():
-        sys.stderr.write("\n")
+    close = getattr(progress, "close", None)
+    if close is not None:
+        close()
 
 
-def run_full(quick: bool = False, progress=stderr_progress) -> tuple[list, list[dict], dict]:
+def run_full(quick: bool = False, progress=None) -> tuple[list, list[dict], dict]:
     """Tables 1-4 on Talos in MuJoCo; returns the pools, the rows and the run's settings.
 
     ``quick``: Table 4 only (both controllers), one run per basis of 2 s.
@@ -72,6 +74,7 @@ def run_full(quick: bool = False, progress=stderr_progress) -> tuple[list, list[
         else table_cases("full")
     )
     repeats = 1 if quick else FULL_TABLE_REPEATS
+    progress = Lines("bench (full model)") if progress is None else progress
     start = time.perf_counter()
     pools = list(measure(cases, repeats, total_budget_s=FULL_BUDGET_S, progress=progress).values())
     _end_progress(progress)
@@ -87,11 +90,12 @@ def run_full(quick: bool = False, progress=stderr_progress) -> tuple[list, list[
     return pools, build_rows(pools), settings
 
 
-def run(quick: bool = False, progress=stderr_progress) -> tuple[list, list[dict], dict]:
+def run(quick: bool = False, progress=None) -> tuple[list, list[dict], dict]:
     """Measure every table on the LIPM; returns the pools, the rows and the run's settings."""
     table_repeats = 1 if quick else TABLE_REPEATS
     scaling_repeats = 1 if quick else SCALING_REPEATS
     horizons = QUICK_HORIZONS if quick else HORIZONS
+    progress = Lines("bench") if progress is None else progress
     start = time.perf_counter()
     tables = measure(table_cases(), table_repeats, progress=progress)
     scaling = measure(

@@ -8,13 +8,13 @@ SIGTERM) or raises still returns everything logged so far, with
 """
 
 import dataclasses
-import sys
 import time
 from collections.abc import Sequence
 
 import numpy as np
 
 from sim import interrupts, maths
+from sim import progress as bars
 from sim.controller.stabiliser import StabiliserConfig
 from sim.controller.walking import WalkingController
 from sim.planner.command import CommandSource
@@ -47,7 +47,7 @@ def simulate_full(
         bases: Φ for the x, y and yaw jerks.
         basis_label: name for the summary.
         stabiliser: feedback gains (default: on, default gains).
-        progress: print a progress line to stderr every simulated second.
+        progress: show a progress bar of the simulated time on stderr (:mod:`sim.progress`).
         seed: seed of the sensor noise; the same seed gives the same run bit for bit.
         command: where the velocity command comes from (default: the scenario's own);
             the gait's walking intervals still come from the scenario.
@@ -73,6 +73,7 @@ def simulate_full(
     polygons = _SupportPolygons(physics)
     end = "completed"
     n_logged = 0
+    meter = bars.bar(scenario.duration_s, "simulating", "s") if progress else None
     start = time.perf_counter()
     try:
         with interrupts.interruptible():
@@ -100,8 +101,8 @@ def simulate_full(
                 n_logged = n + 1
                 for observer in observers:
                     observer.after_step(n, physics, controller, log.arrays)
-                if progress and n_logged % 1000 == 0:
-                    print(f"  t = {t + dt:4.1f} s / {scenario.duration_s:g} s", file=sys.stderr)
+                if meter is not None and n_logged % 100 == 0:
+                    meter.update(100 * dt)
                 if physics.has_fallen():
                     end = "fell"
                     break
@@ -110,6 +111,8 @@ def simulate_full(
     except Exception as error:  # noqa: BLE001 - the run's data is kept, the error reported
         end = f"error: {type(error).__name__}: {error}"
     wall = time.perf_counter() - start
+    if meter is not None:
+        meter.close()
     for observer in observers:
         observer.finished(end)
     trajectory = _trajectory(log, n_logged, controller.schedule, controller.footholds, dt)

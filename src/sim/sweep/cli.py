@@ -6,10 +6,10 @@ installed.
 """
 
 import argparse
-import sys
 from pathlib import Path
 
 from sim.errors import BadInput
+from sim.progress import Lines
 
 
 def parser() -> argparse.ArgumentParser:
@@ -61,6 +61,7 @@ def main(argv: list[str] | None = None) -> int:
     path = args.results or Path("results") / f"{sweep.name}.csv"
     results = ResultsFile(path, sweep)
     outcome = None
+    log = Lines("sweep")
     try:
         outcome = runner.run_sweep(
             sweep,
@@ -68,9 +69,10 @@ def main(argv: list[str] | None = None) -> int:
             address=args.address,
             workers=args.workers,
             timeout_s=args.timeout_s,
-            log=lambda line: print(line, file=sys.stderr, flush=True),
+            log=log,
         )
     finally:
+        log.close()
         md, png = report.write(sweep, results.rows(), path)
         print(f"results: {path}; summary: {md}" + (f"; plot: {png}" if png else ""))
     rows = report.sweep_rows(sweep, results.rows())
