@@ -67,7 +67,22 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument(
         "--spawn",
         action="store_true",
-        help="open the viewer on the recording when the run ends (not streamed while it runs)",
+        help="stream the run live to a new rerun viewer (on 127.0.0.1; needs a display)",
+    )
+    run.add_argument(
+        "--connect",
+        nargs="?",
+        const="127.0.0.1:9876",
+        default=None,
+        metavar="ADDRESS",
+        help="stream the run live to a running rerun viewer or server: PORT, HOST:PORT or "
+        "rerun+http://HOST:PORT/proxy (default 127.0.0.1:9876)",
+    )
+    run.add_argument(
+        "--live-batch-ms",
+        type=float,
+        default=20.0,
+        help="simulated time between two batches of the live stream [ms] (default 20)",
     )
     run.add_argument("--summary", type=Path, default=None, help="write the summary JSON here")
     run.add_argument("--trajectory", type=Path, default=None, help="write the trajectory NPZ here")
@@ -136,6 +151,7 @@ def _basis_choice(args: argparse.Namespace) -> BasisChoice:
 def _run(args: argparse.Namespace) -> int:
     from sim.cli.run import RunOptions, execute, print_summary
 
+    live = _live_url(args)
     options = RunOptions(
         scenario=args.scenario,
         basis=_basis_choice(args),
@@ -148,20 +164,43 @@ def _run(args: argparse.Namespace) -> int:
         seed=args.seed,
         stabiliser=not args.no_stabiliser,
         progress=sys.stderr.isatty(),
+        live=live,
+        live_batch_s=args.live_batch_ms / 1e3,
     )
-    if args.spawn and args.no_record:
-        raise BadInput("--spawn shows the recording: it cannot go with --no-record")
     result, summary = execute(options)
     print_summary(summary)
     late = interrupts.pending()
     if late is not None:  # came while the outputs were written: they are complete
         print(f"{interrupts.end_of(late())} (after the outputs were written)", file=sys.stderr)
         return 1
-    if args.spawn:
-        from sim.recording import rrd as record
-
-        record.replay(Path(summary["recording"]))
     return 1 if result.fell or result.end != "completed" else 0
+
+
+def _live_url(args: argparse.Namespace) -> str | None:
+    """The viewer to stream to: a new local one (--spawn) or the one named (--connect)."""
+    if args.spawn and args.connect is not None:
+        raise BadInput("--spawn starts a viewer, --connect names one: give one of them")
+    if not args.live_batch_ms > 0:
+        raise BadInput(f"--live-batch-ms must be > 0, got {args.live_batch_ms:g}")
+    from sim.recording import live
+
+    if args.connect is not None:
+        return live.grpc_url(args.connect)
+    if not args.spawn:
+        return None
+    from sim.recording import rrd as record
+
+    viewer = record.viewer_executable() if record.has_display() else None
+    if viewer is None:
+        why = "no display" if not record.has_display() else "no rerun viewer executable"
+        raise BadInput(
+            f"--spawn: {why}; stream to a viewer elsewhere with --connect ADDRESS, or open "
+            "the .rrd later with python -m sim replay"
+        )
+    url = live.spawn_viewer(viewer)
+    if not live.wait_for_port(url):
+        raise BadInput(f"--spawn: the rerun viewer did not start listening on {url}")
+    return url
 
 
 def _bench(args: argparse.Namespace) -> int:

@@ -30,7 +30,10 @@ class RunOptions:
         record: write a rerun recording at all.
         seed: random seed (noise, pushes); runs are deterministic for a seed.
         stabiliser: close the balance loop (full model).
-        progress: print progress lines on long runs.
+        progress: show a progress bar on long runs.
+        live: a rerun viewer's gRPC URL to stream the run to while it goes
+            (:mod:`sim.recording.live`), or None.
+        live_batch_s: simulated time between two batches of the live stream [s].
     """
 
     scenario: str
@@ -44,6 +47,8 @@ class RunOptions:
     seed: int = 0
     stabiliser: bool = True
     progress: bool = False
+    live: str | None = None
+    live_batch_s: float = 0.02
 
 
 def check_distinct(paths: dict[str, Path | None]) -> None:
@@ -94,6 +99,12 @@ def execute(options: RunOptions) -> tuple[RunResult, dict]:
         if path is not None:
             files.check_writable(Path(path))
 
+    observers = []
+    if options.live is not None:
+        from sim.recording.live import LiveStream
+
+        name = f"{scenario.name}-{options.basis.label}"
+        observers.append(LiveStream(options.live, name, options.live_batch_s))
     result = simulate(
         scenario,
         options.basis,
@@ -101,7 +112,10 @@ def execute(options: RunOptions) -> tuple[RunResult, dict]:
         stabiliser=options.stabiliser,
         seed=options.seed,
         progress=options.progress,
+        observers=observers,
     )
+    for observer in observers:
+        print(observer.lag_summary(), file=sys.stderr)
     summary = summarise(result)
     if options.summary is not None:
         write_summary(summary, options.summary)
@@ -110,8 +124,12 @@ def execute(options: RunOptions) -> tuple[RunResult, dict]:
     if options.record:
         from sim.recording import rrd as record
 
-        record.write_recording(result, Path(out))
+        record.write_recording(result, Path(out), also_to=options.live)
         summary["recording"] = str(out)
+    elif options.live is not None:  # no file: the viewer still gets the whole run
+        from sim.recording import rrd as record
+
+        record.send_recording(result, options.live)
     return result, summary
 
 

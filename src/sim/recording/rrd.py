@@ -8,7 +8,8 @@ where is in :mod:`sim.recording.paths`; the layout the viewer opens on in
 
 The recording goes through an explicit ``rr.RecordingStream`` (no global state), so the
 same :func:`log_run` can feed a live sink (``rec.spawn()``, ``rec.connect_grpc()``)
-instead of a file. Nothing here opens a network port.
+instead of a file. Nothing here opens a network port: :func:`write_recording` connects to
+a viewer only when given its URL.
 """
 
 import os
@@ -55,8 +56,17 @@ def log_end(rec: rr.RecordingStream, result: RunResult) -> None:
     rec.log(paths.RUN_END, rr.TextDocument(text, media_type="text/plain"), static=True)
 
 
-def write_recording(result: RunResult, path: Path) -> None:
+def blueprint_of(result: RunResult):
+    """The layout a run's recording opens on (:func:`sim.recording.layout.for_trajectory`)."""
+    solve_ms = [plan.stats.cycle_ms for plan in result.plans or ()]
+    return layout.for_trajectory(result.trajectory, solve_ms)
+
+
+def write_recording(result: RunResult, path: Path, also_to: str | None = None) -> None:
     """Write the run's recording, with its default blueprint, to an ``.rrd`` file.
+
+    With ``also_to`` (a viewer's gRPC URL, see :mod:`sim.recording.live`) the same
+    recording goes to that viewer at once: one stream, two sinks.
 
     The file is written under a temporary name beside ``path`` and renamed into place
     once rerun has closed it (:func:`sim.files.replacing`): a reader never sees half a
@@ -65,11 +75,15 @@ def write_recording(result: RunResult, path: Path) -> None:
     Args:
         result: the run.
         path: the file to write (its folder is created).
+        also_to: a rerun gRPC URL to send the recording to as well, or None.
     """
     with files.replacing(path) as temporary:
         rec = rr.RecordingStream(paths.APPLICATION_ID, send_properties=True)
         try:
-            rec.save(temporary, default_blueprint=layout.for_trajectory(result.trajectory))
+            sinks = [rr.FileSink(str(temporary))]
+            if also_to is not None:
+                sinks.append(rr.GrpcSink(also_to))
+            rec.set_sinks(*sinks, default_blueprint=blueprint_of(result))
             rec.send_recording_name(recording_name(result))
             log_run(rec, result)
             rec.flush()
@@ -77,6 +91,19 @@ def write_recording(result: RunResult, path: Path) -> None:
             rec.flush()
         finally:
             rec.disconnect()  # closes the file sink and writes the footer
+
+
+def send_recording(result: RunResult, url: str) -> None:
+    """Send the run's whole recording to the viewer at ``url`` (rerun gRPC), no file."""
+    rec = rr.RecordingStream(paths.APPLICATION_ID, send_properties=True)
+    try:
+        rec.set_sinks(rr.GrpcSink(url), default_blueprint=blueprint_of(result))
+        rec.send_recording_name(recording_name(result))
+        log_run(rec, result)
+        log_end(rec, result)
+        rec.flush()
+    finally:
+        rec.disconnect()
 
 
 def has_display() -> bool:

@@ -56,6 +56,7 @@ def simulate(
     stabiliser: bool = True,
     seed: int = 0,
     progress: bool = False,
+    observers=(),
 ) -> RunResult:
     """Run ``scenario`` with ``basis`` on ``model`` (``lipm`` or ``full``).
 
@@ -69,7 +70,9 @@ def simulate(
         model: ``lipm`` (the LIPM itself) or ``full`` (Talos in MuJoCo).
         stabiliser: close the balance loop (full model).
         seed: seed of the sensor noise; the same seed gives the same run bit for bit.
-        progress: print a line to stderr every simulated second (full model).
+        progress: show a progress bar on stderr (full model).
+        observers: :class:`~sim.runs.observers.RunObserver` s of the walking loop (a live
+            stream, a viewer); the LIPM and a robot standing without a controller have none.
     """
     if check_model(model) == "lipm":
         check_lipm_scenario(scenario)
@@ -88,6 +91,7 @@ def simulate(
             StabiliserConfig(enabled=stabiliser),
             progress=progress,
             seed=seed,
+            observers=observers,
         )
     from sim.runs.stand import stand_result
 
