@@ -47,24 +47,24 @@ def test_com_series_reads_back_exactly(lipm_run):
     traj = result.trajectory
     for a, axis in enumerate("xy"):
         entity = f"{p.COM_SERIES}/{axis}"
-        measured = contents.scalars(entity, f"com {axis} measured")
-        reference = contents.scalars(entity, f"com {axis} reference")
+        measured = contents.scalars(entity, f"com {axis} measured [m]")
+        reference = contents.scalars(entity, f"com {axis} reference [m]")
         assert measured.shape == traj["t"].shape
         np.testing.assert_allclose(measured, traj["com"][:, a], rtol=0, atol=1e-9)
         np.testing.assert_allclose(reference, traj["com_ref"][:, a], rtol=0, atol=1e-9)
         np.testing.assert_allclose(contents.times_s(entity), traj["t"], rtol=0, atol=1e-9)
-    zmp = contents.scalars(f"{p.ZMP_SERIES}/y", "zmp y measured")
+    zmp = contents.scalars(f"{p.ZMP_SERIES}/y", "zmp y measured [m]")
     np.testing.assert_allclose(zmp, traj["zmp"][:, 1], rtol=0, atol=1e-9)
 
 
 def test_one_solve_entry_per_mpc_solve(lipm_run):
     result, _, contents = lipm_run
     stats = [plan.stats for plan in result.plans]
-    cycle = contents.scalars(p.SOLVE_MS, "cycle_ms")
+    cycle = contents.scalars(p.SOLVE_MS, "cycle: build + solve [ms]")
     assert len(cycle) == len(result.plans) == 20
     np.testing.assert_allclose(cycle, [s.cycle_ms for s in stats], rtol=0, atol=1e-12)
     np.testing.assert_array_equal(
-        contents.scalars(p.QP_SIZE, "n_variables"), [s.n_variables for s in stats]
+        contents.scalars(p.QP_SIZE, "QP variables"), [s.n_variables for s in stats]
     )
     period = result.scenario.config.period_s
     np.testing.assert_allclose(
@@ -81,7 +81,7 @@ def test_solves_and_plans_are_on_both_timelines(lipm_run):
     for entity in (p.SOLVE_MS, p.ITERATIONS, p.FEASIBLE, p.STATUS, p.PLAN_COM, p.PLAN_ZMP):
         assert contents.timelines["/" + entity] == both, entity
         assert contents.rows["/" + entity] == len(result.plans), entity
-    assert len(contents.scalars(p.SOLVE_MS, "solver_ms")) == len(result.plans)
+    assert len(contents.scalars(p.SOLVE_MS, "solver only [ms]")) == len(result.plans)
 
 
 def test_lipm_recording_has_its_subset_and_no_robot(lipm_run):
@@ -249,7 +249,8 @@ def _views(container) -> list:
 
 def _eye(blueprint) -> tuple[list, list, list]:
     """The 3D view's look target, eye position and tracked entity."""
-    (world,) = [v for v in _views(blueprint.root_container) if v.origin == p.WORLD]
+    views = _views(blueprint.root_container)
+    (world,) = [v for v in views if v.origin == p.WORLD and v.name == "world (z up, m)"]
     eye = world.properties["EyeControls3D"]
     tracked = [] if eye.tracking_entity is None else eye.tracking_entity.as_arrow_array()
     return (
@@ -269,6 +270,7 @@ def test_the_layout_has_the_world_and_the_plots():
         plot = by_name[f"{axis}: CoM and ZMP [m]"]
         assert plot.contents == [f"+ /{p.COM_SERIES}/{axis}/**", f"+ /{p.ZMP_SERIES}/{axis}/**"]
     assert by_name["MPC solve [ms]"].origin == p.SOLVE_MS
+    assert by_name["headline"].origin == p.HEADLINE
     assert by_name["MPC status"].origin == p.STATUS
     assert by_name["run"].origin == p.RUN_INFO and by_name["bases"].origin == p.BASES
     plotted = {entry for v in views if isinstance(v.contents, list) for entry in v.contents}
@@ -281,7 +283,7 @@ def test_the_3d_view_opens_on_the_start_and_tracks_only_when_asked(lipm_run, ful
     np.testing.assert_allclose(target, (1.0, 2.0, layout.LOOK_HEIGHT_M), rtol=1e-6)
     np.testing.assert_allclose(np.subtract(eye, target), layout.EYE_OFFSET_M, rtol=1e-6)
     assert tracked == [p.BASE]
-    # a LIPM run opens on its CoM at the start, a full run on its base; neither tracks
+    # a LIPM run opens on its CoM at the start and tracks nothing (it has no base)
     com = lipm_run[0].trajectory["com"][0]
     target, _, tracked = _eye(layout.for_trajectory(lipm_run[0].trajectory))
     np.testing.assert_allclose(target, (com[0], com[1], layout.LOOK_HEIGHT_M), rtol=1e-6)
@@ -289,8 +291,9 @@ def test_the_3d_view_opens_on_the_start_and_tracks_only_when_asked(lipm_run, ful
     traj = dict(full_run[0].trajectory)
     traj["base_pos"] = traj["base_pos"] + (3.0, -4.0, 0.0)  # the base, not the CoM
     base = traj["base_pos"][0]
-    target, _, _ = _eye(layout.for_trajectory(traj))
+    target, _, tracked = _eye(layout.for_trajectory(traj))
     np.testing.assert_allclose(target[:2], base[:2], rtol=1e-6)
+    assert tracked == [p.BASE]  # a full run follows its base
     target, _, _ = _eye(layout.for_trajectory({}))  # nothing to open on: the origin
     np.testing.assert_allclose(target, (0.0, 0.0, layout.LOOK_HEIGHT_M), rtol=1e-6)
 

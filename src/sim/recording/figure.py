@@ -178,7 +178,7 @@ def draw_x_of_t(ax, result, tick: int | None = None) -> None:
     ax.set_ylabel("x [m]")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="upper left")
-    ax.set_title(f"python -m sim run {result.scenario.name}", fontsize=9)
+    ax.set_title("x(t): CoM and ZMP along the walk, measured and planned", fontsize=9)
 
 
 def draw_robot(ax, result, tick: int, max_faces: int = MAX_FACES) -> None:

@@ -1,12 +1,19 @@
-"""The blueprint a recording opens on.
+"""The blueprint a recording opens on, and the one of a live stream.
 
-The 3D world, framed on where the robot starts, beside the CoM/ZMP plots and the
-MPC solve times; the other series in tabs below the plots. It opens on ``sim_time``,
-paused; the per-solve entities are on that timeline too (at t = k T).
+The 3D world following the robot beside a top view of the ground (footholds, support
+polygon, CoM projection and ZMP, no meshes in the way), and the plots: CoM/ZMP x and y,
+the MPC solve times, the other series in tabs. It opens on ``sim_time`` with the time
+panel collapsed; the per-solve entities are on that timeline too (at t = k T).
+
+The plots' y ranges come from the data (:func:`value_range`) with room for the legend
+above the curves, so a legend does not cover them and one outlier (a 4 ms solve among
+0.3 ms ones) does not flatten the rest: the solve-time plot is clipped at five times
+the median solve and says so in its title.
 """
 
 import inspect
 
+import numpy as np
 import rerun.blueprint as rrb
 
 from sim.recording import paths as p
@@ -15,21 +22,48 @@ from sim.recording import paths as p
 #: ahead and to the right of a robot walking along +x, a little above it.
 EYE_OFFSET_M = (1.6, -2.6, 0.7)
 LOOK_HEIGHT_M = 0.8
-#: Legends in the top left corner: the walks start standing still, so it is empty there.
+#: The top view's eye above the point it looks at [m] (a little behind, for perspective).
+TOP_EYE_OFFSET_M = (0.0, -0.05, 1.8)
+#: Legends in the top left corner, above the curves (the ranges leave room there).
 LEGEND = rrb.PlotLegend(corner=rrb.components.Corner2D.LeftTop)
+#: Share of a plot's height kept free above the data, for the legend.
+LEGEND_ROOM = 0.45
+#: The solve-time plot is clipped at this many times the median solve, if a solve is above.
+CLIP_TIMES_MEDIAN = 5.0
 
 
-def _plot(name: str, *entities: str, origin: str = p.PLOTS) -> rrb.TimeSeriesView:
-    """A time series view of ``entities`` (each with its children)."""
+def value_range(*arrays, room: float = LEGEND_ROOM, floor: float | None = None):
+    """(lo, hi) covering the finite values of ``arrays``, with ``room`` of it free on top.
+
+    Returns None when there is nothing finite. A constant series gets a small span, so
+    the axis shows more than one tick.
+    """
+    values = np.concatenate([np.ravel(np.asarray(a, dtype=float)) for a in arrays if np.size(a)])
+    values = values[np.isfinite(values)] if values.size else values
+    if not values.size:
+        return None
+    lo, hi = float(values.min()), float(values.max())
+    if floor is not None:
+        lo = min(lo, floor)
+    span = max(hi - lo, 1e-3, 0.05 * max(abs(lo), abs(hi)))
+    lo -= 0.05 * span
+    return (lo, lo + span * 1.05 / (1.0 - room))
+
+
+def _plot(name: str, *entities: str, origin: str = p.PLOTS, y_range=None) -> rrb.TimeSeriesView:
+    """A time series view of ``entities`` (each with its children), y over ``y_range``."""
     contents = [f"+ /{e}/**" for e in entities] if entities else "$origin/**"
-    return rrb.TimeSeriesView(origin=origin, contents=contents, name=name, plot_legend=LEGEND)
+    axis = None if y_range is None else rrb.ScalarAxis(range=y_range, zoom_lock=False)
+    return rrb.TimeSeriesView(
+        origin=origin, contents=contents, name=name, plot_legend=LEGEND, axis_y=axis
+    )
 
 
-def world_view(start_xy: tuple[float, float] = (0.0, 0.0), track: str | None = None):
-    """The 3D world, looking at ``start_xy`` [m] and following the entity ``track``, if given.
+def world_view(start_xy: tuple[float, float] = (0.0, 0.0), track: str | None = p.BASE):
+    """The 3D world, looking at ``start_xy`` [m] and following the entity ``track``.
 
-    The default layout follows nothing: in the 0.41 web viewer, ``tracking_entity`` puts
-    the eye on the tracked entity (a close-up of the feet) instead of keeping its offset.
+    The eye starts ahead and to the right of the robot and keeps following the base as it
+    walks (``tracking_entity``; the user can still orbit).
     """
     x, y = start_xy
     target = (x, y, LOOK_HEIGHT_M)
@@ -44,54 +78,153 @@ def world_view(start_xy: tuple[float, float] = (0.0, 0.0), track: str | None = N
     return rrb.Spatial3DView(origin=p.WORLD, name="world (z up, m)", eye_controls=controls)
 
 
+def ground_view(start_xy: tuple[float, float] = (0.0, 0.0), track: str | None = p.BASE):
+    """The ground seen from above without the robot's meshes: feet, polygon, CoM, ZMP."""
+    x, y = start_xy
+    target = (x + 0.3, y, 0.0)
+    eye = tuple(a + b for a, b in zip(target, TOP_EYE_OFFSET_M, strict=True))
+    controls = rrb.EyeControls3D(
+        kind=rrb.components.Eye3DKind.Orbital,
+        position=eye,
+        look_target=target,
+        eye_up=(0.0, 1.0, 0.0),
+        tracking_entity=track,
+    )
+    contents = [
+        f"+ /{p.WORLD}/**",
+        f"- /{p.LINKS}/**",
+        f"- /{p.SKELETON}",
+        f"- /{p.COM_LINE}",
+        f"- /{p.COM}",
+        f"- /{p.COM_REF}",
+        f"- /{p.PLAN}/**",
+    ]
+    return rrb.Spatial3DView(
+        origin=p.WORLD,
+        contents=contents,
+        name="ground from above: feet, support polygon, CoM on the ground, ZMP",
+        eye_controls=controls,
+    )
+
+
+def _solve_title_and_range(solve_ms):
+    """The solve-time plot's title and y range: clipped at a high percentile if need be."""
+    if solve_ms is None or not np.size(solve_ms):
+        return "MPC solve [ms]", None
+    solve_ms = np.asarray(solve_ms, dtype=float)
+    top = float(solve_ms.max())
+    clip = CLIP_TIMES_MEDIAN * float(np.median(solve_ms))
+    if top <= clip:
+        return "MPC solve [ms]", value_range(solve_ms, floor=0.0)
+    return (
+        f"MPC solve [ms], clipped at {clip:.2f} ms (max {top:.2f} ms)",
+        value_range(np.clip(solve_ms, 0.0, clip), floor=0.0),
+    )
+
+
 def blueprint(
-    start_xy: tuple[float, float] = (0.0, 0.0), track: str | None = None
+    start_xy: tuple[float, float] = (0.0, 0.0),
+    track: str | None = p.BASE,
+    ranges: dict | None = None,
+    solve_ms=None,
 ) -> rrb.Blueprint:
     """The default layout of a run's recording.
 
     Args:
-        start_xy: where the run starts, in the world [m]: the 3D view opens on it.
-        track: an entity for the 3D view to follow (see :func:`world_view`).
+        start_xy: where the run starts, in the world [m]: the 3D views open on it.
+        track: the entity the 3D views follow (the base), or None for a fixed eye.
+        ranges: plot name -> y range, from :func:`ranges_of`; missing ones autoscale.
+        solve_ms: the solves' cycle times [ms], for the clipped solve-time plot.
     """
+    ranges = ranges or {}
     velocity = f"{p.VELOCITY}/"
+    solve_title, solve_range = _solve_title_and_range(solve_ms)
     plots = rrb.Vertical(
-        _plot("x: CoM and ZMP [m]", f"{p.COM_SERIES}/x", f"{p.ZMP_SERIES}/x"),
-        _plot("y: CoM and ZMP [m]", f"{p.COM_SERIES}/y", f"{p.ZMP_SERIES}/y"),
-        _plot("MPC solve [ms]", origin=p.SOLVE_MS),
+        _plot(
+            "x: CoM and ZMP [m]", f"{p.COM_SERIES}/x", f"{p.ZMP_SERIES}/x", y_range=ranges.get("x")
+        ),
+        _plot(
+            "y: CoM and ZMP [m]", f"{p.COM_SERIES}/y", f"{p.ZMP_SERIES}/y", y_range=ranges.get("y")
+        ),
+        _plot(solve_title, origin=p.SOLVE_MS, y_range=solve_range),
         rrb.Tabs(
+            rrb.TextDocumentView(origin=p.HEADLINE, name="headline"),
             _plot("velocity [m/s]", velocity + "forward", velocity + "lateral"),
             _plot("yaw rate [rad/s]", velocity + "yaw_rate"),
-            _plot("ZMP margin, DCM error [m]", p.ZMP_MARGIN, p.DCM_ERROR),
-            _plot("waist yaw [rad]", p.WAIST_YAW),
-            _plot("contacts", p.CONTACT),
+            _plot("ZMP margin [m]", p.ZMP_MARGIN, y_range=ranges.get("zmp_margin")),
+            _plot("DCM error [m]", p.DCM_ERROR),
+            _plot("waist yaw [rad]", p.WAIST_YAW, y_range=ranges.get("waist_yaw")),
+            _plot("contacts [1 down]", p.CONTACT, y_range=(-0.1, 1.8)),
             _plot("base height [m]", p.BASE_HEIGHT),
             _plot("base tilt [deg]", p.BASE_TILT),
             _plot("forces [N]", p.FORCES),
-            _plot("MPC iterations, QP size, feasible", p.ITERATIONS, p.QP_SIZE, p.FEASIBLE),
+            _plot("MPC iterations [count]", p.ITERATIONS),
+            _plot("QP size [rows, variables]", p.QP_SIZE),
+            _plot("MPC feasible [1 yes]", p.FEASIBLE, y_range=(-0.1, 1.8)),
             rrb.TextLogView(origin=p.STATUS, name="MPC status"),
             rrb.TextDocumentView(origin=p.RUN_INFO, name="run"),
             rrb.TextDocumentView(origin=p.BASES, name="bases"),
         ),
-        row_shares=[2, 2, 1.5, 2],
+        row_shares=[2, 2, 1.5, 2.5],
+    )
+    world = rrb.Vertical(
+        world_view(start_xy, track), ground_view(start_xy, track), row_shares=[3, 2]
     )
     return rrb.Blueprint(
-        rrb.Horizontal(world_view(start_xy, track), plots, column_shares=[3, 2]),
+        rrb.Horizontal(world, plots, column_shares=[3, 2]),
         _time_panel(),
         collapse_panels=True,
     )
 
 
+def live(start_xy: tuple[float, float] = (0.0, 0.0)) -> rrb.Blueprint:
+    """The layout of a live stream: the 3D views following the robot, CoM/ZMP, solve times."""
+    plots = rrb.Vertical(
+        _plot("x: CoM and ZMP [m]", f"{p.COM_SERIES}/x", f"{p.ZMP_SERIES}/x"),
+        _plot("y: CoM and ZMP [m]", f"{p.COM_SERIES}/y", f"{p.ZMP_SERIES}/y"),
+        _plot("MPC solve [ms] (live)", origin=p.SOLVE_MS),
+    )
+    world = rrb.Vertical(world_view(start_xy), ground_view(start_xy), row_shares=[3, 2])
+    return rrb.Blueprint(
+        rrb.Horizontal(world, plots, column_shares=[3, 2]),
+        rrb.TimePanel(timeline=p.SIM_TIME, state=rrb.components.PanelState.Collapsed),
+        collapse_panels=True,
+    )
+
+
 def _time_panel() -> rrb.TimePanel:
-    """The time panel on simulated time, paused at the start where rerun lets us say so."""
-    options = {"timeline": p.SIM_TIME}
-    # rerun 0.46 dropped TimePanel's play_state
+    """The time panel on simulated time, collapsed, paused at the start where rerun allows.
+
+    rerun 0.46 has no ``play_state`` (the viewer opens a file at its last frame and
+    paused); a loop over the whole run (``loop_mode``) is what it offers instead.
+    """
+    options = {
+        "timeline": p.SIM_TIME,
+        "state": rrb.components.PanelState.Collapsed,
+        "loop_mode": rrb.components.LoopMode.All,
+    }
     if "play_state" in inspect.signature(rrb.TimePanel.__init__).parameters:
         options["play_state"] = rrb.components.PlayState.Paused
     return rrb.TimePanel(**options)
 
 
-def for_trajectory(traj: dict) -> rrb.Blueprint:
-    """The layout for a run's trajectory: the 3D view on its base (or CoM) at the start."""
+def ranges_of(traj: dict) -> dict:
+    """The plots' y ranges for a run's trajectory (see :func:`value_range`)."""
+    ranges = {}
+    for a, axis in enumerate("xy"):
+        keys = [k for k in ("com", "com_ref", "zmp", "zmp_ref") if k in traj and len(traj[k])]
+        if keys:
+            ranges[axis] = value_range(*(traj[k][:, a] for k in keys))
+    if "zmp_margin" in traj:
+        ranges["zmp_margin"] = value_range(traj["zmp_margin"])
+    if "waist_yaw" in traj and len(traj["waist_yaw"]):
+        ranges["waist_yaw"] = value_range(traj["waist_yaw"])
+    return {k: v for k, v in ranges.items() if v is not None}
+
+
+def for_trajectory(traj: dict, solve_ms=None) -> rrb.Blueprint:
+    """The layout for a run: the 3D views on its base (or CoM) at the start, scaled plots."""
     key = "base_pos" if "base_pos" in traj else "com"
     start = traj[key][0, :2] if key in traj and len(traj[key]) else (0.0, 0.0)
-    return blueprint((float(start[0]), float(start[1])))
+    track = p.BASE if "base_pos" in traj else None
+    return blueprint((float(start[0]), float(start[1])), track, ranges_of(traj), solve_ms)

@@ -17,6 +17,8 @@ FLOOR = "world/floor"
 COM = "world/com/measured"
 COM_TRAIL = "world/com/measured_trail"
 COM_REF = "world/com/reference"
+COM_GROUND = "world/com/ground"  # the measured CoM projected on the floor
+COM_LINE = "world/com/vertical"  # a line from COM_GROUND up to the measured CoM
 COM_REF_TRAIL = "world/com/reference_trail"
 ZMP = "world/zmp/measured"
 ZMP_TRAIL = "world/zmp/measured_trail"
@@ -24,6 +26,7 @@ ZMP_REF = "world/zmp/reference"
 ZMP_REF_TRAIL = "world/zmp/reference_trail"
 SUPPORT_POLYGON = "world/support_polygon"
 FOOTSTEPS = "world/footsteps"
+PLAN = "world/plan"
 PLAN_FOOTHOLDS = "world/plan/footholds"
 PLAN_COM = "world/plan/com"
 PLAN_ZMP = "world/plan/zmp"
@@ -54,15 +57,18 @@ MPC = "mpc"
 SOLVE_MS = "mpc/solve_ms"  # [cycle_ms, solver_ms]
 ITERATIONS = "mpc/iterations"  # [iterations, yaw_iterations]
 QP_SIZE = "mpc/qp_size"  # [n_variables, n_constraints]
+#: entity -> (SolveStats field, series name with its unit), one column each, in order
 MPC_SERIES = {
-    SOLVE_MS: ("cycle_ms", "solver_ms"),
-    ITERATIONS: ("iterations", "yaw_iterations"),
-    QP_SIZE: ("n_variables", "n_constraints"),
+    SOLVE_MS: (("cycle_ms", "cycle: build + solve [ms]"), ("solver_ms", "solver only [ms]")),
+    ITERATIONS: (("iterations", "x/y QP iterations"), ("yaw_iterations", "yaw QP iterations")),
+    QP_SIZE: (("n_variables", "QP variables"), ("n_constraints", "QP inequality rows")),
 }
 FEASIBLE = "mpc/feasible"  # 1 feasible, 0 not
 STATUS = "mpc/status"  # TextLog: proxsuite's status per solve
 BASES = "mpc/bases"  # TextDocument, static
 
 RUN_INFO = "run/info"
+#: TextDocument, static: the run's headline numbers (velocity error, tilt, ZMP margin, slip)
+HEADLINE = "run/headline"
 #: TextDocument, static, logged last: how the run ended; a recording without it is incomplete
 RUN_END = "run/end"

@@ -55,7 +55,7 @@ class RecordingContents:
 
         Args:
             entity: the entity path, with or without a leading ``/``.
-            column: the column's index, or its name (e.g. ``"com x measured"``).
+            column: the column's index, or its name (e.g. ``"com x measured [m]"``).
         """
         key = "/" + entity.lstrip("/")
         if key not in self.series:
@@ -207,14 +207,12 @@ def summary_lines(path: Path, contents: RecordingContents) -> list[str]:
     if "/" + p.SOLVE_MS not in contents.series:
         lines.append("  MPC: no solves recorded")
     else:
-        cycle = contents.scalars(p.SOLVE_MS, "cycle_ms")
+        cycle = contents.scalars(p.SOLVE_MS, 0)  # cycle (build + solve)
         feasible = contents.series.get("/" + p.FEASIBLE)
         bad = 0 if feasible is None else int(np.sum(feasible[1] < 0.5))
         lines.append(f"  MPC: {len(cycle)} solves, {bad} infeasible")
         lines.append(f"    cycle (build + solve): {_stats_ms(cycle)}")
-        lines.append(
-            f"    solver only:           {_stats_ms(contents.scalars(p.SOLVE_MS, 'solver_ms'))}"
-        )
+        lines.append(f"    solver only:           {_stats_ms(contents.scalars(p.SOLVE_MS, 1))}")
     bases = contents.texts.get("/" + p.BASES)
     if bases:
         lines.append(

@@ -51,19 +51,30 @@ def log_scene(rec: rr.RecordingStream, result: RunResult) -> None:
     rec.log(p.WORLD, rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
     _log_floor(rec, traj)
     ground = geometry.GROUND_LIFT_M
-    for key, point, trail, rgb, radius, z in (
-        ("com", p.COM, p.COM_TRAIL, MEASURED_RGB, 0.02, None),
-        ("com_ref", p.COM_REF, p.COM_REF_TRAIL, REFERENCE_RGB, 0.015, None),
-        ("zmp", p.ZMP, p.ZMP_TRAIL, ZMP_RGB, 0.012, ground),
-        ("zmp_ref", p.ZMP_REF, p.ZMP_REF_TRAIL, ZMP_REF_RGB, 0.01, ground),
+    log_point_styles(rec)
+    for key, point, trail, z in (
+        ("com", p.COM, p.COM_TRAIL, None),
+        ("com_ref", p.COM_REF, p.COM_REF_TRAIL, None),
+        ("zmp", p.ZMP, p.ZMP_TRAIL, ground),
+        ("zmp_ref", p.ZMP_REF, p.ZMP_REF_TRAIL, ground),
     ):
         if key in traj:
-            _log_point_and_trail(rec, sim, point, trail, _xyz(traj[key], z), rgb, radius)
+            xyz = _xyz(traj[key], z)
+            send_points(rec, sim, point, xyz)
+            rgb, radius = POINT_STYLES[point]
+            rec.log(
+                trail, rr.LineStrips3D.from_fields(colors=[rgb], radii=[radius / 4.0]), static=True
+            )
+            rec.send_columns(
+                trail, indexes=[sim], columns=rr.LineStrips3D.columns(strips=trails(xyz))
+            )
+    if "com" in traj and traj["com"].shape[1] == 3:
+        send_com_markers(rec, sim, traj["com"])
     _log_support_polygon(rec, result)
     _log_footsteps(rec, result)
     _log_plans(rec, result)
     _log_robot(rec, traj, sim)
-    _log_link_meshes(rec, traj, result.link_meshes)
+    log_link_meshes(rec, traj, result.link_meshes)
 
 
 def decimated(traj: dict, period_s: float) -> dict:
@@ -83,13 +94,45 @@ def _xyz(values: np.ndarray, z: float | None) -> np.ndarray:
     return np.column_stack([values[:, :2], np.full(len(values), 0.0 if z is None else z)])
 
 
-def _log_point_and_trail(
-    rec, sim, point: str, trail: str, xyz: np.ndarray, rgb, radius: float
-) -> None:
-    rec.log(point, rr.Points3D.from_fields(colors=[rgb], radii=[radius]), static=True)
-    rec.send_columns(point, indexes=[sim], columns=rr.Points3D.columns(positions=xyz))
-    rec.log(trail, rr.LineStrips3D.from_fields(colors=[rgb], radii=[radius / 4.0]), static=True)
-    rec.send_columns(trail, indexes=[sim], columns=rr.LineStrips3D.columns(strips=trails(xyz)))
+#: Colour and radius [m] of the moving points: big enough to see beside the robot's meshes.
+POINT_STYLES = {
+    p.COM: (MEASURED_RGB, 0.03),
+    p.COM_REF: (REFERENCE_RGB, 0.022),
+    p.ZMP: (ZMP_RGB, 0.022),
+    p.ZMP_REF: (ZMP_REF_RGB, 0.016),
+    p.COM_GROUND: (MEASURED_RGB, 0.03),
+}
+SOLE_STYLES = {p.SOLES["left"]: (SIDE_RGB[0], 0.015), p.SOLES["right"]: (SIDE_RGB[1], 0.015)}
+#: The CoM's vertical line, from its ground projection up to it [m].
+COM_LINE_RADIUS_M = 0.006
+
+
+def log_point_styles(rec, styles: dict = POINT_STYLES) -> None:
+    """The static styles of the moving points and of the CoM's vertical line."""
+    for entity, (rgb, radius) in styles.items():
+        rec.log(entity, rr.Points3D.from_fields(colors=[rgb], radii=[radius]), static=True)
+    rec.log(
+        p.COM_LINE,
+        rr.LineStrips3D.from_fields(colors=[MEASURED_RGB], radii=[COM_LINE_RADIUS_M]),
+        static=True,
+    )
+
+
+def send_points(rec, sim, entity: str, xyz: np.ndarray) -> None:
+    """One moving point per row of ``xyz``, at the times of ``sim``."""
+    rec.send_columns(entity, indexes=[sim], columns=rr.Points3D.columns(positions=xyz[:, :3]))
+
+
+def send_com_markers(rec, sim, com: np.ndarray) -> None:
+    """Where the CoM can be seen: its ground projection and a vertical line up to it.
+
+    The CoM itself is inside the pelvis, hidden by the meshes; the projection lies on the
+    floor between the feet and the line shows its height.
+    """
+    ground = np.column_stack([com[:, :2], np.full(len(com), geometry.GROUND_LIFT_M)])
+    send_points(rec, sim, p.COM_GROUND, ground)
+    strips = np.stack([ground, com[:, :3]], axis=1)
+    rec.send_columns(p.COM_LINE, indexes=[sim], columns=rr.LineStrips3D.columns(strips=strips))
 
 
 def trails(xyz: np.ndarray, dt_s: float = SCENE_PERIOD_S) -> np.ndarray:
@@ -266,11 +309,9 @@ def _log_robot(rec, traj: dict, sim) -> None:
     for side, entity in p.SOLES.items():
         key = f"{side}_sole"
         if key in traj and traj[key].ndim == 2 and traj[key].shape[1] >= 3:
-            rgb = SIDE_RGB[0 if side == "left" else 1]
-            rec.log(entity, rr.Points3D.from_fields(colors=[rgb], radii=[0.015]), static=True)
-            rec.send_columns(
-                entity, indexes=[sim], columns=rr.Points3D.columns(positions=traj[key][:, :3])
-            )
+            rgb, radius = SOLE_STYLES[entity]
+            rec.log(entity, rr.Points3D.from_fields(colors=[rgb], radii=[radius]), static=True)
+            send_points(rec, sim, entity, traj[key])
     _log_links(rec, traj, sim)
     _log_skeleton(rec, traj, sim)
 
@@ -324,7 +365,7 @@ def link_entity(name: str) -> str:
     return f"{p.LINKS}/{rr.escape_entity_path_part(str(name))}"
 
 
-def _log_link_meshes(rec, traj: dict, meshes: dict | None) -> None:
+def log_link_meshes(rec, traj: dict, meshes: dict | None) -> None:
     """Each link's visual mesh, static, in its frame: the link's transforms move it.
 
     Only links with a logged pose (``link_poses`` of 7 columns) get their mesh.

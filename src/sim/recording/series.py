@@ -14,7 +14,7 @@ import rerun as rr
 
 from sim.recording import geometry
 from sim.recording import paths as p
-from sim.runs.results import RunResult, heading_velocity
+from sim.runs.results import RunResult, heading_velocity, summarise
 
 #: Trajectory keys logged elsewhere or not as series.
 HANDLED = {
@@ -90,7 +90,7 @@ def log_trajectory_series(rec: rr.RecordingStream, result: RunResult) -> None:
         rgb = {"com": (MEASURED_RGB, REFERENCE_RGB), "zmp": (ZMP_RGB, ZMP_REF_RGB)}[key]
         colours = [rgb[0] if which == "measured" else rgb[1] for which, _ in present]
         for a, axis in enumerate(AXES):
-            columns = {f"{key} {axis} {which}": traj[k][:, a] for which, k in present}
+            columns = {f"{key} {axis} {which} [m]": traj[k][:, a] for which, k in present}
             _scalars(rec, f"{root}/{axis}", sim, columns, colours)
     _log_velocity(rec, result, sim)
     yaw = _yaw(traj)
@@ -99,7 +99,10 @@ def log_trajectory_series(rec: rr.RecordingStream, result: RunResult) -> None:
     if "contact" in traj:
         contact = traj["contact"]
         _scalars(
-            rec, p.CONTACT, sim, {"left contact": contact[:, 0], "right contact": contact[:, 1]}
+            rec,
+            p.CONTACT,
+            sim,
+            {"left foot [1 down]": contact[:, 0], "right foot [1 down]": contact[:, 1]},
         )
     if "base_pos" in traj:
         _scalars(rec, p.BASE_HEIGHT, sim, {"base height [m]": traj["base_pos"][:, 2]})
@@ -134,6 +137,33 @@ def _log_velocity(rec, result: RunResult, sim) -> None:
         _scalars(rec, f"{p.VELOCITY}/{name}", sim, columns, VELOCITY_RGB[name][: len(columns)])
 
 
+#: Units of the per-tick arrays plotted under plots/forces and plots/other.
+UNITS = {
+    "force": "N", "wrench": "N", "zmp_margin": "m", "dcm_error": "m", "com_offset": "m",
+    "foot_tilt": "rad", "foot_height": "m", "com_estimate": "m", "com_vel": "m/s",
+    "zmp_desired": "m", "sole_ref": "m", "contact_ref": "1 planned down",
+    "waist_yaw_ref": "rad", "sole_quat": "quaternion",
+}  # fmt: skip
+XYZ = ("x", "y", "z")
+
+
+def series_names(key: str, n_columns: int) -> list[str]:
+    """Readable names with units of an array's columns: ``left force z [N]``.
+
+    Three columns are x, y, z; two of a ``left``/``right`` pair are left, right;
+    otherwise the column index.
+    """
+    unit = next((u for part, u in UNITS.items() if part in key), None)
+    suffix = f" [{unit}]" if unit else ""
+    label = key.replace("_", " ")
+    if n_columns == 1:
+        return [label + suffix]
+    if n_columns <= 3:
+        parts = XYZ if key != "contact_ref" else ("left", "right")
+        return [f"{label} {parts[c]}{suffix}" for c in range(n_columns)]
+    return [f"{label} {c}{suffix}" for c in range(n_columns)]
+
+
 def _log_other_arrays(rec, traj: dict, sim) -> None:
     """Per-tick numeric arrays not handled above, one entity per key.
 
@@ -154,7 +184,7 @@ def _log_other_arrays(rec, traj: dict, sim) -> None:
         if flat.shape[1] > MAX_COLUMNS:
             continue
         root = p.FORCES if FORCE_KEY.search(key) else p.OTHER
-        names = [key] if flat.shape[1] == 1 else [f"{key}[{c}]" for c in range(flat.shape[1])]
+        names = series_names(key, flat.shape[1])
         _scalars(
             rec,
             f"{root}/{rr.escape_entity_path_part(key)}",
@@ -169,9 +199,10 @@ def log_solves(rec: rr.RecordingStream, result: RunResult) -> None:
     if not stats:
         return
     mpc = solve_times(result)
-    for entity, names in p.MPC_SERIES.items():
-        _scalars(rec, entity, mpc, {name: [getattr(s, name) for s in stats] for name in names})
-    _scalars(rec, p.FEASIBLE, mpc, {"feasible": [float(s.feasible) for s in stats]})
+    for entity, fields in p.MPC_SERIES.items():
+        columns = {label: [getattr(s, name) for s in stats] for name, label in fields}
+        _scalars(rec, entity, mpc, columns)
+    _scalars(rec, p.FEASIBLE, mpc, {"feasible [1 yes, 0 no]": [float(s.feasible) for s in stats]})
     rec.send_columns(
         p.STATUS,
         indexes=mpc,
@@ -196,6 +227,11 @@ def log_run_info(rec: rr.RecordingStream, result: RunResult) -> None:
     if description:
         lines.append(f"- {description}")
     rec.log(p.RUN_INFO, rr.TextDocument("\n".join(lines), media_type="text/markdown"), static=True)
+    rec.log(
+        p.HEADLINE,
+        rr.TextDocument("\n".join(headline_lines(result)), media_type="text/markdown"),
+        static=True,
+    )
     bases = result.bases
     if bases is not None:
         rows = [
@@ -204,3 +240,35 @@ def log_run_info(rec: rr.RecordingStream, result: RunResult) -> None:
         ]
         text = "# bases (inputs of N_c)\n\n" + "\n".join(rows)
         rec.log(p.BASES, rr.TextDocument(text, media_type="text/markdown"), static=True)
+
+
+def headline_lines(result: RunResult) -> list[str]:
+    """The numbers the command line prints about a run, as markdown lines.
+
+    Velocity error, tilt, ZMP margin, stance slip, how it ended; those the run lacks (the
+    LIPM has no robot) are left out.
+    """
+    summary = summarise(result)
+    name = getattr(result.scenario, "name", str(result.scenario))
+    lines = [f"# {name}: {summary['end']} after {summary['sim_time_s']:.2f} s", ""]
+    errors = summary.get("velocity_error_pct") or ()
+    labels = ("v_x", "v_y", "yaw rate")
+    shown = [f"{lab} {e:+.1f} %" for lab, e in zip(labels, errors, strict=False) if e is not None]
+    if shown:
+        lo, hi = summary["velocity_window_s"]
+        lines.append(f"- velocity error ({lo:g}-{hi:g} s): " + ", ".join(shown))
+    if summary.get("max_tilt_deg") is not None:
+        lines.append(f"- max base tilt: {summary['max_tilt_deg']:.1f} deg")
+    margin = summary.get("worst_zmp_margin_m", summary.get("zmp_margin_m"))
+    if margin is not None:
+        lines.append(f"- worst ZMP margin inside the support polygon: {margin * 1e3:+.1f} mm")
+    if summary.get("max_stance_slip_m") is not None:
+        lines.append(f"- max stance-foot slip: {summary['max_stance_slip_m'] * 1e3:.1f} mm")
+    mpc = summary.get("mpc", {})
+    if mpc.get("solves"):
+        solve = mpc["solve_ms"]
+        lines.append(
+            f"- MPC: {mpc['solves']} solves, {mpc['infeasible']} infeasible, cycle "
+            f"{solve['median']:.2f} ms median, {solve['p90']:.2f} ms p90"
+        )
+    return lines
