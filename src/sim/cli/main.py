@@ -182,12 +182,12 @@ def _live_url(args: argparse.Namespace) -> str | None:
         raise BadInput("--spawn starts a viewer, --connect names one: give one of them")
     if not args.live_batch_ms > 0:
         raise BadInput(f"--live-batch-ms must be > 0, got {args.live_batch_ms:g}")
+    if args.connect is None and not args.spawn:
+        return None  # rerun is not even imported
     from sim.recording import live
 
     if args.connect is not None:
         return live.grpc_url(args.connect)
-    if not args.spawn:
-        return None
     from sim.recording import rrd as record
 
     viewer = record.viewer_executable() if record.has_display() else None
