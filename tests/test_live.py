@@ -50,7 +50,7 @@ def streamed(tmp_path_factory):
         url = f"rerun+http://127.0.0.1:{port}/proxy"
         assert live.wait_for_port(url, timeout_s=30.0), "the rerun server did not listen"
         scenario = dataclasses.replace(scenarios.load("forward"), duration_s=0.3)
-        stream = live.LiveStream(url, "forward-pulse")
+        stream = live.LiveStream(url, "forward-pulse", copy_to=folder / "copy.rrd")
         result = simulate_full(scenario, BasisChoice("pulse").build(16), observers=[stream])
         record.write_recording(result, folder / "forward-pulse.rrd")
         deadline = time.monotonic() + 30.0
@@ -59,7 +59,7 @@ def streamed(tmp_path_factory):
     finally:
         os.killpg(server.pid, signal.SIGTERM)
         server.wait(timeout=30)
-    return result, stream, read_recording(received), folder / "forward-pulse.rrd"
+    return result, stream, read_recording(received), folder / "forward-pulse.rrd", folder
 
 
 def _has_end(path: Path) -> bool:
@@ -70,7 +70,7 @@ def _has_end(path: Path) -> bool:
 
 
 def test_the_server_receives_the_run_as_it_was_simulated(streamed):
-    result, stream, contents, _ = streamed
+    result, stream, contents, _, _ = streamed
     traj = result.trajectory
     assert len(stream.lags_s) == 15  # 300 ticks in batches of 20
     for a, axis in enumerate("xy"):
@@ -82,6 +82,24 @@ def test_the_server_receives_the_run_as_it_was_simulated(streamed):
     for entity in (p.COM, p.ZMP, p.COM_GROUND, p.BASE):
         assert "/" + entity in contents.entity_paths, entity
     assert "completed" in contents.texts["/" + p.RUN_END]
+
+
+def test_the_second_sink_holds_what_the_server_got(streamed):
+    _, _, received, _, folder = streamed
+    copy = read_recording(folder / "copy.rrd")
+    for entity in (f"{p.COM_SERIES}/x", p.SOLVE_MS):
+        np.testing.assert_array_equal(copy.scalars(entity, 0), received.scalars(entity, 0))
+
+
+def test_a_viewer_that_is_not_there_does_not_break_the_run(monkeypatch, capsys):
+    monkeypatch.setattr(live, "FLUSH_TIMEOUT_S", 0.5)
+    url = f"rerun+http://127.0.0.1:{live.free_port()}/proxy"  # nothing listens there
+    scenario = dataclasses.replace(scenarios.load("forward"), duration_s=0.05)
+    result = simulate_full(
+        scenario, BasisChoice("pulse").build(16), observers=[live.LiveStream(url)]
+    )
+    assert result.end == "completed" and len(result.trajectory["t"]) == 50
+    assert "live stream to" in capsys.readouterr().err
 
 
 def test_the_recording_of_a_streamed_run_verifies(streamed):

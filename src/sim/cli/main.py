@@ -187,7 +187,13 @@ def _live_url(args: argparse.Namespace) -> str | None:
     from sim.recording import live
 
     if args.connect is not None:
-        return live.grpc_url(args.connect)
+        url = live.grpc_url(args.connect)
+        if not live.wait_for_port(url, timeout_s=3.0):
+            raise BadInput(
+                f"--connect: nothing listens at {url}; start a viewer first, e.g. "
+                "rerun --bind 127.0.0.1 --port 9876"
+            )
+        return url
     from sim.recording import rrd as record
 
     viewer = record.viewer_executable() if record.has_display() else None

@@ -124,9 +124,9 @@ def execute(options: RunOptions) -> tuple[RunResult, dict]:
     if options.record:
         from sim.recording import rrd as record
 
-        record.write_recording(result, Path(out), also_to=options.live)
+        record.write_recording(result, Path(out))
         summary["recording"] = str(out)
-    elif options.live is not None:  # no file: the viewer still gets the whole run
+    if options.live is not None:  # the viewer gets the whole run too, after the file
         from sim.recording import rrd as record
 
         record.send_recording(result, options.live)

@@ -6,8 +6,10 @@ columns (``send_columns``), never one call per tick. It streams a simpler set th
 ``.rrd`` written after the run (:mod:`sim.recording.rrd`): the robot's meshes and link
 frames, the CoM (with its ground projection and a vertical line) and ZMP, measured and
 reference, the soles, the CoM/ZMP plots and the MPC solve times. When the run ends,
-:func:`sim.recording.rrd.write_recording` sends the complete recording to the same
-viewer beside the file, so the viewer ends with everything the file has.
+:func:`sim.recording.rrd.send_recording` sends the complete recording to the same
+viewer, so the viewer ends with everything the ``.rrd`` has. A viewer that is slow or
+gone never holds up or breaks the run: the stream stops with a warning, the outputs are
+written as without it.
 
 Only reads the world and the controller: a streamed run is the same run bit for bit.
 Where it streams is a URL (:func:`grpc_url`); :func:`spawn_viewer` starts a local viewer
@@ -17,6 +19,7 @@ on 127.0.0.1 for it.
 import os
 import socket
 import subprocess
+import sys
 import time
 
 import numpy as np
@@ -36,6 +39,8 @@ SCENE_PERIOD_S = scene.SCENE_PERIOD_S
 STREAMED = (
     "com", "com_ref", "zmp", "zmp_ref", "base_pos", "base_quat", "left_sole", "right_sole",
 )  # fmt: skip
+#: How long the end of a run waits for a slow or gone viewer to take the stream [s].
+FLUSH_TIMEOUT_S = 10.0
 #: The address a viewer listens on when none is given (rerun's default port).
 DEFAULT_PORT = 9876
 LOOPBACK = "127.0.0.1"
@@ -179,7 +184,10 @@ class LiveStream(NoObserver):
         self._batch_started = time.perf_counter()
 
     def after_step(self, n, physics, controller, log) -> None:
-        """Keep the link poses every scene period; send a batch every ``batch_s``."""
+        """Keep the link poses every scene period; send a batch every ``batch_s``.
+
+        A viewer that goes away never stops the run: the stream stops, with one warning.
+        """
         if (n + 1) % self._scene_ticks == 0:
             poses = np.empty((len(self._bodies), 7))
             poses[:, :3] = physics.data.xpos[self._bodies]
@@ -187,19 +195,43 @@ class LiveStream(NoObserver):
             self._links.append((n, poses))
         self._log, self._controller, self._n_logged = log, controller, n + 1
         if n + 1 - self._first >= self._batch_ticks:
-            self._send(n + 1, log, controller)
+            self._guarded(self._send, n + 1, log, controller)
 
     def finished(self, end: str) -> None:
-        """Send the ticks left, how the run ended, and close the stream."""
+        """Send the ticks left and how the run ended; close the stream.
+
+        Waits at most :data:`FLUSH_TIMEOUT_S` for the viewer to take it.
+        """
         rec = self.rec
         if rec is None:
             return
         if self._log is not None:
-            self._send(self._n_logged, self._log, self._controller)
-        rec.log(p.RUN_END, rr.TextDocument(f"{end} (live stream)"), static=True)
-        rec.flush()
-        rec.disconnect()
-        self.rec = None
+            self._guarded(self._send, self._n_logged, self._log, self._controller)
+        self._guarded(self._close, end)
+
+    def _close(self, end: str) -> None:
+        rec, self.rec = self.rec, None
+        if rec is None:
+            return
+        try:
+            rec.log(p.RUN_END, rr.TextDocument(f"{end} (live stream)"), static=True)
+            rec.flush(timeout_sec=FLUSH_TIMEOUT_S)
+        finally:
+            rec.disconnect()
+
+    def _guarded(self, send, *args) -> None:
+        """Run ``send``; on an error, warn once and stop streaming (the run goes on)."""
+        if self.rec is None:
+            return
+        try:
+            send(*args)
+        except Exception as error:  # noqa: BLE001 - the viewer's trouble is not the run's
+            print(f"live stream to {self.url} stopped: {error}", file=sys.stderr)
+            rec, self.rec = self.rec, None
+            try:
+                rec.disconnect()
+            except Exception:  # noqa: BLE001 - already broken
+                pass
 
     # --- sending -------------------------------------------------------------------
 

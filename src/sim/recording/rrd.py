@@ -8,8 +8,9 @@ where is in :mod:`sim.recording.paths`; the layout the viewer opens on in
 
 The recording goes through an explicit ``rr.RecordingStream`` (no global state), so the
 same :func:`log_run` can feed a live sink (``rec.spawn()``, ``rec.connect_grpc()``)
-instead of a file. Nothing here opens a network port: :func:`write_recording` connects to
-a viewer only when given its URL.
+instead of a file. Nothing here opens a network port; :func:`send_recording` connects to a
+viewer given its URL (a separate stream from the file's: a slow viewer must not hold up
+the ``.rrd``).
 """
 
 import os
@@ -62,11 +63,8 @@ def blueprint_of(result: RunResult):
     return layout.for_trajectory(result.trajectory, solve_ms)
 
 
-def write_recording(result: RunResult, path: Path, also_to: str | None = None) -> None:
+def write_recording(result: RunResult, path: Path) -> None:
     """Write the run's recording, with its default blueprint, to an ``.rrd`` file.
-
-    With ``also_to`` (a viewer's gRPC URL, see :mod:`sim.recording.live`) the same
-    recording goes to that viewer at once: one stream, two sinks.
 
     The file is written under a temporary name beside ``path`` and renamed into place
     once rerun has closed it (:func:`sim.files.replacing`): a reader never sees half a
@@ -75,15 +73,11 @@ def write_recording(result: RunResult, path: Path, also_to: str | None = None) -
     Args:
         result: the run.
         path: the file to write (its folder is created).
-        also_to: a rerun gRPC URL to send the recording to as well, or None.
     """
     with files.replacing(path) as temporary:
         rec = rr.RecordingStream(paths.APPLICATION_ID, send_properties=True)
         try:
-            sinks = [rr.FileSink(str(temporary))]
-            if also_to is not None:
-                sinks.append(rr.GrpcSink(also_to))
-            rec.set_sinks(*sinks, default_blueprint=blueprint_of(result))
+            rec.save(temporary, default_blueprint=blueprint_of(result))
             rec.send_recording_name(recording_name(result))
             log_run(rec, result)
             rec.flush()
@@ -93,15 +87,26 @@ def write_recording(result: RunResult, path: Path, also_to: str | None = None) -
             rec.disconnect()  # closes the file sink and writes the footer
 
 
-def send_recording(result: RunResult, url: str) -> None:
-    """Send the run's whole recording to the viewer at ``url`` (rerun gRPC), no file."""
+def send_recording(result: RunResult, url: str, timeout_s: float = 30.0) -> bool:
+    """Send the run's whole recording to the viewer at ``url`` (rerun gRPC).
+
+    Waits at most ``timeout_s`` for the viewer to take it; a viewer that is gone or too
+    slow gets a one-line warning on stderr, never an error.
+
+    Returns:
+        Whether the viewer took all of it in time.
+    """
     rec = rr.RecordingStream(paths.APPLICATION_ID, send_properties=True)
     try:
         rec.set_sinks(rr.GrpcSink(url), default_blueprint=blueprint_of(result))
         rec.send_recording_name(recording_name(result))
         log_run(rec, result)
         log_end(rec, result)
-        rec.flush()
+        rec.flush(timeout_sec=timeout_s)
+        return True
+    except Exception as error:  # noqa: BLE001 - the viewer's trouble is not the run's
+        print(f"the recording did not all reach {url}: {error}", file=sys.stderr)
+        return False
     finally:
         rec.disconnect()
 
