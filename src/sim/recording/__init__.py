@@ -2,7 +2,7 @@
 
 ``sim.recording.rrd`` is the entry point (``write_recording``, ``replay``); the modules here
 each log one part of a :class:`~sim.runs.results.RunResult` onto any ``rr.RecordingStream``
-(a file sink today, a live viewer tomorrow):
+(a file sink, or a live viewer):
 
 - :mod:`~sim.recording.paths`: timeline names and entity paths, shared by all.
 - :mod:`~sim.recording.geometry`: sole rectangles, support polygons, quaternions (numpy).
@@ -10,7 +10,8 @@ each log one part of a :class:`~sim.runs.results.RunResult` onto any ``rr.Record
 - :mod:`~sim.recording.skeleton`: the robot's kinematic chains, from its link names.
 - :mod:`~sim.world.meshes`: the robot's visual meshes per body, from the MuJoCo model.
 - :mod:`~sim.recording.series`: time series of the 1 kHz trajectory and the 10 Hz solves.
-- :mod:`~sim.recording.layout`: the blueprint the viewer opens on.
+- :mod:`~sim.recording.layout`: the blueprint the viewer opens on (and a live stream's).
+- :mod:`~sim.recording.live`: the live stream of a run to a viewer while it goes.
 - :mod:`~sim.recording.readback`: an ``.rrd`` file read back and summarised.
 - :mod:`~sim.recording.outputs`: the default output folder, ``./recordings/``.
 """
