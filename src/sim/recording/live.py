@@ -128,6 +128,8 @@ class LiveStream(NoObserver):
         self._log, self._controller, self._n_logged = None, None, 0
         #: Wall time from a batch's first tick being simulated to its send returning [s].
         self.lags_s: list[float] = []
+        #: Wall time spent sending each batch, the stream's cost to the loop [s].
+        self.send_s: list[float] = []
 
     # --- RunObserver ---------------------------------------------------------------
 
@@ -239,6 +241,7 @@ class LiveStream(NoObserver):
         rec, first = self.rec, self._first
         if rec is None or stop <= first:
             return
+        sending = time.perf_counter()
         ticks = slice(first, stop)
         sim = sim_times(log["t"][ticks])
         for a, axis in enumerate("xy"):
@@ -290,16 +293,19 @@ class LiveStream(NoObserver):
         self._first = stop
         now = time.perf_counter()
         self.lags_s.append(now - self._batch_started)
+        self.send_s.append(now - sending)
         self._batch_started = now
 
     def lag_summary(self) -> str:
         """One line: batches sent and their lag, median and worst [ms]."""
         if not self.lags_s:
             return "live: nothing streamed"
-        lags = np.array(self.lags_s) * 1e3
+        lags, sends = np.array(self.lags_s) * 1e3, np.array(self.send_s) * 1e3
         return (
             f"live: {len(lags)} batches of {self.batch_s * 1e3:.0f} ms simulated to {self.url}; "
-            f"lag {np.median(lags):.0f} ms median, {lags.max():.0f} ms worst"
+            f"lag {np.median(lags):.0f} ms median, {lags.max():.0f} ms worst; sending "
+            f"{np.median(sends):.1f} ms median a batch ({sends.sum() / lags.sum() * 100:.1f} % "
+            "of the loop)"
         )
 
 
