@@ -368,3 +368,16 @@ def pa_lengths(column):
     import pyarrow.compute as pc
 
     return pc.list_value_length(column).to_numpy(zero_copy_only=False)
+
+
+def test_the_layout_of_a_run_stopped_before_its_first_tick():
+    """Ctrl-C before the loop starts: nothing to scale the plots on, a layout all the same."""
+    empty = {
+        "t": np.zeros(0),
+        "com": np.zeros((0, 3)),
+        "zmp": np.zeros((0, 2)),
+        "zmp_margin": np.zeros(0),
+    }
+    assert layout.ranges_of(empty) == {}
+    assert layout.value_range(np.zeros(0)) is None
+    layout.for_trajectory(empty, solve_ms=[])

@@ -38,8 +38,9 @@ def value_range(*arrays, room: float = LEGEND_ROOM, floor: float | None = None):
     Returns None when there is nothing finite. A constant series gets a small span, so
     the axis shows more than one tick.
     """
-    values = np.concatenate([np.ravel(np.asarray(a, dtype=float)) for a in arrays if np.size(a)])
-    values = values[np.isfinite(values)] if values.size else values
+    present = [np.ravel(np.asarray(a, dtype=float)) for a in arrays if np.size(a)]
+    values = np.concatenate(present) if present else np.zeros(0)
+    values = values[np.isfinite(values)]
     if not values.size:
         return None
     lo, hi = float(values.min()), float(values.max())
