@@ -278,22 +278,30 @@ def test_the_layout_has_the_world_and_the_plots():
         assert f"+ /{entity}/**" in plotted, entity
 
 
-def test_the_3d_view_opens_on_the_start_and_tracks_only_when_asked(lipm_run, full_run):
+def test_the_3d_view_frames_the_walk_and_tracks_only_when_asked(lipm_run, full_run):
     target, eye, tracked = _eye(layout.blueprint((1.0, 2.0), track=p.BASE))
     np.testing.assert_allclose(target, (1.0, 2.0, layout.LOOK_HEIGHT_M), rtol=1e-6)
     np.testing.assert_allclose(np.subtract(eye, target), layout.EYE_OFFSET_M, rtol=1e-6)
     assert tracked == [p.BASE]
-    # a LIPM run opens on its CoM at the start and tracks nothing (it has no base)
-    com = lipm_run[0].trajectory["com"][0]
-    target, _, tracked = _eye(layout.for_trajectory(lipm_run[0].trajectory))
-    np.testing.assert_allclose(target, (com[0], com[1], layout.LOOK_HEIGHT_M), rtol=1e-6)
+    # a LIPM run is framed on its CoM's path, a full run on its base's; neither tracks
+    com = lipm_run[0].trajectory["com"][:, :2]
+    middle = (com.min(axis=0) + com.max(axis=0)) / 2.0
+    target, eye, tracked = _eye(layout.for_trajectory(lipm_run[0].trajectory))
+    np.testing.assert_allclose(target, (*middle, layout.LOOK_HEIGHT_M), rtol=1e-6)
     assert tracked == []
     traj = dict(full_run[0].trajectory)
     traj["base_pos"] = traj["base_pos"] + (3.0, -4.0, 0.0)  # the base, not the CoM
-    base = traj["base_pos"][0]
+    base = traj["base_pos"][:, :2]
     target, _, tracked = _eye(layout.for_trajectory(traj))
-    np.testing.assert_allclose(target[:2], base[:2], rtol=1e-6)
-    assert tracked == [p.BASE]  # a full run follows its base
+    np.testing.assert_allclose(target[:2], (base.min(axis=0) + base.max(axis=0)) / 2, rtol=1e-6)
+    assert tracked == []
+    # a long walk moves the eye back along the same direction
+    long = {"base_pos": np.array([[0.0, 0.0, 1.0], [3.0, 0.0, 1.0]])}
+    target, eye, _ = _eye(layout.for_trajectory(long))
+    offset = np.subtract(eye, target)
+    np.testing.assert_allclose(offset / np.linalg.norm(offset), np.array(layout.EYE_OFFSET_M) /
+                               np.linalg.norm(layout.EYE_OFFSET_M), rtol=1e-6)  # fmt: skip
+    assert np.linalg.norm(offset) > 2.5 * np.linalg.norm(layout.EYE_OFFSET_M)
     target, _, _ = _eye(layout.for_trajectory({}))  # nothing to open on: the origin
     np.testing.assert_allclose(target, (0.0, 0.0, layout.LOOK_HEIGHT_M), rtol=1e-6)
 

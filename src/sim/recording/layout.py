@@ -1,6 +1,6 @@
 """The blueprint a recording opens on, and the one of a live stream.
 
-The 3D world following the robot beside a top view of the ground (footholds, support
+The 3D world framing the whole walk above a top view of the ground (footholds, support
 polygon, CoM projection and ZMP, no meshes in the way), and the plots: CoM/ZMP x and y,
 the MPC solve times, the other series in tabs. It opens on ``sim_time`` with the time
 panel collapsed; the per-solve entities are on that timeline too (at t = k T).
@@ -60,15 +60,19 @@ def _plot(name: str, *entities: str, origin: str = p.PLOTS, y_range=None) -> rrb
     )
 
 
-def world_view(start_xy: tuple[float, float] = (0.0, 0.0), track: str | None = p.BASE):
-    """The 3D world, looking at ``start_xy`` [m] and following the entity ``track``.
+def world_view(
+    start_xy: tuple[float, float] = (0.0, 0.0), track: str | None = None, scale: float = 1.0
+):
+    """The 3D world, looking at ``start_xy`` [m] from :data:`EYE_OFFSET_M` times ``scale``.
 
-    The eye starts ahead and to the right of the robot and keeps following the base as it
-    walks (``tracking_entity``; the user can still orbit).
+    With ``track`` the eye follows that entity (``tracking_entity``). The layouts do not
+    ask for it: in rerun 0.41 and 0.46's web viewer it puts the eye on the entity, a
+    close-up of the pelvis (seen in headless Chromium), so :func:`for_trajectory` frames
+    the whole walk instead.
     """
     x, y = start_xy
     target = (x, y, LOOK_HEIGHT_M)
-    eye = tuple(a + b for a, b in zip(target, EYE_OFFSET_M, strict=True))
+    eye = tuple(a + scale * b for a, b in zip(target, EYE_OFFSET_M, strict=True))
     controls = rrb.EyeControls3D(
         kind=rrb.components.Eye3DKind.Orbital,
         position=eye,
@@ -79,11 +83,13 @@ def world_view(start_xy: tuple[float, float] = (0.0, 0.0), track: str | None = p
     return rrb.Spatial3DView(origin=p.WORLD, name="world (z up, m)", eye_controls=controls)
 
 
-def ground_view(start_xy: tuple[float, float] = (0.0, 0.0), track: str | None = p.BASE):
+def ground_view(
+    start_xy: tuple[float, float] = (0.0, 0.0), track: str | None = None, scale: float = 1.0
+):
     """The ground seen from above without the robot's meshes: feet, polygon, CoM, ZMP."""
     x, y = start_xy
-    target = (x + 0.3, y, 0.0)
-    eye = tuple(a + b for a, b in zip(target, TOP_EYE_OFFSET_M, strict=True))
+    target = (x, y, 0.0)
+    eye = tuple(a + scale * b for a, b in zip(target, TOP_EYE_OFFSET_M, strict=True))
     controls = rrb.EyeControls3D(
         kind=rrb.components.Eye3DKind.Orbital,
         position=eye,
@@ -125,15 +131,18 @@ def _solve_title_and_range(solve_ms):
 
 def blueprint(
     start_xy: tuple[float, float] = (0.0, 0.0),
-    track: str | None = p.BASE,
+    track: str | None = None,
     ranges: dict | None = None,
     solve_ms=None,
+    scale: float = 1.0,
 ) -> rrb.Blueprint:
     """The default layout of a run's recording.
 
     Args:
         start_xy: where the run starts, in the world [m]: the 3D views open on it.
-        track: the entity the 3D views follow (the base), or None for a fixed eye.
+        track: an entity for the 3D views to follow, or None for a fixed eye (see
+            :func:`world_view`).
+        scale: the eyes' distance, times their default offsets (1: one step's frame).
         ranges: plot name -> y range, from :func:`ranges_of`; missing ones autoscale.
         solve_ms: the solves' cycle times [ms], for the clipped solve-time plot.
     """
@@ -169,7 +178,9 @@ def blueprint(
         row_shares=[2, 2, 1.5, 2.5],
     )
     world = rrb.Vertical(
-        world_view(start_xy, track), ground_view(start_xy, track), row_shares=[3, 2]
+        world_view(start_xy, track, scale),
+        ground_view(start_xy, track, scale),
+        row_shares=[3, 2],
     )
     return rrb.Blueprint(
         rrb.Horizontal(world, plots, column_shares=[3, 2]),
@@ -179,13 +190,18 @@ def blueprint(
 
 
 def live(start_xy: tuple[float, float] = (0.0, 0.0)) -> rrb.Blueprint:
-    """The layout of a live stream: the 3D views following the robot, CoM/ZMP, solve times."""
+    """The layout of a live stream: the 3D views over the start, CoM/ZMP, solve times.
+
+    The eyes stand back (the walk's length is not known yet): twice the default distance.
+    """
     plots = rrb.Vertical(
         _plot("x: CoM and ZMP [m]", f"{p.COM_SERIES}/x", f"{p.ZMP_SERIES}/x"),
         _plot("y: CoM and ZMP [m]", f"{p.COM_SERIES}/y", f"{p.ZMP_SERIES}/y"),
         _plot("MPC solve [ms] (live)", origin=p.SOLVE_MS),
     )
-    world = rrb.Vertical(world_view(start_xy), ground_view(start_xy), row_shares=[3, 2])
+    world = rrb.Vertical(
+        world_view(start_xy, scale=2.0), ground_view(start_xy, scale=1.5), row_shares=[3, 2]
+    )
     return rrb.Blueprint(
         rrb.Horizontal(world, plots, column_shares=[3, 2]),
         rrb.TimePanel(timeline=p.SIM_TIME, state=rrb.components.PanelState.Collapsed),
@@ -223,9 +239,21 @@ def ranges_of(traj: dict) -> dict:
     return {k: v for k, v in ranges.items() if v is not None}
 
 
+#: The path length [m] one default eye distance frames; longer walks move the eye back.
+FRAMED_PATH_M = 1.0
+
+
 def for_trajectory(traj: dict, solve_ms=None) -> rrb.Blueprint:
-    """The layout for a run: the 3D views on its base (or CoM) at the start, scaled plots."""
+    """The layout for a run: the 3D views framing the walk of its base (or CoM), scaled plots.
+
+    The eyes look at the middle of the path, from far enough to see all of it: the robot
+    stays in view from the start to the end without following it.
+    """
     key = "base_pos" if "base_pos" in traj else "com"
-    start = traj[key][0, :2] if key in traj and len(traj[key]) else (0.0, 0.0)
-    track = p.BASE if "base_pos" in traj else None
-    return blueprint((float(start[0]), float(start[1])), track, ranges_of(traj), solve_ms)
+    path = traj[key][:, :2] if key in traj and len(traj[key]) else np.zeros((1, 2))
+    lo, hi = path.min(axis=0), path.max(axis=0)
+    middle = (lo + hi) / 2.0
+    scale = max(1.0, float(np.hypot(*(hi - lo))) / FRAMED_PATH_M)
+    return blueprint(
+        (float(middle[0]), float(middle[1])), None, ranges_of(traj), solve_ms, scale=scale
+    )
