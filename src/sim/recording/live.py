@@ -2,10 +2,11 @@
 
 :class:`LiveStream` is a :class:`~sim.runs.observers.RunObserver`: every ``batch_s`` of
 simulated time (20 ms by default) it sends the ticks since the last batch as whole
-columns (``send_columns``), never one call per tick. It streams a simpler set than the
-``.rrd`` written after the run (:mod:`sim.recording.rrd`): the robot's meshes and link
-frames, the CoM (with its ground projection and a vertical line) and ZMP, measured and
-reference, the soles, the CoM/ZMP plots and the MPC solve times. When the run ends,
+columns (``send_columns``), never one call per tick: the CoM/ZMP plots and the MPC
+solve times. The 3D drawings go every 0.1 s (:data:`SCENE_BATCH_S`): the robot's link
+frames (its meshes once, at the start), the CoM (with its ground projection and a
+vertical line), the ZMP, measured and reference, and the soles. It is a simpler set than
+the ``.rrd`` written after the run (:mod:`sim.recording.rrd`). When the run ends,
 :func:`sim.recording.rrd.send_recording` sends the complete recording to the same
 viewer, so the viewer ends with everything the ``.rrd`` has. A viewer that is slow or
 gone never holds up or breaks the run: the stream stops with a warning, the outputs are
@@ -33,8 +34,11 @@ from sim.runs.observers import NoObserver
 
 #: Simulated time between two batches sent to the viewer [s].
 BATCH_S = 0.02
-#: The 3D drawings are streamed at the recording's scene period (every 10 ticks).
+#: The 3D drawings are sampled at the recording's scene period (every 10 ticks) ...
 SCENE_PERIOD_S = scene.SCENE_PERIOD_S
+#: ... and sent every this much simulated time [s]: one call per link a batch is what the
+#: stream costs the loop, so the 3D view gets fewer, larger batches than the plots.
+SCENE_BATCH_S = 0.1
 #: The trajectory arrays streamed: measured and reference CoM and ZMP, base and soles.
 STREAMED = (
     "com", "com_ref", "zmp", "zmp_ref", "base_pos", "base_quat", "left_sole", "right_sole",
@@ -118,6 +122,8 @@ class LiveStream(NoObserver):
         self.copy_to = copy_to
         self.rec: rr.RecordingStream | None = None
         self._first = 0  # first tick not yet sent
+        self._scene_first = 0  # first tick whose 3D drawings are not yet sent
+        self._scene_batch_ticks = 1
         self._plans_sent = 0
         self._links: list[tuple[int, np.ndarray]] = []  # (tick, (L, 7) poses) since the last batch
         self._bodies = np.zeros(0, dtype=int)
@@ -138,6 +144,7 @@ class LiveStream(NoObserver):
         dt = physics.config.control_period_s
         self._batch_ticks = max(1, int(round(self.batch_s / dt)))
         self._scene_ticks = max(1, int(round(SCENE_PERIOD_S / dt)))
+        self._scene_batch_ticks = max(self._batch_ticks, int(round(SCENE_BATCH_S / dt)))
         self._period_s = float(controller.config.period_s)
         self._bodies = np.arange(1, physics.model.nbody)
         names = [physics.model.body(int(i)).name for i in self._bodies]
@@ -197,7 +204,8 @@ class LiveStream(NoObserver):
             self._links.append((n, poses))
         self._log, self._controller, self._n_logged = log, controller, n + 1
         if n + 1 - self._first >= self._batch_ticks:
-            self._guarded(self._send, n + 1, log, controller)
+            scene_due = n + 1 - self._scene_first >= self._scene_batch_ticks
+            self._guarded(self._send, n + 1, log, controller, scene_due)
 
     def finished(self, end: str) -> None:
         """Send the ticks left and how the run ended; close the stream.
@@ -208,7 +216,7 @@ class LiveStream(NoObserver):
         if rec is None:
             return
         if self._log is not None:
-            self._guarded(self._send, self._n_logged, self._log, self._controller)
+            self._guarded(self._send, self._n_logged, self._log, self._controller, True)
         self._guarded(self._close, end)
 
     def _close(self, end: str) -> None:
@@ -237,7 +245,7 @@ class LiveStream(NoObserver):
 
     # --- sending -------------------------------------------------------------------
 
-    def _send(self, stop: int, log, controller) -> None:
+    def _send(self, stop: int, log, controller, with_scene: bool = True) -> None:
         rec, first = self.rec, self._first
         if rec is None or stop <= first:
             return
@@ -252,7 +260,7 @@ class LiveStream(NoObserver):
                 )
         # the 3D drawings every scene period: the ticks whose link poses were kept
         rows = np.array([n for n, _ in self._links], dtype=int)
-        if len(rows):
+        if with_scene and len(rows):
             t3 = sim_times(log["t"][rows])
             ground = geometry.GROUND_LIFT_M
             scene.send_points(rec, t3, p.COM, log["com"][rows])
@@ -289,7 +297,9 @@ class LiveStream(NoObserver):
                 columns=rr.Scalars.columns(scalars=values),
             )
             self._plans_sent += len(plans)
-        self._links.clear()
+        if with_scene:
+            self._links.clear()
+            self._scene_first = stop
         self._first = stop
         now = time.perf_counter()
         self.lags_s.append(now - self._batch_started)
