@@ -47,24 +47,24 @@ def test_com_series_reads_back_exactly(lipm_run):
     traj = result.trajectory
     for a, axis in enumerate("xy"):
         entity = f"{p.COM_SERIES}/{axis}"
-        measured = contents.scalars(entity, f"com {axis} measured")
-        reference = contents.scalars(entity, f"com {axis} reference")
+        measured = contents.scalars(entity, f"com {axis} measured [m]")
+        reference = contents.scalars(entity, f"com {axis} reference [m]")
         assert measured.shape == traj["t"].shape
         np.testing.assert_allclose(measured, traj["com"][:, a], rtol=0, atol=1e-9)
         np.testing.assert_allclose(reference, traj["com_ref"][:, a], rtol=0, atol=1e-9)
         np.testing.assert_allclose(contents.times_s(entity), traj["t"], rtol=0, atol=1e-9)
-    zmp = contents.scalars(f"{p.ZMP_SERIES}/y", "zmp y measured")
+    zmp = contents.scalars(f"{p.ZMP_SERIES}/y", "zmp y measured [m]")
     np.testing.assert_allclose(zmp, traj["zmp"][:, 1], rtol=0, atol=1e-9)
 
 
 def test_one_solve_entry_per_mpc_solve(lipm_run):
     result, _, contents = lipm_run
     stats = [plan.stats for plan in result.plans]
-    cycle = contents.scalars(p.SOLVE_MS, "cycle_ms")
+    cycle = contents.scalars(p.SOLVE_MS, "cycle: build + solve [ms]")
     assert len(cycle) == len(result.plans) == 20
     np.testing.assert_allclose(cycle, [s.cycle_ms for s in stats], rtol=0, atol=1e-12)
     np.testing.assert_array_equal(
-        contents.scalars(p.QP_SIZE, "n_variables"), [s.n_variables for s in stats]
+        contents.scalars(p.QP_SIZE, "QP variables"), [s.n_variables for s in stats]
     )
     period = result.scenario.config.period_s
     np.testing.assert_allclose(
@@ -81,7 +81,7 @@ def test_solves_and_plans_are_on_both_timelines(lipm_run):
     for entity in (p.SOLVE_MS, p.ITERATIONS, p.FEASIBLE, p.STATUS, p.PLAN_COM, p.PLAN_ZMP):
         assert contents.timelines["/" + entity] == both, entity
         assert contents.rows["/" + entity] == len(result.plans), entity
-    assert len(contents.scalars(p.SOLVE_MS, "solver_ms")) == len(result.plans)
+    assert len(contents.scalars(p.SOLVE_MS, "solver only [ms]")) == len(result.plans)
 
 
 def test_lipm_recording_has_its_subset_and_no_robot(lipm_run):
@@ -249,7 +249,8 @@ def _views(container) -> list:
 
 def _eye(blueprint) -> tuple[list, list, list]:
     """The 3D view's look target, eye position and tracked entity."""
-    (world,) = [v for v in _views(blueprint.root_container) if v.origin == p.WORLD]
+    views = _views(blueprint.root_container)
+    (world,) = [v for v in views if v.origin == p.WORLD and v.name == "world (z up, m)"]
     eye = world.properties["EyeControls3D"]
     tracked = [] if eye.tracking_entity is None else eye.tracking_entity.as_arrow_array()
     return (
@@ -269,6 +270,7 @@ def test_the_layout_has_the_world_and_the_plots():
         plot = by_name[f"{axis}: CoM and ZMP [m]"]
         assert plot.contents == [f"+ /{p.COM_SERIES}/{axis}/**", f"+ /{p.ZMP_SERIES}/{axis}/**"]
     assert by_name["MPC solve [ms]"].origin == p.SOLVE_MS
+    assert by_name["headline"].origin == p.HEADLINE
     assert by_name["MPC status"].origin == p.STATUS
     assert by_name["run"].origin == p.RUN_INFO and by_name["bases"].origin == p.BASES
     plotted = {entry for v in views if isinstance(v.contents, list) for entry in v.contents}
@@ -276,21 +278,30 @@ def test_the_layout_has_the_world_and_the_plots():
         assert f"+ /{entity}/**" in plotted, entity
 
 
-def test_the_3d_view_opens_on_the_start_and_tracks_only_when_asked(lipm_run, full_run):
+def test_the_3d_view_frames_the_walk_and_tracks_only_when_asked(lipm_run, full_run):
     target, eye, tracked = _eye(layout.blueprint((1.0, 2.0), track=p.BASE))
     np.testing.assert_allclose(target, (1.0, 2.0, layout.LOOK_HEIGHT_M), rtol=1e-6)
     np.testing.assert_allclose(np.subtract(eye, target), layout.EYE_OFFSET_M, rtol=1e-6)
     assert tracked == [p.BASE]
-    # a LIPM run opens on its CoM at the start, a full run on its base; neither tracks
-    com = lipm_run[0].trajectory["com"][0]
-    target, _, tracked = _eye(layout.for_trajectory(lipm_run[0].trajectory))
-    np.testing.assert_allclose(target, (com[0], com[1], layout.LOOK_HEIGHT_M), rtol=1e-6)
+    # a LIPM run is framed on its CoM's path, a full run on its base's; neither tracks
+    com = lipm_run[0].trajectory["com"][:, :2]
+    middle = (com.min(axis=0) + com.max(axis=0)) / 2.0
+    target, eye, tracked = _eye(layout.for_trajectory(lipm_run[0].trajectory))
+    np.testing.assert_allclose(target, (*middle, layout.LOOK_HEIGHT_M), rtol=1e-6)
     assert tracked == []
     traj = dict(full_run[0].trajectory)
     traj["base_pos"] = traj["base_pos"] + (3.0, -4.0, 0.0)  # the base, not the CoM
-    base = traj["base_pos"][0]
-    target, _, _ = _eye(layout.for_trajectory(traj))
-    np.testing.assert_allclose(target[:2], base[:2], rtol=1e-6)
+    base = traj["base_pos"][:, :2]
+    target, _, tracked = _eye(layout.for_trajectory(traj))
+    np.testing.assert_allclose(target[:2], (base.min(axis=0) + base.max(axis=0)) / 2, rtol=1e-6)
+    assert tracked == []
+    # a long walk moves the eye back along the same direction
+    long = {"base_pos": np.array([[0.0, 0.0, 1.0], [3.0, 0.0, 1.0]])}
+    target, eye, _ = _eye(layout.for_trajectory(long))
+    offset = np.subtract(eye, target)
+    np.testing.assert_allclose(offset / np.linalg.norm(offset), np.array(layout.EYE_OFFSET_M) /
+                               np.linalg.norm(layout.EYE_OFFSET_M), rtol=1e-6)  # fmt: skip
+    assert np.linalg.norm(offset) > 2.5 * np.linalg.norm(layout.EYE_OFFSET_M)
     target, _, _ = _eye(layout.for_trajectory({}))  # nothing to open on: the origin
     np.testing.assert_allclose(target, (0.0, 0.0, layout.LOOK_HEIGHT_M), rtol=1e-6)
 
@@ -365,3 +376,16 @@ def pa_lengths(column):
     import pyarrow.compute as pc
 
     return pc.list_value_length(column).to_numpy(zero_copy_only=False)
+
+
+def test_the_layout_of_a_run_stopped_before_its_first_tick():
+    """Ctrl-C before the loop starts: nothing to scale the plots on, a layout all the same."""
+    empty = {
+        "t": np.zeros(0),
+        "com": np.zeros((0, 3)),
+        "zmp": np.zeros((0, 2)),
+        "zmp_margin": np.zeros(0),
+    }
+    assert layout.ranges_of(empty) == {}
+    assert layout.value_range(np.zeros(0)) is None
+    layout.for_trajectory(empty, solve_ms=[])

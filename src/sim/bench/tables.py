@@ -20,9 +20,10 @@ from pathlib import Path
 from sim import files
 from sim.bench import plots, report
 from sim.bench.cases import HORIZONS, QUICK_HORIZONS, scaling_cases, table_cases
-from sim.bench.measure import bench_task, measure, stderr_progress
+from sim.bench.measure import bench_task, measure
 from sim.bench.rows import build_rows
 from sim.errors import BadInput
+from sim.progress import Lines
 from sim.recording.outputs import output_dir
 
 #: Where the plots go without ``--markdown``, under :func:`~sim.recording.outputs.output_dir`.
@@ -63,8 +64,9 @@ def _machine() -> str:
 
 
 def _end_progress(progress) -> None:
-    if progress is stderr_progress and sys.stderr.isatty():
-        sys.stderr.write("\n")
+    close = getattr(progress, "close", None)
+    if close is not None:
+        close()
 
 
 def sweep_runner(workers: int | None = None, address: str | None = None):
@@ -102,7 +104,7 @@ def sweep_runner(workers: int | None = None, address: str | None = None):
 
 def run_full(
     quick: bool = False,
-    progress=stderr_progress,
+    progress=None,
     workers: int | None = None,
     address: str | None = None,
 ) -> tuple[list, list[dict], dict]:
@@ -117,6 +119,7 @@ def run_full(
         else table_cases("full")
     )
     repeats = 1 if quick else FULL_TABLE_REPEATS
+    progress = Lines("bench (full model)") if progress is None else progress
     start = time.perf_counter()
     run_batch, stop, at_a_time = sweep_runner(workers, address)
     try:
@@ -140,11 +143,12 @@ def run_full(
     return pools, build_rows(pools), settings
 
 
-def run(quick: bool = False, progress=stderr_progress) -> tuple[list, list[dict], dict]:
+def run(quick: bool = False, progress=None) -> tuple[list, list[dict], dict]:
     """Measure every table on the LIPM; returns the pools, the rows and the run's settings."""
     table_repeats = 1 if quick else TABLE_REPEATS
     scaling_repeats = 1 if quick else SCALING_REPEATS
     horizons = QUICK_HORIZONS if quick else HORIZONS
+    progress = Lines("bench") if progress is None else progress
     start = time.perf_counter()
     tables = measure(table_cases(), table_repeats, progress=progress)
     scaling = measure(

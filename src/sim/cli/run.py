@@ -37,7 +37,10 @@ class RunOptions:
         record: write a rerun recording at all.
         seed: random seed (noise, pushes); runs are deterministic for a seed.
         stabiliser: close the balance loop (full model).
-        progress: print progress lines on long runs.
+        progress: show a progress bar on long runs.
+        live: a rerun viewer's gRPC URL to stream the run to while it goes
+            (:mod:`sim.recording.live`), or None.
+        live_batch_s: simulated time between two batches of the live stream [s].
     """
 
     scenario: str
@@ -51,6 +54,8 @@ class RunOptions:
     seed: int = 0
     stabiliser: bool = True
     progress: bool = False
+    live: str | None = None
+    live_batch_s: float = 0.02
 
 
 def check_distinct(paths: dict[str, Path | None]) -> None:
@@ -111,6 +116,12 @@ def execute(
         if path is not None:
             files.check_writable(Path(path))
 
+    observers = list(observers)
+    if options.live is not None:
+        from sim.recording.live import LiveStream
+
+        name = f"{scenario.name}-{options.basis.label}"
+        observers.append(LiveStream(options.live, name, options.live_batch_s))
     result = simulate(
         scenario,
         options.basis,
@@ -121,6 +132,10 @@ def execute(
         command=command,
         observers=observers,
     )
+    for observer in observers:
+        lag = getattr(observer, "lag_summary", None)  # a live stream's: how far it fell behind
+        if lag is not None:
+            print(lag(), file=sys.stderr)
     recorded = getattr(command, "recorded", None)
     if recorded is not None:
         result = recorded(result)
@@ -134,6 +149,10 @@ def execute(
 
         record.write_recording(result, Path(out))
         summary["recording"] = str(out)
+    if options.live is not None:  # the viewer gets the whole run too, after the file
+        from sim.recording import rrd as record
+
+        record.send_recording(result, options.live)
     return result, summary
 
 

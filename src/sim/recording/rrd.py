@@ -8,7 +8,9 @@ where is in :mod:`sim.recording.paths`; the layout the viewer opens on in
 
 The recording goes through an explicit ``rr.RecordingStream`` (no global state), so the
 same :func:`log_run` can feed a live sink (``rec.spawn()``, ``rec.connect_grpc()``)
-instead of a file. Nothing here opens a network port.
+instead of a file. Nothing here opens a network port; :func:`send_recording` connects to a
+viewer given its URL (a separate stream from the file's: a slow viewer must not hold up
+the ``.rrd``).
 """
 
 import os
@@ -55,6 +57,12 @@ def log_end(rec: rr.RecordingStream, result: RunResult) -> None:
     rec.log(paths.RUN_END, rr.TextDocument(text, media_type="text/plain"), static=True)
 
 
+def blueprint_of(result: RunResult):
+    """The layout a run's recording opens on (:func:`sim.recording.layout.for_trajectory`)."""
+    solve_ms = [plan.stats.cycle_ms for plan in result.plans or ()]
+    return layout.for_trajectory(result.trajectory, solve_ms)
+
+
 def write_recording(result: RunResult, path: Path) -> None:
     """Write the run's recording, with its default blueprint, to an ``.rrd`` file.
 
@@ -69,7 +77,7 @@ def write_recording(result: RunResult, path: Path) -> None:
     with files.replacing(path) as temporary:
         rec = rr.RecordingStream(paths.APPLICATION_ID, send_properties=True)
         try:
-            rec.save(temporary, default_blueprint=layout.for_trajectory(result.trajectory))
+            rec.save(temporary, default_blueprint=blueprint_of(result))
             rec.send_recording_name(recording_name(result))
             log_run(rec, result)
             rec.flush()
@@ -77,6 +85,30 @@ def write_recording(result: RunResult, path: Path) -> None:
             rec.flush()
         finally:
             rec.disconnect()  # closes the file sink and writes the footer
+
+
+def send_recording(result: RunResult, url: str, timeout_s: float = 30.0) -> bool:
+    """Send the run's whole recording to the viewer at ``url`` (rerun gRPC).
+
+    Waits at most ``timeout_s`` for the viewer to take it; a viewer that is gone or too
+    slow gets a one-line warning on stderr, never an error.
+
+    Returns:
+        Whether the viewer took all of it in time.
+    """
+    rec = rr.RecordingStream(paths.APPLICATION_ID, send_properties=True)
+    try:
+        rec.set_sinks(rr.GrpcSink(url), default_blueprint=blueprint_of(result))
+        rec.send_recording_name(recording_name(result))
+        log_run(rec, result)
+        log_end(rec, result)
+        rec.flush(timeout_sec=timeout_s)
+        return True
+    except Exception as error:  # noqa: BLE001 - the viewer's trouble is not the run's
+        print(f"the recording did not all reach {url}: {error}", file=sys.stderr)
+        return False
+    finally:
+        rec.disconnect()
 
 
 def has_display() -> bool:

@@ -78,10 +78,11 @@ def simulate(
         model: ``lipm`` (the LIPM itself) or ``full`` (Talos in MuJoCo).
         stabiliser: close the balance loop (full model).
         seed: seed of the sensor noise; the same seed gives the same run bit for bit.
-        progress: print a line to stderr every simulated second (full model).
+        progress: show a progress bar on stderr (full model).
         command: the velocity command's source (full model; default the scenario's).
-        observers: watch the full model's loop (a viewer); a standing scenario is then
-            balanced by the walking controller, so there is a loop to watch.
+        observers: :class:`~sim.runs.observers.RunObserver` s of the full model's loop (a
+            viewer, a live stream); a standing scenario is then balanced by the walking
+            controller, so there is a loop to watch. The LIPM has none.
     """
     if check_model(model) == "lipm":
         check_lipm_scenario(scenario)
