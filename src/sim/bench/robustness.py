@@ -22,6 +22,7 @@ import time
 from pathlib import Path
 
 from sim import scenario as scenarios
+from sim.bench import matrix_cli
 from sim.controller.config import ControlConfig
 from sim.errors import BadInput
 from sim.planner.basis_choice import BasisChoice
@@ -302,7 +303,9 @@ def main(argv: list[str] | None = None) -> int:
     """Run everything; print the tables (and write JSON)."""
     parser = argparse.ArgumentParser(prog="python -m sim robustness", description=__doc__)
     parser.add_argument("--json", type=Path, default=None, help="write the rows as JSON")
-    parser.add_argument("--iterations", type=int, default=6, help="bisection steps per push")
+    parser.add_argument(
+        "--iterations", type=int, default=None, help="bisection steps per push (6; matrix: 5)"
+    )
     parser.add_argument(
         "--workers",
         type=int,
@@ -312,12 +315,23 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--address", default=None, help="a running Ray cluster's address (default: start Ray here)"
     )
+    matrix_cli.add_arguments(parser)
     args = parser.parse_args(argv)
+    if args.iterations is None:
+        args.iterations = 5 if args.matrix else 6
     if args.workers is not None and args.workers < 1:
         raise BadInput(f"--workers must be at least 1, got {args.workers}")
     start = time.perf_counter()
     run, stop = batch_runner(args.workers, args.address)
     log = lambda line: print(line, file=sys.stderr)  # noqa: E731
+    if args.matrix:
+        try:
+            result = matrix_cli.main(args, run)
+        finally:
+            stop()
+        if args.json is not None:
+            args.json.write_text(json.dumps(result, indent=2) + "\n")
+        return 0
     try:
         pairs = [(d, c) for d in DIRECTIONS for c in CONTROLLERS]
         pushes = bisect(pairs, args.iterations, run=run, log=log)
