@@ -24,7 +24,7 @@ from sim.runs.trajectory import WALK_SERIES, TrajectoryLog
 from sim.scenario.spec import Scenario
 from sim.world.meshes import body_meshes
 from sim.world.perturbations import SensorChannel, perturb_model
-from sim.world.physics import Physics
+from sim.world.physics import Physics, PhysicsConfig
 
 
 def simulate_full(
@@ -46,7 +46,7 @@ def simulate_full(
         seed: seed of the sensor noise; the same seed gives the same run bit for bit.
     """
     robot = load_robot()
-    physics = Physics(robot)
+    physics = Physics(robot, PhysicsConfig(terrain=scenario.terrain))
     perturb_model(physics.model, scenario.model_errors)
     dt = physics.config.control_period_s
     controller = walking_controller(robot, scenario, bases, dt, stabiliser)

@@ -47,6 +47,10 @@ def check_lipm_scenario(scenario: Scenario) -> None:
             f"{scenario.name}: [model] (model errors, sensor noise) applies to the full model "
             "only; run it with --model full, or remove [model]"
         )
+    if scenario.terrain:
+        raise ScenarioError(
+            f"{scenario.name}: the LIPM walks on flat ground; [[terrain]] needs --model full"
+        )
 
 
 def simulate(
@@ -76,7 +80,7 @@ def simulate(
     bases = basis.build(scenario.config.horizon)
     if model == "lipm":
         return simulate_lipm(scenario, bases, basis.label)
-    perturbed = bool(scenario.pushes) or not scenario.model_errors.nominal
+    perturbed = bool(scenario.pushes or scenario.terrain) or not scenario.model_errors.nominal
     if scenario.walking_until_s > 0.0 or perturbed:
         from sim.controller.stabiliser import StabiliserConfig
         from sim.runs.full import simulate_full

@@ -23,6 +23,7 @@ A scenario file looks like::
 
     [model]                # optional: any field of ModelErrors (the simulated robot differs)
     [control]              # optional: any field of ControlConfig
+    [[terrain]]            # optional: unmodelled ground (sim.scenario.terrain)
 
 Everything is validated before anything runs; every problem is a ScenarioError that
 says what to change.
@@ -37,6 +38,7 @@ from sim.planner.config import GeneratorConfig, MpcWeights
 from sim.planner.constraints import FootHull, SupportPolygon
 from sim.planner.steps import GaitTiming
 from sim.scenario.spec import CommandLimits, CommandSegment, Scenario
+from sim.scenario.terrain import parse_terrain
 from sim.world.perturbations import ModelErrors, Push
 
 #: The scenario file's tables, each the dataclass whose fields it may set.
@@ -49,7 +51,7 @@ TABLES = {
     "model": ModelErrors,
     "control": ControlConfig,
 }
-_TOP_KEYS = {"description", "duration_s", "command", "push", *TABLES}
+_TOP_KEYS = {"description", "duration_s", "command", "push", "terrain", *TABLES}
 
 #: Longest scenario [s]. The full model keeps its 1 kHz logs in memory, about 2.5 kB a tick
 #: (the 35 link poses for the recording): 600 s is 1.5 GB and, at about 2.5x real time,
@@ -101,6 +103,7 @@ def parse(data: dict, name: str, source: str = "<scenario>") -> Scenario:
         tuple(sorted(pushes, key=lambda p: p.time_s)),
         overrides["model"],
         overrides["control"],
+        parse_terrain(data.get("terrain", []), source),
     )
     _check_feasible(scenario, source)
     return scenario

@@ -13,6 +13,7 @@ from sim.controller.config import ControlConfig
 from sim.planner.command import held_over_horizon
 from sim.planner.config import GeneratorConfig
 from sim.world.perturbations import ModelErrors, Push
+from sim.world.terrain import TerrainPiece
 
 
 @dataclass(frozen=True)
@@ -61,6 +62,8 @@ class Scenario:
         pushes: external forces on the base, in time order.
         model_errors: how the simulated robot and its sensors differ from the nominal.
         control: loop-level choices (re-planning, estimation).
+        terrain: unmodelled ground in the walking path, in the order along it (the
+            simulator builds it; the controller is never told).
     """
 
     name: str
@@ -72,6 +75,7 @@ class Scenario:
     pushes: tuple[Push, ...] = ()
     model_errors: ModelErrors = ModelErrors()
     control: ControlConfig = ControlConfig()
+    terrain: tuple[TerrainPiece, ...] = ()
 
     @property
     def walking_from_s(self) -> float:

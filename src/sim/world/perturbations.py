@@ -10,6 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sim.world.terrain import GEOM_PREFIX as TERRAIN_GEOM_PREFIX
+
 
 @dataclass(frozen=True)
 class Push:
@@ -63,6 +65,7 @@ class ModelErrors:
 
 
 TORSO_BODY = "torso_2_link"
+#: the geoms whose friction ``friction`` sets (and the terrain's, ``terrain_<i>``)
 FRICTION_GEOMS = ("floor", "left_sole_box", "right_sole_box")
 
 
@@ -73,8 +76,11 @@ def perturb_model(model, errors: ModelErrors) -> None:
         model.body_mass[body] *= errors.torso_mass_scale
         model.body_inertia[body] *= errors.torso_mass_scale
     if errors.friction is not None:
-        for name in FRICTION_GEOMS:
-            model.geom_friction[model.geom(name).id, 0] = errors.friction
+        terrain = [
+            i for i in range(model.ngeom) if model.geom(i).name.startswith(TERRAIN_GEOM_PREFIX)
+        ]
+        for geom in [*(model.geom(name).id for name in FRICTION_GEOMS), *terrain]:
+            model.geom_friction[geom, 0] = errors.friction
 
 
 class SensorChannel:

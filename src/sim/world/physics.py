@@ -26,6 +26,7 @@ from sim import maths
 from sim.errors import BadInput, SimError
 from sim.robot.model import SCENE_PATH, Robot, load_robot
 from sim.world import sensors
+from sim.world.terrain import TerrainPiece, compile_scene
 
 SIDES = ("left", "right")
 
@@ -42,6 +43,8 @@ class PhysicsConfig:
         fall_base_height_m: the robot has fallen when its base is lower than this
             (half-sitting: 1.02 m).
         fall_tilt_deg: ... or when its base tilts more than this from the vertical.
+        terrain: unmodelled ground built into the scene (:mod:`sim.world.terrain`);
+            empty: the scene's flat floor.
     """
 
     scene_path: Path = SCENE_PATH
@@ -49,10 +52,15 @@ class PhysicsConfig:
     contact_force_threshold_n: float = 20.0
     fall_base_height_m: float = 0.6
     fall_tilt_deg: float = 45.0
+    terrain: tuple[TerrainPiece, ...] = ()
 
 
-def load_model(scene_path: Path = SCENE_PATH) -> mujoco.MjModel:
+def load_model(
+    scene_path: Path = SCENE_PATH, terrain: tuple[TerrainPiece, ...] = ()
+) -> mujoco.MjModel:
     """Compile the scene as stock MuJoCo does (its ``meshdir`` points at the packaged meshes).
+
+    With ``terrain``, its ground boxes are built in first (:func:`terrain.compile_scene`).
 
     Raises:
         SimError: if the scene is missing or does not compile.
@@ -60,6 +68,8 @@ def load_model(scene_path: Path = SCENE_PATH) -> mujoco.MjModel:
     if not scene_path.is_file():
         raise SimError(f"{scene_path} is missing: run `python -m sim.robot.build_mjcf`")
     try:
+        if terrain:
+            return compile_scene(scene_path, terrain)
         return mujoco.MjModel.from_xml_path(str(scene_path))
     except ValueError as error:
         raise SimError(f"cannot compile {scene_path}: {error}") from error
@@ -80,7 +90,7 @@ class Physics:
     def __init__(self, robot: Robot | None = None, config: PhysicsConfig = PhysicsConfig()):
         self.robot = robot if robot is not None else load_robot()
         self.config = config
-        self.model = load_model(config.scene_path)
+        self.model = load_model(config.scene_path, config.terrain)
         self.data = mujoco.MjData(self.model)
         m = self.model
         self.substeps = round(config.control_period_s / m.opt.timestep)
