@@ -153,9 +153,10 @@ class CachedRuns:
     """Runs batches of specs, reading the rows of runs done before from a results CSV.
 
     Args:
-        run: runs a list of specs, returns their rows in order
-            (:func:`sim.sweep.runner.run_specs`).
-        path: the results CSV (None: no file, nothing resumed).
+        run: runs a list of specs, returns their rows in order, and calls its ``on_row``
+            argument with (index, row) as each run ends (:func:`sim.sweep.runner.run_specs`).
+        path: the results CSV (None: no file, nothing resumed); a row is written to it
+            as its run ends, so a matrix stopped midway resumes from every finished run.
     """
 
     def __init__(self, run: Callable[[list[dict]], list[dict]], path=None):
@@ -177,14 +178,25 @@ class CachedRuns:
             key = run_key(spec)
             if key not in self.done:
                 todo.setdefault(key, spec)
-        rows = self.run(list(todo.values())) if todo else []
-        for index, ((key, spec), row) in enumerate(zip(todo.items(), rows, strict=True)):
-            if row.get("summary") is None:
-                raise RuntimeError(f"run {spec} ended {row['end']}: {row.get('error', '')}")
+        batch = list(todo.values())
+
+        failed = {}
+
+        def keep(index: int, row: dict) -> None:
+            if row.get("summary") is None:  # not kept: a resume runs it again
+                failed[run_key(batch[index])] = row
+                return
             if self.file is not None:
-                self.file.append(row, spec, index)
-            self.done[key] = row
-        self.ran += len(todo)
+                self.file.append(row, batch[index], index)
+            self.done[run_key(batch[index])] = row
+            self.ran += 1
+
+        if batch:
+            self.run(batch, on_row=keep)
+        for spec in batch:
+            row = failed.get(run_key(spec), {"end": "lost", "error": "no row"})
+            if run_key(spec) not in self.done:
+                raise RuntimeError(f"run {spec} ended {row['end']}: {row.get('error', '')}")
         return [self.done[run_key(spec)]["summary"] for spec in specs]
 
     def close(self) -> None:

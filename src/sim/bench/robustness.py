@@ -111,11 +111,14 @@ def walk_spec(
     return spec
 
 
-def sequential(specs: list[dict]) -> list[dict]:
-    """Run specs one after the other in this process (the default ``run`` below)."""
+def sequential(specs: list[dict], on_row=None) -> list[dict]:
+    """Run specs one after the other in this process (the default ``run`` below).
+
+    ``on_row(index, row)`` is called as each run ends (:func:`sim.sweep.runner.run_specs`).
+    """
     from sim.sweep.runner import run_specs
 
-    return run_specs(specs, use_ray=False)
+    return run_specs(specs, use_ray=False, on_row=on_row)
 
 
 def _summaries(specs: list[dict], run) -> list[dict]:
@@ -278,7 +281,8 @@ def batch_runner(workers: int | None = None, address: str | None = None):
         address: a Ray cluster's address (None: start Ray on this machine).
 
     Returns:
-        (run, stop): ``run`` takes a list of specs and returns their rows in order;
+        (run, stop): ``run`` takes a list of specs (and ``on_row``, called with each row
+        as it arrives) and returns their rows in order;
         ``stop`` shuts down the Ray this started (a no-op otherwise).
     """
     from sim.sweep import runner
@@ -293,8 +297,8 @@ def batch_runner(workers: int | None = None, address: str | None = None):
         return sequential, lambda: None
     started = runner.start_ray(address, workers)
 
-    def run(specs: list[dict]) -> list[dict]:
-        return runner.run_specs(specs, workers=workers)
+    def run(specs: list[dict], on_row=None) -> list[dict]:
+        return runner.run_specs(specs, workers=workers, on_row=on_row)
 
     return run, (ray.shutdown if started else lambda: None)
 

@@ -86,6 +86,7 @@ def run_specs(
     workers: int | None = None,
     timeout_s: float | None = None,
     use_ray: bool = True,
+    on_row: Callable[[int, dict], None] | None = None,
 ) -> list[dict]:
     """Run a batch of run specs; their rows (:func:`sim.sweep.task.execute`), in order.
 
@@ -101,6 +102,8 @@ def run_specs(
         workers: tasks at a time (Ray only).
         timeout_s: per-run time limit [s] (None: none).
         use_ray: run them as Ray tasks.
+        on_row: called with (index in ``runs``, row) as each row arrives, so a driver
+            can keep it (write it to a results file) before the batch ends.
 
     Returns:
         One row per spec, in the order of ``runs``; a task lost past its retries is a
@@ -109,7 +112,12 @@ def run_specs(
     from sim.sweep.task import execute
 
     if not use_ray:
-        return [execute(run, timeout_s) for run in runs]
+        rows = []
+        for index, run in enumerate(runs):
+            rows.append(execute(run, timeout_s))
+            if on_row is not None:
+                on_row(index, rows[-1])
+        return rows
     ray = import_ray()
     start_ray(None, workers)
     at_a_time = max(1, workers or int(ray.cluster_resources().get("CPU", 1)))
@@ -128,6 +136,8 @@ def run_specs(
                 rows[index] = ray.get(ref)
             except ray.exceptions.RayError as error:
                 rows[index] = _lost_row(runs[index], error)
+            if on_row is not None:
+                on_row(index, rows[index])
     return rows
 
 
