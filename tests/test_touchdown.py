@@ -171,3 +171,28 @@ def test_a_contact_far_from_the_target_before_the_land_time_is_no_touchdown():
                 assert not ref.in_contact[side]
             if land + 1e-3 < t < land + 0.05:
                 assert ref.in_contact[side]  # by the clock, it lands
+
+
+
+def test_a_foot_that_touches_down_well_above_the_planned_ground_stands_there():
+    """A floor step up: the foot stops 2 cm up and stays there, past its planned land time."""
+    _, walker = make_walker("forward")
+    side, lift, land = first_swing(walker.schedule)
+    step_m = 0.02
+    assert SwingConfig().higher_ground_m < step_m
+
+    def on_the_step(t, ref):
+        touching = np.ones(2, dtype=bool)
+        touching[side] = t > 0.5 * (lift + land) and ref.sole_pose[side, 2] <= step_m
+        return touching
+
+    heights = []
+    for t, ref, _ in walk_with_contacts(on_the_step):
+        if t > 0.5 * (lift + land):
+            heights.append((t, ref.sole_pose[side, 2], bool(ref.in_contact[side])))
+        if t >= land + 0.09:  # the double support's end: the next swing of this foot
+            break
+    down = [(t, z) for t, z, contact in heights if contact]
+    assert down and down[0][0] < land  # an early touchdown, on the step
+    assert all(z == pytest.approx(step_m, abs=1e-3) for _, z in down)
+    assert down[-1][0] > land  # still up there as a stance foot, not pressed to 0

@@ -197,10 +197,14 @@ class ReferenceInterpolator:
         tracks its reference a little low (compliance, ankle tilt), not because the floor
         is higher; holding it there would lower the robot relative to its references, and
         with the bell this flat, 1 mm lower makes the next touchdown some 20 ms earlier.
-        A foot that stopped below it (late) stays there: the floor is lower.
+        A foot that stopped below it (late) stays there: the floor is lower; and so does
+        one that stopped well above it (``SwingConfig.higher_ground_m``): the floor is
+        higher, and pressing it down to the planned ground would lift the other foot.
         """
         if self._swing is not None:
-            height_m = 0.0 if by_clock else min(0.0, self._swing.height(t)[0])
+            height_m = 0.0 if by_clock else self._swing.height(t)[0]
+            if height_m <= self.swing_config.higher_ground_m:
+                height_m = min(0.0, height_m)
             self._stance_height_m[self._swing_side] = height_m
             self._swing = None
 

@@ -45,6 +45,9 @@ class SwingConfig:
             (and the three ticks of contact debounce cost 0.3 mm).
         late_ramp_s: time over which the late descent comes to rest at its bound [s].
         late_depth_m: the late descent stops this far below the planned ground [m].
+        higher_ground_m: a foot that touched down more than this above the planned
+            ground has met higher ground (a floor step, a slope), not its own compliance
+            (a few mm): it stands where it stopped [m].
     """
 
     apex_m: float = 0.05
@@ -54,6 +57,7 @@ class SwingConfig:
     late_speed_m_s: float = 0.1
     late_ramp_s: float = 0.02
     late_depth_m: float = 0.02
+    higher_ground_m: float = 0.005
 
 
 def quintic(p0: np.ndarray, v0: np.ndarray, a0: np.ndarray, p1: np.ndarray, duration_s: float):
@@ -150,12 +154,13 @@ class SwingFoot:
         the start height); after it, while no contact has stopped the foot, the late
         descent: on at ``late_speed_m_s``, then to rest over ``late_ramp_s`` at
         ``late_depth_m`` below the planned ground. Once touched down: where it stopped, or
-        if that was above the planned ground, blended down to it by the planned land time.
+        if that was above the planned ground by ``higher_ground_m`` at most (the foot's
+        own compliance), blended down to it by the planned land time.
         """
         cfg = self.config
         if self._frozen is not None:
             z = self._frozen[1]
-            if z <= 0.0 or self.touchdown_s >= self.land_s:
+            if z <= 0.0 or z > cfg.higher_ground_m or self.touchdown_s >= self.land_s:
                 return z, 0.0
             window = self.land_s - self.touchdown_s
             blend, rate = smoothstep((t - self.touchdown_s) / window)
