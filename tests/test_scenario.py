@@ -75,9 +75,17 @@ def test_unknown_scenario_names_list_the_available_ones():
 def test_every_shipped_scenario_is_found_through_the_package():
     names = scenarios.available()
     assert names == [
-        "forward", "push", "sidewalk", "stand", "stop_and_go",
-        "terrain_slope_down", "terrain_slope_up", "terrain_soft", "terrain_step_down",
-        "terrain_step_up", "turn",
+        "forward",
+        "push",
+        "sidewalk",
+        "stand",
+        "stop_and_go",
+        "terrain_slope_down",
+        "terrain_slope_up",
+        "terrain_soft",
+        "terrain_step_down",
+        "terrain_step_up",
+        "turn",
     ]
     package = Path(str(files("sim.scenario"))).resolve()
     for name in names:

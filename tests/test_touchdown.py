@@ -173,7 +173,6 @@ def test_a_contact_far_from_the_target_before_the_land_time_is_no_touchdown():
                 assert ref.in_contact[side]  # by the clock, it lands
 
 
-
 def test_a_foot_that_touches_down_well_above_the_planned_ground_stands_there():
     """A floor step up: the foot stops 2 cm up and stays there, past its planned land time."""
     _, walker = make_walker("forward")

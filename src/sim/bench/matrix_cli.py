@@ -22,28 +22,39 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group("push matrix (--matrix)")
     group.add_argument("--matrix", action="store_true", help="measure the standard push matrix")
     group.add_argument(
-        "--control", action="append", default=[], metavar="KEY=VALUE",
+        "--control",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
         help="a [control] override of the controller variant (repeat for more)",
     )
     group.add_argument(
-        "--model", action="append", default=[], metavar="KEY=VALUE",
+        "--model",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
         help="a [model] override (sensor noise, delay, model errors; repeat for more)",
     )
     group.add_argument(
-        "--noise", action="store_true",
+        "--noise",
+        action="store_true",
         help="realistic sensing: " + ", ".join(f"{k} = {v:g}" for k, v in matrix.NOISE.items()),
     )
     group.add_argument(
-        "--rows", default=",".join(matrix.TIMING_KEYS),
+        "--rows",
+        default=",".join(matrix.TIMING_KEYS),
         help=f"timings measured, of {','.join(matrix.TIMING_KEYS)} (default all)",
     )
     group.add_argument(
-        "--directions", default=",".join(matrix.DIRECTIONS),
+        "--directions",
+        default=",".join(matrix.DIRECTIONS),
         help="directions measured (default all eight)",
     )
     group.add_argument("--high", type=float, default=1.6, help="first failed Δv assumed [m/s]")
     group.add_argument(
-        "--results", type=Path, default=Path("results/push-matrix.csv"),
+        "--results",
+        type=Path,
+        default=Path("results/push-matrix.csv"),
         help="the sweep results CSV (appended, and resumed from)",
     )
     group.add_argument("--picture", type=Path, default=None, help="write the heat map (PNG)")
@@ -85,8 +96,10 @@ def cells_of(args: argparse.Namespace) -> list[tuple[str, str]]:
     """The (timing, direction) cells the options ask for."""
     rows = [r.strip() for r in args.rows.split(",") if r.strip()]
     directions = [d.strip() for d in args.directions.split(",") if d.strip()]
-    for name, given, known in (("--rows", rows, matrix.TIMING_KEYS),
-                               ("--directions", directions, matrix.DIRECTIONS)):
+    for name, given, known in (
+        ("--rows", rows, matrix.TIMING_KEYS),
+        ("--directions", directions, matrix.DIRECTIONS),
+    ):
         unknown = [g for g in given if g not in known]
         if unknown or not given:
             raise BadInput(f"{name}: unknown {unknown}; choose from {', '.join(known)}")
@@ -110,8 +123,10 @@ def main(args: argparse.Namespace, run) -> dict:
             raise BadInput("--picture needs matplotlib (pip install matplotlib)")
     mass_kg = load_robot().mass_kg
     log = lambda line: print(f"[{time.strftime('%H:%M:%S')}] {line}", file=sys.stderr)  # noqa: E731
-    log(f"push matrix, {variant.label}: {len(cells)} cells, {args.iterations} rounds; "
-        f"rows to {args.results}")
+    log(
+        f"push matrix, {variant.label}: {len(cells)} cells, {args.iterations} rounds; "
+        f"rows to {args.results}"
+    )
     start = time.perf_counter()
     runs = matrix.CachedRuns(run, args.results)
     try:

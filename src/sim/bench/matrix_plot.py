@@ -45,8 +45,9 @@ def draw(matrices: list[tuple[str, list[dict], float]], out: Path) -> Path:
         axes[0], matrices, grids, strict=True
     ):
         image = ax.imshow(values, cmap="viridis", vmin=0.0, vmax=max(top, 1e-3), aspect="auto")
-        ax.set_xticks(range(len(directions)), [d.replace("-", "-\n") for d in directions],
-                      fontsize=8)
+        ax.set_xticks(
+            range(len(directions)), [d.replace("-", "-\n") for d in directions], fontsize=8
+        )
         ax.set_yticks(range(len(timings)), timings, fontsize=8)
         ax.set_title(title, fontsize=10)
         for row in rows:
@@ -54,8 +55,15 @@ def draw(matrices: list[tuple[str, list[dict], float]], out: Path) -> Path:
             text = ("≥" if row["failed_dv_m_s"] >= high else "") + f"{values[i, j]:.2f}"
             text += "†" if row["weaker_fell_dv_m_s"] else ""
             light = values[i, j] < 0.6 * top
-            ax.text(j, i, text, ha="center", va="center", fontsize=8,
-                    color="white" if light else "black")
+            ax.text(
+                j,
+                i,
+                text,
+                ha="center",
+                va="center",
+                fontsize=8,
+                color="white" if light else "black",
+            )
     figure.colorbar(image, ax=axes[0].tolist(), label="largest Δv survived [m/s]")
     out.parent.mkdir(parents=True, exist_ok=True)
     figure.savefig(out, dpi=110)

@@ -41,14 +41,22 @@ STANDING_PUSH_S = 1.0
 #: the step pushed: the third, the first two have settled the walk (its stance: left)
 PUSHED_STEP = 3
 #: single-support shares at which the walking rows' pushes start
-SINGLE_SUPPORT_SHARES = {"20 % single support": 0.20, "45 % single support": 0.45,
-                         "70 % single support": 0.70}
+SINGLE_SUPPORT_SHARES = {
+    "20 % single support": 0.20,
+    "45 % single support": 0.45,
+    "70 % single support": 0.70,
+}
 DOUBLE_SUPPORT = "double support"
 STANDING = "standing"
 TIMINGS = (*SINGLE_SUPPORT_SHARES, DOUBLE_SUPPORT, STANDING)
 #: short names for --rows
-TIMING_KEYS = {"ss20": TIMINGS[0], "ss45": TIMINGS[1], "ss70": TIMINGS[2], "ds": DOUBLE_SUPPORT,
-               "stand": STANDING}
+TIMING_KEYS = {
+    "ss20": TIMINGS[0],
+    "ss45": TIMINGS[1],
+    "ss70": TIMINGS[2],
+    "ds": DOUBLE_SUPPORT,
+    "stand": STANDING,
+}
 #: directions in the stance foot's frame: (forward, outward) components, unit length
 _D = math.sqrt(0.5)
 DIRECTIONS = {
@@ -88,7 +96,7 @@ class Variant:
     label: str = "default controller"
 
 
-def push_start_s(timing: str, gait: GaitTiming = GaitTiming()) -> float:
+def push_start_s(timing: str, gait: GaitTiming | None = None) -> float:
     """When a push of the row ``timing`` starts [s], on the 1 ms tick grid.
 
     The third step's single support starts after the initial double support and two
@@ -96,6 +104,7 @@ def push_start_s(timing: str, gait: GaitTiming = GaitTiming()) -> float:
     """
     if timing == STANDING:
         return STANDING_PUSH_S
+    gait = gait or GaitTiming()
     single_start = gait.initial_double_support_s + (PUSHED_STEP - 1) * gait.step_s
     if timing == DOUBLE_SUPPORT:
         start = single_start - 0.5 * (gait.double_support_s + PUSH_DURATION_S)
@@ -113,8 +122,14 @@ def world_direction(direction: str) -> tuple[float, float]:
     return forward, -outward
 
 
-def cell_spec(timing: str, direction: str, dv_m_s: float, mass_kg: float,
-              variant: Variant = Variant(), after_push_s: float = AFTER_PUSH_S) -> dict:
+def cell_spec(
+    timing: str,
+    direction: str,
+    dv_m_s: float,
+    mass_kg: float,
+    variant: Variant = Variant(),
+    after_push_s: float = AFTER_PUSH_S,
+) -> dict:
     """The sweep run spec of one push: Δv ``dv_m_s`` in ``direction`` at ``timing``.
 
     Args:
@@ -236,17 +251,17 @@ def measure(
     bounds = [[0.0, high_m_s] for _ in cells]  # survived, failed
 
     def specs(pushes: list[tuple[int, float]]) -> list[dict]:
-        return [
-            cell_spec(*cells[i], dv, mass_kg, variant, after_push_s) for i, dv in pushes
-        ]
+        return [cell_spec(*cells[i], dv, mass_kg, variant, after_push_s) for i, dv in pushes]
 
     for round_ in range(iterations):
         pushes = [(i, 0.5 * (s + f)) for i, (s, f) in enumerate(bounds)]
         before = run.ran
         for (i, dv), summary in zip(pushes, run(specs(pushes)), strict=True):
             bounds[i][0 if survived(summary) else 1] = dv
-        log(f"round {round_ + 1}/{iterations}: {len(pushes)} cells, "
-            f"{run.ran - before} runs ({len(pushes) - run.ran + before} from the results file)")
+        log(
+            f"round {round_ + 1}/{iterations}: {len(pushes)} cells, "
+            f"{run.ran - before} runs ({len(pushes) - run.ran + before} from the results file)"
+        )
     weaker = [[round(share * s, 4) for share in weaker_shares] if s else [] for s, _ in bounds]
     checks = [(i, dv) for i, dvs in enumerate(weaker) for dv in dvs]
     before = run.ran
@@ -264,7 +279,8 @@ def measure(
                 "failed_dv_m_s": failed,
                 "weaker_checked_dv_m_s": weaker[i],
                 "weaker_fell_dv_m_s": [
-                    dv for (j, dv), good in zip(checks, outcomes, strict=True)
+                    dv
+                    for (j, dv), good in zip(checks, outcomes, strict=True)
                     if j == i and not good
                 ],
             }

@@ -44,8 +44,11 @@ _REQUIRED = {
     "slope": {"kind", "start_m", "length_m", "angle_deg"},
     "soft": {"kind", "start_m", "length_m"},
 }
-_OPTIONAL = {"step": {"direction_deg"}, "slope": {"direction_deg"},
-             "soft": {"direction_deg", "timeconst_s", "dampratio"}}
+_OPTIONAL = {
+    "step": {"direction_deg"},
+    "slope": {"direction_deg"},
+    "soft": {"direction_deg", "timeconst_s", "dampratio"},
+}
 
 
 def parse_terrain(tables, source: str) -> tuple[TerrainPiece, ...]:
@@ -79,8 +82,9 @@ def _piece(table: dict, label: str) -> TerrainPiece:
         raise ScenarioError(f"{label}: a {kind} needs {', '.join(sorted(missing))}")
     if unknown:
         allowed = sorted(_REQUIRED[kind] | _OPTIONAL[kind])
-        raise ScenarioError(f"{label}: unknown key(s) {sorted(unknown)} for a {kind}; "
-                            f"allowed: {allowed}")
+        raise ScenarioError(
+            f"{label}: unknown key(s) {sorted(unknown)} for a {kind}; allowed: {allowed}"
+        )
     values = {key: _number(table[key], f"{label}.{key}") for key in table if key != "kind"}
     if values["start_m"] < MIN_START_M:
         raise ScenarioError(

@@ -148,8 +148,15 @@ def add_terrain(spec: mujoco.MjSpec, pieces: tuple[TerrainPiece, ...]) -> None:
         quat = np.zeros(4)
         mujoco.mju_mat2Quat(quat, rotation.ravel())
         geom.quat = quat
-        for name in ("friction", "contype", "conaffinity", "condim", "solimp", "solref",
-                     "material"):
+        for name in (
+            "friction",
+            "contype",
+            "conaffinity",
+            "condim",
+            "solimp",
+            "solref",
+            "material",
+        ):
             setattr(geom, name, getattr(floor, name))
         if box.soft is not None:
             geom.solref = [box.soft.timeconst_s, box.soft.dampratio]
