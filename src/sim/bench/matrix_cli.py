@@ -50,7 +50,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=",".join(matrix.DIRECTIONS),
         help="directions measured (default all eight)",
     )
-    group.add_argument("--high", type=float, default=1.6, help="first failed Δv assumed [m/s]")
+    group.add_argument(
+        "--high", type=float, default=1.2, help="first failed Δv assumed [m/s] (default 1.2)"
+    )
     group.add_argument(
         "--results",
         type=Path,

@@ -308,7 +308,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m sim robustness", description=__doc__)
     parser.add_argument("--json", type=Path, default=None, help="write the rows as JSON")
     parser.add_argument(
-        "--iterations", type=int, default=None, help="bisection steps per push (6; matrix: 5)"
+        "--iterations", type=int, default=None, help="bisection steps per push (6; matrix: 4)"
     )
     parser.add_argument(
         "--workers",
@@ -322,7 +322,7 @@ def main(argv: list[str] | None = None) -> int:
     matrix_cli.add_arguments(parser)
     args = parser.parse_args(argv)
     if args.iterations is None:
-        args.iterations = 5 if args.matrix else 6
+        args.iterations = 4 if args.matrix else 6
     if args.workers is not None and args.workers < 1:
         raise BadInput(f"--workers must be at least 1, got {args.workers}")
     start = time.perf_counter()
