@@ -64,3 +64,25 @@ def test_a_tiny_matrix_on_the_sweep_engine_resumes_from_its_results_file(tmp_pat
     again = matrix.CachedRuns(must_not_run, tmp_path / "m.csv")
     assert matrix.measure(cells, MASS_KG, again, **settings) == rows
     assert again.ran == 0
+
+
+def test_the_heat_map_draws_every_cell_of_two_matrices_side_by_side(tmp_path):
+    pytest.importorskip("matplotlib")
+    from sim.bench.matrix_plot import draw, grid
+
+    rows = [
+        {
+            "timing": t,
+            "direction": d,
+            "survived_dv_m_s": 0.1 * i,
+            "failed_dv_m_s": 0.1 * i + 0.1,
+            "weaker_fell_dv_m_s": [],
+        }
+        for i, (t, d) in enumerate([("standing", "inward"), ("double support", "forward")])
+    ]
+    timings, directions, values = grid(rows)
+    assert timings == ["double support", "standing"] and directions == ["forward", "inward"]
+    assert values[1, 1] == 0.0 and values[0, 0] == pytest.approx(0.1)
+    assert math.isnan(values[0, 1])  # a cell not measured
+    out = draw([("today", rows, 1.2), ("new", rows, 1.2)], tmp_path / "m.png")
+    assert out.stat().st_size > 1000

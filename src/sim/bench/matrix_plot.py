@@ -36,7 +36,7 @@ def draw(matrices: list[tuple[str, list[dict], float]], out: Path) -> Path:
     import matplotlib.pyplot as plt
 
     grids = [grid(rows) for _, rows, _ in matrices]
-    top = max(float(np.nanmax(g[2])) if np.isfinite(g[2]).any() else 0.0 for g in grids)
+    top = max(high for _, _, high in matrices)  # one scale: the top Δv tried
     figure, axes = plt.subplots(
         1, len(matrices), figsize=(7.5 * len(matrices), 3.6), squeeze=False, layout="constrained"
     )
@@ -44,7 +44,7 @@ def draw(matrices: list[tuple[str, list[dict], float]], out: Path) -> Path:
     for ax, (title, rows, high), (timings, directions, values) in zip(
         axes[0], matrices, grids, strict=True
     ):
-        image = ax.imshow(values, cmap="viridis", vmin=0.0, vmax=max(top, 1e-3), aspect="auto")
+        image = ax.imshow(values, cmap="viridis", vmin=0.0, vmax=top, aspect="auto")
         ax.set_xticks(
             range(len(directions)), [d.replace("-", "-\n") for d in directions], fontsize=8
         )
