@@ -195,3 +195,16 @@ def test_a_foot_that_touches_down_well_above_the_planned_ground_stands_there():
     assert down and down[0][0] < land  # an early touchdown, on the step
     assert all(z == pytest.approx(step_m, abs=1e-3) for _, z in down)
     assert down[-1][0] > land  # still up there as a stance foot, not pressed to 0
+
+
+@pytest.mark.parametrize(("sole_height_m", "held"), [(0.0, False), (0.003, False), (0.02, True)])
+def test_only_a_sole_measured_well_above_the_planned_ground_is_on_higher_ground(
+    sole_height_m, held
+):
+    swing = SwingFoot(SwingConfig(), 0.0, 0.7, np.zeros(3))
+    swing.retarget(0.0, np.array([0.2, 0.0, 0.0]))
+    z = swing.height(0.62)[0]
+    assert z > SwingConfig().higher_ground_m  # the reference alone would say higher ground
+    swing.touch_down(0.62, sole_height_m)
+    assert swing.on_higher_ground == held
+    assert swing.height(0.7)[0] == pytest.approx(z if held else 0.0)

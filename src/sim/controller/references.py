@@ -141,7 +141,7 @@ class ReferenceInterpolator:
                 and swing.phase(t) >= self.swing_config.arm_phase
                 and (swinging < 0 or self._near_target(swing, sole))
             ):
-                self._touch_down(t, swing)
+                self._touch_down(t, swing, None if sole is None else float(sole[2]))
         landed = touching is None or (swing is not None and swing.touchdown_s is not None)
         if swing is not None and swinging < 0 and landed:
             self._end_swing(t, touching is None)  # planned land time passed, foot down
@@ -161,14 +161,14 @@ class ReferenceInterpolator:
                 ref.in_contact[side] = True
                 ref.scheduled_contact[side] = True
 
-    def _touch_down(self, t: float, swing: SwingFoot) -> None:
+    def _touch_down(self, t: float, swing: SwingFoot, sole_height_m: float | None) -> None:
         """Stop the swing foot at t where its reference is; its foothold in the plan goes there.
 
         Otherwise, when the plan moves the foothold after the touchdown (a step
         adjustment), the stance reference jumps to it at the planned land time, under a
         loaded foot, and the CoM plan leans on a support that is not there.
         """
-        swing.touch_down(t)
+        swing.touch_down(t, sole_height_m)
         x, y, yaw = swing.landed_pose
         self.walker.set_foothold(self._swing_foothold, x, y, yaw)
 
@@ -203,7 +203,7 @@ class ReferenceInterpolator:
         """
         if self._swing is not None:
             height_m = 0.0 if by_clock else self._swing.height(t)[0]
-            if height_m <= self.swing_config.higher_ground_m:
+            if not self._swing.on_higher_ground:
                 height_m = min(0.0, height_m)
             self._stance_height_m[self._swing_side] = height_m
             self._swing = None

@@ -45,9 +45,9 @@ class SwingConfig:
             (and the three ticks of contact debounce cost 0.3 mm).
         late_ramp_s: time over which the late descent comes to rest at its bound [s].
         late_depth_m: the late descent stops this far below the planned ground [m].
-        higher_ground_m: a foot that touched down more than this above the planned
-            ground has met higher ground (a floor step, a slope), not its own compliance
-            (a few mm): it stands where it stopped [m].
+        higher_ground_m: a foot that touched down with its sole measured more than this
+            above the planned ground has met higher ground (a floor step, a slope), not
+            its own compliance (a few mm): it stands where it stopped [m].
     """
 
     apex_m: float = 0.05
@@ -112,6 +112,7 @@ class SwingFoot:
         self.land_s = land_s
         self.start_height_m = float(start_height_m)
         self.touchdown_s: float | None = None  # when the sole felt the ground (None: not yet)
+        self.on_higher_ground = False  # it touched down well above the planned ground
         self._frozen: tuple[np.ndarray, float] | None = None  # (x, y, yaw), z at touchdown
         self._landing_m = config.late_speed_m_s * (land_s - lift_s)  # v T of the landing term
         self.target = np.array(start, dtype=float)
@@ -154,13 +155,13 @@ class SwingFoot:
         the start height); after it, while no contact has stopped the foot, the late
         descent: on at ``late_speed_m_s``, then to rest over ``late_ramp_s`` at
         ``late_depth_m`` below the planned ground. Once touched down: where it stopped, or
-        if that was above the planned ground by ``higher_ground_m`` at most (the foot's
-        own compliance), blended down to it by the planned land time.
+        if that was above the planned ground and not on higher ground (:meth:`touch_down`),
+        blended down to it by the planned land time.
         """
         cfg = self.config
         if self._frozen is not None:
             z = self._frozen[1]
-            if z <= 0.0 or z > cfg.higher_ground_m or self.touchdown_s >= self.land_s:
+            if z <= 0.0 or self.on_higher_ground or self.touchdown_s >= self.land_s:
                 return z, 0.0
             window = self.land_s - self.touchdown_s
             blend, rate = smoothstep((t - self.touchdown_s) / window)
@@ -185,16 +186,24 @@ class SwingFoot:
         """Phase of the single support at t: 0 at lift-off, 1 at the planned land time."""
         return (t - self.lift_s) / (self.land_s - self.lift_s)
 
-    def touch_down(self, t: float) -> None:
+    def touch_down(self, t: float, sole_height_m: float | None = None) -> None:
         """The sole felt the ground at t: freeze the foot where its reference is from now on.
 
         The reference, not the measured sole: a foot that lags its reference (sideways
         steps lag by 5-10 mm) would otherwise keep that shortfall, and the sidewalk's
         steps came out short (velocity error -1.8 % → -5.0 %).
+
+        Args:
+            t: time [s].
+            sole_height_m: the sole's measured height then [m] (None: its reference's).
+                More than ``higher_ground_m`` up, the foot is on higher ground: it is
+                not lowered to the planned ground.
         """
         if self._frozen is None:
             pose, _, _ = self.horizontal(t)
             z, _ = self.height(t)
+            measured = z if sole_height_m is None else sole_height_m
+            self.on_higher_ground = measured > self.config.higher_ground_m
             self._frozen = (pose, z)
             self.touchdown_s = t
 
