@@ -54,6 +54,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--high", type=float, default=1.2, help="first failed Δv assumed [m/s] (default 1.2)"
     )
     group.add_argument(
+        "--weaker",
+        default=",".join(f"{share:g}" for share in matrix.WEAKER_SHARES),
+        help="shares of each largest Δv run after the bisection (default 0.5,0.75,0.9; "
+        "none: no checks)",
+    )
+    group.add_argument(
         "--results",
         type=Path,
         default=Path("results/push-matrix.csv"),
@@ -94,6 +100,19 @@ def variant_of(args: argparse.Namespace) -> matrix.Variant:
     return variant
 
 
+def weaker_shares(text: str) -> tuple[float, ...]:
+    """``--weaker``: comma-separated shares in (0, 1), or ``none``."""
+    if text.strip() in ("", "none"):
+        return ()
+    try:
+        shares = tuple(float(part) for part in text.split(","))
+    except ValueError:
+        raise BadInput(f"--weaker {text!r}: give shares such as 0.5,0.75,0.9, or none") from None
+    if not all(0.0 < share < 1.0 for share in shares):
+        raise BadInput(f"--weaker {text!r}: each share must be in (0, 1)")
+    return shares
+
+
 def cells_of(args: argparse.Namespace) -> list[tuple[str, str]]:
     """The (timing, direction) cells the options ask for."""
     rows = [r.strip() for r in args.rows.split(",") if r.strip()]
@@ -123,6 +142,7 @@ def main(args: argparse.Namespace, run) -> dict:
 
         if not available():
             raise BadInput("--picture needs matplotlib (pip install matplotlib)")
+    weaker = weaker_shares(args.weaker)
     mass_kg = load_robot().mass_kg
     log = lambda line: print(f"[{time.strftime('%H:%M:%S')}] {line}", file=sys.stderr)  # noqa: E731
     log(
@@ -132,7 +152,9 @@ def main(args: argparse.Namespace, run) -> dict:
     start = time.perf_counter()
     runs = matrix.CachedRuns(run, args.results)
     try:
-        rows = matrix.measure(cells, mass_kg, runs, variant, args.iterations, args.high, log=log)
+        rows = matrix.measure(
+            cells, mass_kg, runs, variant, args.iterations, args.high, weaker, log=log
+        )
     finally:
         runs.close()
     wall_s = time.perf_counter() - start
