@@ -52,7 +52,7 @@ def draw(matrices: list[tuple[str, list[dict], float]], out: Path) -> Path:
         ax.set_title(title, fontsize=10)
         for row in rows:
             i, j = timings.index(row["timing"]), directions.index(row["direction"])
-            text = ("≥" if row["failed_dv_m_s"] >= high else "") + f"{values[i, j]:.2f}"
+            text = ("≥" if row["failed_dv_m_s"] >= high else "") + f"{values[i, j]:.3f}"
             text += "†" if row["weaker_fell_dv_m_s"] else ""
             light = values[i, j] < 0.6 * top
             ax.text(

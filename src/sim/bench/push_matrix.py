@@ -274,9 +274,9 @@ def measure(
                 "timing": timing,
                 "direction": direction,
                 "push_time_s": push_start_s(timing),
-                "survived_dv_m_s": ok,
-                "survived_impulse_n_s": ok * mass_kg,
-                "failed_dv_m_s": failed,
+                "survived_dv_m_s": round(ok, 6),
+                "survived_impulse_n_s": round(ok * mass_kg, 3),
+                "failed_dv_m_s": round(failed, 6),
                 "weaker_checked_dv_m_s": weaker[i],
                 "weaker_fell_dv_m_s": [
                     dv
@@ -310,6 +310,6 @@ def markdown(rows: list[dict], variant: Variant, high_m_s: float) -> str:
                 continue
             top = "≥ " if row["failed_dv_m_s"] >= high_m_s else ""
             mark = " †" if row["weaker_fell_dv_m_s"] else ""
-            cells.append(f"{top}{row['survived_dv_m_s']:.2f}{mark}")
+            cells.append(f"{top}{row['survived_dv_m_s']:.3f}{mark}")
         lines.append(f"| {timing} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
