@@ -22,6 +22,7 @@ import time
 from pathlib import Path
 
 from sim import scenario as scenarios
+from sim.bench import matrix_cli
 from sim.controller.config import ControlConfig
 from sim.errors import BadInput
 from sim.planner.basis_choice import BasisChoice
@@ -111,11 +112,14 @@ def walk_spec(
     return spec
 
 
-def sequential(specs: list[dict]) -> list[dict]:
-    """Run specs one after the other in this process (the default ``run`` below)."""
+def sequential(specs: list[dict], on_row=None) -> list[dict]:
+    """Run specs one after the other in this process (the default ``run`` below).
+
+    ``on_row(index, row)`` is called as each run ends (:func:`sim.sweep.runner.run_specs`).
+    """
     from sim.sweep.runner import run_specs
 
-    return run_specs(specs, use_ray=False)
+    return run_specs(specs, use_ray=False, on_row=on_row)
 
 
 def _summaries(specs: list[dict], run) -> list[dict]:
@@ -278,7 +282,8 @@ def batch_runner(workers: int | None = None, address: str | None = None):
         address: a Ray cluster's address (None: start Ray on this machine).
 
     Returns:
-        (run, stop): ``run`` takes a list of specs and returns their rows in order;
+        (run, stop): ``run`` takes a list of specs (and ``on_row``, called with each row
+        as it arrives) and returns their rows in order;
         ``stop`` shuts down the Ray this started (a no-op otherwise).
     """
     from sim.sweep import runner
@@ -293,8 +298,8 @@ def batch_runner(workers: int | None = None, address: str | None = None):
         return sequential, lambda: None
     started = runner.start_ray(address, workers)
 
-    def run(specs: list[dict]) -> list[dict]:
-        return runner.run_specs(specs, workers=workers)
+    def run(specs: list[dict], on_row=None) -> list[dict]:
+        return runner.run_specs(specs, workers=workers, on_row=on_row)
 
     return run, (ray.shutdown if started else lambda: None)
 
@@ -303,7 +308,9 @@ def main(argv: list[str] | None = None) -> int:
     """Run everything; print the tables (and write JSON)."""
     parser = argparse.ArgumentParser(prog="python -m sim robustness", description=__doc__)
     parser.add_argument("--json", type=Path, default=None, help="write the rows as JSON")
-    parser.add_argument("--iterations", type=int, default=6, help="bisection steps per push")
+    parser.add_argument(
+        "--iterations", type=int, default=None, help="bisection steps per push (6; matrix: 4)"
+    )
     parser.add_argument(
         "--workers",
         type=int,
@@ -313,12 +320,23 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--address", default=None, help="a running Ray cluster's address (default: start Ray here)"
     )
+    matrix_cli.add_arguments(parser)
     args = parser.parse_args(argv)
+    if args.iterations is None:
+        args.iterations = 4 if args.matrix else 6
     if args.workers is not None and args.workers < 1:
         raise BadInput(f"--workers must be at least 1, got {args.workers}")
     start = time.perf_counter()
     run, stop = batch_runner(args.workers, args.address)
     log = Lines("robustness")
+    if args.matrix:
+        try:
+            result = matrix_cli.main(args, run)
+        finally:
+            stop()
+        if args.json is not None:
+            args.json.write_text(json.dumps(result, indent=2) + "\n")
+        return 0
     try:
         pairs = [(d, c) for d in DIRECTIONS for c in CONTROLLERS]
         pushes = bisect(pairs, args.iterations, run=run, log=log)

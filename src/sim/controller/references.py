@@ -182,7 +182,7 @@ class ReferenceInterpolator:
                 and swing.phase(t) >= self.swing_config.arm_phase
                 and (swinging < 0 or self._near_target(swing, sole))
             ):
-                self._touch_down(t, swing)
+                self._touch_down(t, swing, None if sole is None else float(sole[2]))
         landed = touching is None or (swing is not None and swing.touchdown_s is not None)
         if swing is not None and swinging < 0 and landed:
             self._end_swing(t, touching is None)  # planned land time passed, foot down
@@ -232,14 +232,14 @@ class ReferenceInterpolator:
             self._glide[side] = move
         return pose
 
-    def _touch_down(self, t: float, swing: SwingFoot) -> None:
+    def _touch_down(self, t: float, swing: SwingFoot, sole_height_m: float | None) -> None:
         """Stop the swing foot at t where its reference is; its foothold in the plan goes there.
 
         Otherwise, when the plan moves the foothold after the touchdown (a step
         adjustment), the stance reference jumps to it at the planned land time, under a
         loaded foot, and the CoM plan leans on a support that is not there.
         """
-        swing.touch_down(t)
+        swing.touch_down(t, sole_height_m)
         x, y, yaw = swing.landed_pose
         self.walker.set_foothold(self._swing_foothold, x, y, yaw)
 
@@ -268,10 +268,14 @@ class ReferenceInterpolator:
         tracks its reference a little low (compliance, ankle tilt), not because the floor
         is higher; holding it there would lower the robot relative to its references, and
         with the bell this flat, 1 mm lower makes the next touchdown some 20 ms earlier.
-        A foot that stopped below it (late) stays there: the floor is lower.
+        A foot that stopped below it (late) stays there: the floor is lower; and so does
+        one that stopped well above it (``SwingConfig.higher_ground_m``): the floor is
+        higher, and pressing it down to the planned ground would lift the other foot.
         """
         if self._swing is not None:
-            height_m = 0.0 if by_clock else min(0.0, self._swing.height(t)[0])
+            height_m = 0.0 if by_clock else self._swing.height(t)[0]
+            if not self._swing.on_higher_ground:
+                height_m = min(0.0, height_m)
             self._stance_height_m[self._swing_side] = height_m
             self._swing = None
 

@@ -27,7 +27,7 @@ from sim.runs.trajectory import WALK_SERIES, TrajectoryLog
 from sim.scenario.spec import Scenario
 from sim.world.meshes import body_meshes
 from sim.world.perturbations import SensorChannel, perturb_model
-from sim.world.physics import Physics
+from sim.world.physics import Physics, PhysicsConfig
 
 
 def simulate_full(
@@ -55,7 +55,7 @@ def simulate_full(
             (:mod:`sim.runs.observers`); one may end the run by raising KeyboardInterrupt.
     """
     robot = load_robot()
-    physics = Physics(robot)
+    physics = Physics(robot, PhysicsConfig(terrain=scenario.terrain))
     perturb_model(physics.model, scenario.model_errors)
     dt = physics.config.control_period_s
     controller = walking_controller(robot, scenario, bases, dt, stabiliser, command)

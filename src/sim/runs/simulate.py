@@ -54,6 +54,10 @@ def check_lipm_scenario(scenario: Scenario) -> None:
             f"{scenario.name}: [model] (model errors, sensor noise) applies to the full model "
             "only; run it with --model full, or remove [model]"
         )
+    if scenario.terrain:
+        raise ScenarioError(
+            f"{scenario.name}: the LIPM walks on flat ground; [[terrain]] needs --model full"
+        )
 
 
 def simulate(
@@ -89,7 +93,7 @@ def simulate(
     bases = basis.build(scenario.config.horizon)
     if model == "lipm":
         return simulate_lipm(scenario, bases, basis.label)
-    perturbed = bool(scenario.pushes) or not scenario.model_errors.nominal
+    perturbed = bool(scenario.pushes or scenario.terrain) or not scenario.model_errors.nominal
     stepping = scenario.control.stepping == "throughout"
     if scenario.walking_until_s > 0.0 or perturbed or stepping or observers or command is not None:
         from sim.controller.stabiliser import StabiliserConfig

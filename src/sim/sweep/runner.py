@@ -87,6 +87,7 @@ def run_specs(
     timeout_s: float | None = None,
     use_ray: bool = True,
     task: Callable | None = None,
+    on_row: Callable[[int, dict], None] | None = None,
 ) -> list:
     """Run a batch of run specs; their rows (:func:`sim.sweep.task.execute`), in order.
 
@@ -106,6 +107,8 @@ def run_specs(
             :func:`~sim.sweep.task.execute`: a module-level function (Ray ships it by
             reference), whose answer comes back as it is (the bench's full-model runs
             return their per-solve costs).
+        on_row: called with (index in ``runs``, row) as each row arrives, so a driver
+            can keep it (write it to a results file) before the batch ends.
 
     Returns:
         One answer per spec, in the order of ``runs``; a task lost past its retries is a
@@ -115,7 +118,12 @@ def run_specs(
 
     task = task or execute
     if not use_ray:
-        return [task(run, timeout_s) for run in runs]
+        rows = []
+        for index, run in enumerate(runs):
+            rows.append(task(run, timeout_s))
+            if on_row is not None:
+                on_row(index, rows[-1])
+        return rows
     ray = import_ray()
     start_ray(None, workers)
     at_a_time = max(1, workers or int(ray.cluster_resources().get("CPU", 1)))
@@ -134,6 +142,8 @@ def run_specs(
                 rows[index] = ray.get(ref)
             except ray.exceptions.RayError as error:
                 rows[index] = _lost_row(runs[index], error)
+            if on_row is not None:
+                on_row(index, rows[index])
     return rows
 
 
