@@ -23,7 +23,10 @@ def _parser() -> argparse.ArgumentParser:
 
     run = commands.add_parser("run", help="run a scenario headless and write its outputs")
     run.add_argument(
-        "scenario", help="a shipped scenario (forward, sidewalk, turn, stand, push) or a .toml path"
+        "scenario",
+        help="a shipped scenario (forward, sidewalk, turn, push, stand, stop_and_go, "
+        "terrain_step_up, terrain_step_down, terrain_slope_up, terrain_slope_down, "
+        "terrain_soft) or a .toml path",
     )
     run.add_argument(
         "--basis",
