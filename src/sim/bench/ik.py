@@ -106,8 +106,23 @@ def measure_ik_us(repeats: int = 5, config: IkConfig | None = None) -> dict:
                 max(np.linalg.norm(left[3:]), np.linalg.norm(right[3:])),
             )
             limited += ik.limits_active
+    return {
+        **tick_summary(durations_ns, errors, config.dt_s),
+        "limits_active_pct": 100.0 * limited / (repeats * n),
+    }
+
+
+def tick_summary(durations_ns: np.ndarray, errors: np.ndarray, dt_s: float) -> dict:
+    """The JSON keys an IK timing shares, ours and a peer's, from its raw measurements.
+
+    Args:
+        durations_ns: (repeats, n) time of each tick [ns].
+        errors: (n, 3) CoM, worst sole position and worst sole orientation error of each
+            tick [m, m, rad]; reported after ``SETTLE_S``.
+        dt_s: the stride's tick [s].
+    """
     ticks_us = durations_ns / 1e3
-    settled = errors[round(SETTLE_S / config.dt_s) :]
+    settled = errors[round(SETTLE_S / dt_s) :]
     return {
         "tick_us": {
             "median": float(np.median(ticks_us)),
@@ -117,9 +132,8 @@ def measure_ik_us(repeats: int = 5, config: IkConfig | None = None) -> dict:
         "max_com_error_mm": float(settled[:, 0].max() * 1e3),
         "max_sole_position_error_mm": float(settled[:, 1].max() * 1e3),
         "max_sole_orientation_error_mrad": float(settled[:, 2].max() * 1e3),
-        "limits_active_pct": 100.0 * limited / (repeats * n),
-        "n_ticks": n,
-        "repeats": repeats,
+        "n_ticks": durations_ns.shape[1],
+        "repeats": durations_ns.shape[0],
     }
 
 

@@ -26,7 +26,7 @@ import time
 import numpy as np
 import pinocchio as pin
 
-from sim.bench.ik import SETTLE_S, walking_motion
+from sim.bench.ik import tick_summary, walking_motion
 from sim.controller.ik import IkConfig, WholeBodyIk, reduced_model
 from sim.robot.model import load_robot
 
@@ -105,19 +105,8 @@ def measure_pink_us(repeats: int = 5, config: IkConfig | None = None) -> dict:
             velocity = pink.solve_ik(configuration, tasks, dt, solver="proxqp", damping=c.damping)
             configuration.integrate_inplace(velocity, dt)
             durations_ns[r, i] = clock() - begin
-    ticks_us = durations_ns / 1e3
-    settled = errors[round(SETTLE_S / dt) :]
     return {
-        "tick_us": {
-            "median": float(np.median(ticks_us)),
-            "p90": float(np.percentile(ticks_us, 90)),
-        },
-        "per_repeat_median_us": [round(float(m), 2) for m in np.median(ticks_us, axis=1)],
-        "max_com_error_mm": float(settled[:, 0].max() * 1e3),
-        "max_sole_position_error_mm": float(settled[:, 1].max() * 1e3),
-        "max_sole_orientation_error_mrad": float(settled[:, 2].max() * 1e3),
-        "n_ticks": n,
-        "repeats": repeats,
+        **tick_summary(durations_ns, errors, dt),
         "pink_version": getattr(pink, "__version__", "unknown"),
     }
 
