@@ -276,10 +276,8 @@ class WalkingController:
         swinging = self.schedule.swing_foothold(t)
         if control.step_dcm_gain <= 0.0 or swinging < 0 or not self.plans:
             return None
-        error = self._dcm_error()
-        deadband = control.step_dcm_deadband_m
-        excess = error - np.clip(error, -deadband, deadband)
-        if not excess.any():
+        excess = self._dcm_excess()
+        if excess is None:
             return None
         heading = self.walker.footholds[swinging, :2]
         travel_s = self.schedule.land_times_s[swinging] - self.interpolator.swing_config.flat_s - t
@@ -304,14 +302,12 @@ class WalkingController:
         swing = self.interpolator.swing
         if swinging < 0 or not self.plans or swing is None or swing.touchdown_s is not None:
             return None
-        error = self._dcm_error()
-        deadband = control.step_dcm_deadband_m
-        excess = error - np.clip(error, -deadband, deadband)
-        if not excess.any():
+        excess = self._dcm_excess()
+        if excess is None:
             return None
         walker = self.walker
         omega = walker.omega
-        xi_ref = walker.com_state[0] + walker.com_state[1] / omega
+        xi_ref = walker.reference_dcm()
         land_s = float(schedule.land_times_s[swinging])
         position, _, _ = swing.horizontal(t)
         decision = decide_landing(
@@ -362,6 +358,13 @@ class WalkingController:
         half = np.array([polygon.sole_length_m, polygon.sole_width_m]) / 2.0 - margin
         lo, hi = local[:2].min(axis=0) - half, local[:2].max(axis=0) + half
         return bool(np.any(local[2] < lo) or np.any(local[2] > hi))
+
+    def _dcm_excess(self) -> np.ndarray | None:
+        """(2,) the DCM error beyond ``step_dcm_deadband_m`` per axis [m], or None within it."""
+        error = self._dcm_error()
+        deadband = self.control.step_dcm_deadband_m
+        excess = error - np.clip(error, -deadband, deadband)
+        return excess if excess.any() else None
 
     def _dcm_error(self) -> np.ndarray:
         """ξ_estimated - ξ_reference (x, y) at this sample [m] (0 before the first plan)."""

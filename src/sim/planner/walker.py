@@ -165,7 +165,9 @@ class Walker:
         """
         if not self.plans:
             return np.zeros(2)
-        omega = self.omega
-        xi = com_m[:2] + com_velocity_m_s[:2] / omega
-        xi_ref = self.com_state[0] + self.com_state[1] / omega
-        return xi - xi_ref
+        xi = com_m[:2] + com_velocity_m_s[:2] / self.omega
+        return xi - self.reference_dcm()
+
+    def reference_dcm(self) -> np.ndarray:
+        """(2,) ξ_ref = c + ċ / ω of the reference state at sample k [m]."""
+        return self.com_state[0] + self.com_state[1] / self.omega
