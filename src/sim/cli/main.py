@@ -60,13 +60,9 @@ def _parser() -> argparse.ArgumentParser:
         help="full (Talos in MuJoCo, the default) or lipm (the LIPM itself, as in the paper)",
     )
     run.add_argument("--no-stabiliser", action="store_true", help="full model: no balance feedback")
-    run.add_argument(
-        "--out",
-        type=Path,
-        default=None,
-        help="rerun recording (default ./recordings/<scenario>-<basis>.rrd; -lipm.rrd on the LIPM)",
+    _output_arguments(
+        run, "rerun recording (default ./recordings/<scenario>-<basis>.rrd; -lipm.rrd on the LIPM)"
     )
-    run.add_argument("--no-record", action="store_true", help="write no rerun recording")
     run.add_argument(
         "--spawn",
         action="store_true",
@@ -87,9 +83,6 @@ def _parser() -> argparse.ArgumentParser:
         default=20.0,
         help="simulated time between two batches of the live stream [ms] (default 20)",
     )
-    run.add_argument("--summary", type=Path, default=None, help="write the summary JSON here")
-    run.add_argument("--trajectory", type=Path, default=None, help="write the trajectory NPZ here")
-    run.add_argument("--seed", type=int, default=0, help="random seed")
     _viewer_arguments(run)
 
     teleop = commands.add_parser(
@@ -104,18 +97,7 @@ def _parser() -> argparse.ArgumentParser:
         default=None,
         help="write the session as a scenario file (.toml) that re-runs it bit for bit",
     )
-    teleop.add_argument(
-        "--out",
-        type=Path,
-        default=None,
-        help="rerun recording (default recordings/teleop-pulse.rrd)",
-    )
-    teleop.add_argument("--no-record", action="store_true", help="write no rerun recording")
-    teleop.add_argument("--summary", type=Path, default=None, help="write the summary JSON here")
-    teleop.add_argument(
-        "--trajectory", type=Path, default=None, help="write the trajectory NPZ here"
-    )
-    teleop.add_argument("--seed", type=int, default=0, help="random seed")
+    _output_arguments(teleop, "rerun recording (default recordings/teleop-pulse.rrd)")
     _viewer_arguments(teleop, always=True)
 
     bench = commands.add_parser(
@@ -147,6 +129,17 @@ def _parser() -> argparse.ArgumentParser:
         delegated = commands.add_parser(name, help=text[1], add_help=False)
         delegated.add_argument("arguments", nargs=argparse.REMAINDER, help="its own options")
     return parser
+
+
+def _output_arguments(parser: argparse.ArgumentParser, out_help: str) -> None:
+    """What a walk writes (recording, summary, trajectory) and its noise seed: run, teleop."""
+    parser.add_argument("--out", type=Path, default=None, help=out_help)
+    parser.add_argument("--no-record", action="store_true", help="write no rerun recording")
+    parser.add_argument("--summary", type=Path, default=None, help="write the summary JSON here")
+    parser.add_argument(
+        "--trajectory", type=Path, default=None, help="write the trajectory NPZ here"
+    )
+    parser.add_argument("--seed", type=int, default=0, help="random seed")
 
 
 def _viewer_arguments(parser: argparse.ArgumentParser, always: bool = False) -> None:
