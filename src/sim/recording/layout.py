@@ -71,16 +71,20 @@ def world_view(
     the whole walk instead.
     """
     x, y = start_xy
-    target = (x, y, LOOK_HEIGHT_M)
-    eye = tuple(a + scale * b for a, b in zip(target, EYE_OFFSET_M, strict=True))
-    controls = rrb.EyeControls3D(
+    controls = _orbit((x, y, LOOK_HEIGHT_M), EYE_OFFSET_M, scale, (0.0, 0.0, 1.0), track)
+    return rrb.Spatial3DView(origin=p.WORLD, name="world (z up, m)", eye_controls=controls)
+
+
+def _orbit(target, offset_m, scale: float, up, track: str | None):
+    """An orbital eye looking at ``target`` from ``target + scale * offset_m``."""
+    eye = tuple(a + scale * b for a, b in zip(target, offset_m, strict=True))
+    return rrb.EyeControls3D(
         kind=rrb.components.Eye3DKind.Orbital,
         position=eye,
         look_target=target,
-        eye_up=(0.0, 0.0, 1.0),
+        eye_up=up,
         tracking_entity=track,
     )
-    return rrb.Spatial3DView(origin=p.WORLD, name="world (z up, m)", eye_controls=controls)
 
 
 def ground_view(
@@ -88,15 +92,7 @@ def ground_view(
 ):
     """The ground seen from above without the robot's meshes: feet, polygon, CoM, ZMP."""
     x, y = start_xy
-    target = (x, y, 0.0)
-    eye = tuple(a + scale * b for a, b in zip(target, TOP_EYE_OFFSET_M, strict=True))
-    controls = rrb.EyeControls3D(
-        kind=rrb.components.Eye3DKind.Orbital,
-        position=eye,
-        look_target=target,
-        eye_up=(0.0, 1.0, 0.0),
-        tracking_entity=track,
-    )
+    controls = _orbit((x, y, 0.0), TOP_EYE_OFFSET_M, scale, (0.0, 1.0, 0.0), track)
     contents = [
         f"+ /{p.WORLD}/**",
         f"- /{p.LINKS}/**",
