@@ -83,7 +83,7 @@ class ReferenceInterpolator:
         glide_rad_s: float = 0.5,
     ):
         self.walker = walker
-        self.schedule = schedule = walker.schedule
+        self.schedule = walker.schedule
         self.com_height_m = walker.config.com_height_m
         self._zmp_per_acceleration_s2 = self.com_height_m / GRAVITY_M_S2  # LIPM: p = c - h/g c̈
         self.swing_config = swing or SwingConfig()
@@ -96,7 +96,7 @@ class ReferenceInterpolator:
         # each foot's stance height [m]: where its last swing stopped (0: planned ground)
         self._stance_height_m = [0.0, 0.0]
         # each side's footholds in landing order, and which of them the foot is on
-        self._side_footholds = {side: np.flatnonzero(schedule.sides == side) for side in (0, 1)}
+        self.on_new_walk()
         self._stance = {0: 0, 1: 0}
         self.glide_m_s = glide_m_s
         self.glide_rad_s = glide_rad_s
@@ -117,7 +117,7 @@ class ReferenceInterpolator:
             self._swing.retarget(t, self.footholds[self._swing_foothold])
 
     def on_new_walk(self) -> None:
-        """The schedule gained a walk (recovery steps): learn its footholds' sides."""
+        """Learn each side's footholds in landing order (at the start; again after a new walk)."""
         sides = self.schedule.sides
         self._side_footholds = {side: np.flatnonzero(sides == side) for side in (0, 1)}
 
