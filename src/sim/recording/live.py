@@ -17,7 +17,6 @@ Where it streams is a URL (:func:`grpc_url`); :func:`spawn_viewer` starts a loca
 on 127.0.0.1 for it.
 """
 
-import os
 import socket
 import subprocess
 import sys
@@ -321,8 +320,3 @@ class LiveStream(NoObserver):
 
 def _on_ground(xy: np.ndarray, z: float) -> np.ndarray:
     return np.column_stack([xy[:, :2], np.full(len(xy), z)])
-
-
-def display_available() -> bool:
-    """A graphical session is there for a spawned viewer."""
-    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
