@@ -101,9 +101,10 @@ class ReferenceInterpolator:
         self.glide_m_s = glide_m_s
         self.glide_rad_s = glide_rad_s
         # each stance foot's reference (x, y, yaw), and the foothold it is on (-1: none yet)
-        self._stance_pose = np.zeros((2, 3))
+        self._stance_pose = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
         self._stance_on = [-1, -1]
-        self._glide = np.zeros((2, 3))  # this tick's move of each stance reference
+        # this tick's move of each stance reference
+        self._glide = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
         self._last_t: float | None = None
 
     @property
@@ -140,8 +141,9 @@ class ReferenceInterpolator:
                 near its target (``SwingConfig.arm_distance_m``). None: no such check.
         """
         ref = self.reference
-        com = self.walker.com_at(t, self._com_xy)
-        ref.zmp[:] = com[0] - self._zmp_per_acceleration_s2 * com[2]
+        (x, y), _, (ax, ay) = self.walker.com_at(t, self._com_xy).tolist()
+        zmp_per_acceleration = self._zmp_per_acceleration_s2
+        ref.zmp[:] = (x - zmp_per_acceleration * ax, y - zmp_per_acceleration * ay)
         ref.waist_yaw = self.walker.yaw_at(t)
         self._update_feet(t, touching, soles)
         return ref
@@ -186,49 +188,60 @@ class ReferenceInterpolator:
         landed = touching is None or (swing is not None and swing.touchdown_s is not None)
         if swing is not None and swinging < 0 and landed:
             self._end_swing(t, touching is None)  # planned land time passed, foot down
+        # each side's row as floats, written into the reference once (fewer NumPy calls)
+        swing = self._swing
+        poses, velocities, in_contact, scheduled = [], [], [], []
         for side in (LEFT, 1 - LEFT):
-            if self._swing is not None and side == self._swing_side:
-                pose, velocity, _ = self._swing.horizontal(t)
-                z, dz = self._swing.height(t)
-                ref.sole_pose[side] = (pose[0], pose[1], z, pose[2])
-                ref.sole_velocity[side] = (velocity[0], velocity[1], dz, velocity[2])
-                ref.in_contact[side] = self._swing.touchdown_s is not None
-                ref.scheduled_contact[side] = swinging < 0
+            if swing is not None and side == self._swing_side:
+                (x, y, yaw), (vx, vy, v_yaw) = swing.horizontal_rate(t)
+                z, dz = swing.height(t)
+                poses.append((x, y, z, yaw))
+                velocities.append((vx, vy, dz, v_yaw))
+                in_contact.append(swing.touchdown_s is not None)
+                scheduled.append(swinging < 0)
             else:
                 foothold = self._stance_foothold(t, side)
-                alone = self._swing is not None and self._swing.touchdown_s is None
+                alone = swing is not None and swing.touchdown_s is None
                 x, y, yaw = self._stance_reference(side, foothold, alone, dt)
-                ref.sole_pose[side] = (x, y, self._stance_height_m[side], yaw)
-                ref.sole_velocity[side] = 0.0
+                poses.append((x, y, self._stance_height_m[side], yaw))
                 if alone and dt > 0.0:
-                    ref.sole_velocity[side, [0, 1, 3]] = self._glide[side] / dt
-                ref.in_contact[side] = True
-                ref.scheduled_contact[side] = True
+                    gx, gy, g_yaw = self._glide[side]
+                    velocities.append((gx / dt, gy / dt, 0.0, g_yaw / dt))
+                else:
+                    velocities.append((0.0, 0.0, 0.0, 0.0))
+                in_contact.append(True)
+                scheduled.append(True)
+        ref.sole_pose[:] = poses
+        ref.sole_velocity[:] = velocities
+        ref.in_contact[:] = in_contact
+        ref.scheduled_contact[:] = scheduled
 
-    def _stance_reference(self, side: int, foothold: int, alone: bool, dt: float) -> np.ndarray:
-        """The stance foot's reference (x, y, yaw): its foothold, or gliding toward it.
+    def _stance_reference(self, side: int, foothold: int, alone: bool, dt: float) -> list[float]:
+        """The stance foot's reference [x, y, yaw]: its foothold, or gliding toward it.
 
         A new stance starts on its foothold (where the swing stopped). Later moves of the
         foothold are followed only with ``alone`` (the other foot in the air), at most
         ``glide_m_s`` and ``glide_rad_s`` over ``dt``; ``self._glide[side]`` keeps the move.
+        Floats throughout: it runs at 1 kHz on three numbers.
         """
         pose = self._stance_pose[side]
-        target = self.footholds[foothold]
-        self._glide[side] = 0.0
+        target = self.footholds[foothold].tolist()
+        self._glide[side] = [0.0, 0.0, 0.0]
         if self._stance_on[side] != foothold:
             pose[:] = target
             self._stance_on[side] = foothold
-        elif alone and (pose != target).any():
-            move = target - pose
+        elif alone and pose != target:
+            move = [goal - now for goal, now in zip(target, pose, strict=True)]
             distance = float(np.hypot(move[0], move[1]))
             reach, turn = self.glide_m_s * dt, self.glide_rad_s * dt
             if distance <= reach and abs(move[2]) <= turn:
                 pose[:] = target  # arrived: exactly on the foothold
             else:
                 if distance > reach:
-                    move[:2] *= reach / distance
+                    scale = reach / distance
+                    move[0], move[1] = move[0] * scale, move[1] * scale
                 move[2] = min(max(move[2], -turn), turn)
-                pose += move
+                pose[:] = [now + step for now, step in zip(pose, move, strict=True)]
             self._glide[side] = move
         return pose
 

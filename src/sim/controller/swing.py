@@ -78,10 +78,16 @@ def evaluate(coefficients: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray
     """Position, velocity and acceleration of a polynomial (ascending coefficients) at t."""
     c = coefficients
     powers = t**_EXPONENTS
-    pos = powers.dot(c)  # ndarray.dot: the BLAS call of @, with less Python around it
-    vel = (_EXPONENTS[1:] * powers[:5]).dot(c[1:])
+    pos, vel = _position_velocity(c, powers)
     acc = (_SECOND_DERIVATIVE_FACTORS * powers[:4]).dot(c[2:])
     return pos, vel, acc
+
+
+def _position_velocity(c: np.ndarray, powers: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Position and velocity of a polynomial ``c`` from the powers (1, t, ..., t⁵)."""
+    pos = powers.dot(c)  # ndarray.dot: the BLAS call of @, with less Python around it
+    vel = (_EXPONENTS[1:] * powers[:5]).dot(c[1:])
+    return pos, vel
 
 
 def smoothstep(s: float) -> tuple[float, float]:
@@ -175,6 +181,16 @@ class SwingFoot:
             return evaluate(self._coefficients, 0.0)
         t = min(t, self._move_until)
         return evaluate(self._coefficients, t - self._t0)
+
+    def horizontal_rate(self, t: float) -> tuple[list[float], list[float]]:
+        """(x, y, yaw) reference and its velocity at t, as floats: :meth:`horizontal` at 1 kHz."""
+        if self._frozen is not None:
+            return self._frozen[0].tolist(), [0.0, 0.0, 0.0]
+        if self._coefficients is None:
+            return self._start.tolist(), [0.0, 0.0, 0.0]
+        tau_s = 0.0 if t <= self._t0 else min(t, self._move_until) - self._t0
+        pos, vel = _position_velocity(self._coefficients, tau_s**_EXPONENTS)
+        return pos.tolist(), vel.tolist()
 
     def height(self, t: float) -> tuple[float, float]:
         """Sole height [m] and vertical velocity [m/s] at t.

@@ -152,6 +152,20 @@ def state_at(state: np.ndarray, jerk, tau_s: float, out: np.ndarray) -> np.ndarr
     return out
 
 
+def axis_state_at(
+    c: float, v: float, a: float, jerk: float, tau_s: float
+) -> tuple[float, float, float]:
+    """:func:`state_at` of one axis in Python floats: the same operations, the same bits.
+
+    For the 1 kHz reference, where a handful of floats costs less than NumPy's calls.
+    """
+    return (
+        c + tau_s * (v + tau_s * (a / 2.0 + tau_s * jerk / 6.0)),
+        v + tau_s * (a + tau_s * jerk / 2.0),
+        a + tau_s * jerk,
+    )
+
+
 def integrate(state: np.ndarray, jerk: np.ndarray, times_s: np.ndarray) -> np.ndarray:
     """States reached from ``state`` under a constant jerk, at each of ``times_s``.
 

@@ -235,8 +235,9 @@ class SupportSchedule:
 
     def swing_foothold(self, t: float) -> int:
         """The foothold the swing foot is travelling to at time t, or -1 in double support."""
-        # the last step lifted by t (lifts are ascending)
-        j = int(np.searchsorted(self.lift_times_s, t + _EPS_S, side="right"))
+        # the last step lifted by t (lifts are ascending); the method, not np.searchsorted's
+        # wrapper: this runs at 1 kHz
+        j = int(self.lift_times_s.searchsorted(t + _EPS_S, side="right"))
         if j >= 1 and t < self.lift_times_s[j - 1] + self.single_supports_s[j - 1] - _EPS_S:
             return j + 1
         return -1

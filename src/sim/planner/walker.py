@@ -16,7 +16,7 @@ import numpy as np
 from sim.planner.command import held_over_horizon
 from sim.planner.config import GeneratorConfig
 from sim.planner.generator import PatternGenerator
-from sim.planner.lipm import integrate, state_at
+from sim.planner.lipm import axis_state_at, integrate
 from sim.planner.plan import Bases, Plan
 from sim.planner.steps import SupportSchedule
 
@@ -65,7 +65,7 @@ class Walker:
         self._plan_yaw = self.yaw_state.copy()
         self._com_jerk = np.zeros(2)
         self._yaw_jerk = 0.0
-        self._yaw_buffer = np.zeros(3)
+        self._commit_axes()
 
     @property
     def omega(self) -> float:
@@ -98,6 +98,7 @@ class Walker:
         self._plan_yaw = plan.start_yaw
         self._com_jerk = plan.com_jerk[0].copy()
         self._yaw_jerk = float(plan.yaw.jerk[0])
+        self._commit_axes()
         self.com_state = integrate(self.com_state, plan.com_jerk[0], [period])[0]
         self.yaw_state = integrate(self.yaw_state, plan.yaw.jerk[0], [period])[0]
         self.k += 1
@@ -142,14 +143,27 @@ class Walker:
         self.com_state[0] = position_m
         self.com_state[1] = velocity_m_s
 
+    def _commit_axes(self) -> None:
+        """The committed start state and jerk of each axis as floats, for the 1 kHz reads."""
+        (cx, cy), (vx, vy), (ax, ay) = self._plan_com.tolist()
+        jx, jy = self._com_jerk.tolist()
+        self._com_axes = ((cx, vx, ax, jx), (cy, vy, ay, jy))
+        self._yaw_axis = (*self._plan_yaw.tolist(), self._yaw_jerk)
+
     def com_at(self, t_s: float, out: np.ndarray) -> np.ndarray:
-        """(3, 2) reference CoM state at ``t_s`` under the committed plan, into ``out``."""
-        return state_at(self._plan_com, self._com_jerk, t_s - self._plan_t_s, out)
+        """(3, 2) reference CoM state at ``t_s`` under the committed plan, into ``out``.
+
+        :func:`~sim.planner.lipm.state_at`'s cubic, in floats (it runs at 1 kHz).
+        """
+        tau_s = t_s - self._plan_t_s
+        x_axis, y_axis = self._com_axes
+        (x, vx, ax), (y, vy, ay) = axis_state_at(*x_axis, tau_s), axis_state_at(*y_axis, tau_s)
+        out[:] = ((x, y), (vx, vy), (ax, ay))
+        return out
 
     def yaw_at(self, t_s: float) -> float:
         """The reference waist yaw at ``t_s`` under the committed plan [rad]."""
-        state_at(self._plan_yaw, self._yaw_jerk, t_s - self._plan_t_s, self._yaw_buffer)
-        return float(self._yaw_buffer[0])
+        return axis_state_at(*self._yaw_axis, t_s - self._plan_t_s)[0]
 
     def committed_states(self, taus_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """CoM (n, 3, 2) and yaw (n, 3) states at ``taus_s`` after the committed plan's sample."""
