@@ -9,6 +9,7 @@ from sim import maths
 from sim.bench.physics import measure_tick_us
 from sim.runs.stand import run_stand
 from sim.runs.trajectory import STAND_SERIES, TICK_SERIES
+from sim.world import sensors
 from sim.world.physics import Physics
 
 
@@ -95,6 +96,37 @@ def test_sensors_agree_with_the_contact_forces_and_the_pinocchio_model(physics):
     cops = physics.foot_cops()
     weights = wrenches[:, 2] / wrenches[:, 2].sum()
     assert np.allclose(physics.zmp(), weights @ cops[:, :2], atol=2e-3)
+
+
+def test_contact_readers_are_the_sensor_functions_bit_for_bit(physics):
+    """The per-tick readers (inlined, in floats) compute what sim.world.sensors defines."""
+    q = physics.robot.q_half_sitting.copy()
+    q[2] += 0.02  # dropped from 2 cm: feet unloaded (NaN CoPs and ZMP), then landing
+    physics.reset(q)
+    data, threshold = physics.data, physics.config.contact_force_threshold_n
+    airborne = 0
+    for _ in range(300):
+        physics.step()
+        wrenches, cops = physics.foot_wrenches(), physics.foot_cops()
+        airborne += int(not physics.contacts().any())
+        for i, site in enumerate(physics._sole_sites):
+            expected = np.zeros(6)
+            sensors.ground_wrench_world(
+                data.site_xmat[site].reshape(3, 3),
+                data.sensordata[physics._force[i]],
+                data.sensordata[physics._torque[i]],
+                physics._sole_weight_n[i],
+                expected,
+            )
+            assert np.array_equal(wrenches[i], expected)
+            cop = sensors.cop_world(data.site_xpos[site], expected, threshold, np.zeros(3))
+            assert np.array_equal(cops[i], cop, equal_nan=True)
+        soles = data.site_xpos[physics._sole_sites]
+        zmp = sensors.zmp_on_ground(soles, wrenches, threshold, np.zeros(2))
+        assert np.array_equal(physics.zmp(), zmp, equal_nan=True)
+        assert np.array_equal(physics.contacts(), wrenches[:, 2] > threshold)
+    assert 0 < airborne < 300
+    assert physics.contacts().all()
 
 
 def _contact_force_world(model, data, i):

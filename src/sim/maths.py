@@ -136,15 +136,20 @@ def zmp_on_ground(
     Returns:
         ``out``.
     """
-    force_z = wrenches_world[0, 2] + wrenches_world[1, 2]
+    # floats: faster than NumPy on a dozen numbers
+    out[:] = zmp_of_wrenches(sole_positions.tolist(), wrenches_world.tolist(), min_force_n)
+    return out
+
+
+def zmp_of_wrenches(
+    sole_positions: list[list[float]], wrenches_world: list[list[float]], min_force_n: float
+) -> tuple[float, float]:
+    """:func:`zmp_on_ground` on nested lists of floats: the ZMP (x, y), NaN below the force."""
+    force_z = wrenches_world[0][2] + wrenches_world[1][2]
     if force_z < min_force_n:
-        out[:] = np.nan
-        return out
+        return math.nan, math.nan
     torque_x = torque_y = 0.0
-    soles, wrenches = sole_positions.tolist(), wrenches_world.tolist()  # floats: faster
-    for (sx, sy, sz), (fx, fy, fz, tx, ty, _) in zip(soles, wrenches, strict=True):
+    for (sx, sy, sz), (fx, fy, fz, tx, ty, _) in zip(sole_positions, wrenches_world, strict=True):
         torque_x += tx + sy * fz - sz * fy  # (s x f)_x = s_y f_z - s_z f_y
         torque_y += ty + sz * fx - sx * fz  # (s x f)_y = s_z f_x - s_x f_z
-    out[0] = -torque_y / force_z
-    out[1] = torque_x / force_z
-    return out
+    return -torque_y / force_z, torque_x / force_z

@@ -26,10 +26,10 @@ import numpy as np
 from sim import maths
 from sim.errors import BadInput, SimError
 from sim.robot.model import SCENE_PATH, Robot, load_robot
-from sim.world import sensors
 from sim.world.terrain import TerrainPiece, compile_scene
 
 SIDES = ("left", "right")
+_NO_COP = (math.nan, math.nan, math.nan)  # an unloaded foot's CoP
 
 
 @dataclass(frozen=True)
@@ -131,6 +131,22 @@ class Physics:
         self._zmp = np.zeros(2)
         self._contact = np.zeros(2, dtype=bool)
         self._corners_world = np.zeros((2, 4, 3))
+        # per sole, views of MuJoCo's buffers (fixed for the life of self.data) that the
+        # contact readers read at every tick: its rotation, F/T readings, position
+        data = self.data
+        self._rotated = np.zeros((2, 6))  # the F/T readings in world axes
+        self._sole_readings = [
+            (
+                data.site_xmat[site].reshape(3, 3),
+                data.sensordata[self._force[i]],
+                data.sensordata[self._torque[i]],
+                self._rotated[i, :3],
+                self._rotated[i, 3:],
+                data.site_xpos[site],
+            )
+            for i, site in enumerate(self._sole_sites)
+        ]
+        self._sole_weights_n = self._sole_weight_n.tolist()
         self._tick = 0  # control ticks since reset; the contact readers cache per tick
         self._contact_tick = -1
         self.reset()
@@ -259,20 +275,25 @@ class Physics:
         """Compute the feet's wrenches, CoPs, the ZMP and contacts once per tick."""
         if self._contact_tick == self._tick:
             return
-        data, threshold = self.data, self.config.contact_force_threshold_n
-        for i, site in enumerate(self._sole_sites):
-            sensors.ground_wrench_world(
-                data.site_xmat[site].reshape(3, 3),
-                data.sensordata[self._force[i]],
-                data.sensordata[self._torque[i]],
-                self._sole_weight_n[i],
-                self._wrenches[i],
-            )
-            sensors.cop_world(data.site_xpos[site], self._wrenches[i], threshold, self._cops[i])
-        sensors.zmp_on_ground(
-            data.site_xpos[self._sole_sites], self._wrenches, threshold, self._zmp
-        )
-        np.greater(self._wrenches[:, 2], threshold, out=self._contact)
+        threshold = self.config.contact_force_threshold_n
+        soles = []
+        for rotation, force, torque, rotated_force, rotated_torque, position in self._sole_readings:
+            # sensors.ground_wrench_world's arithmetic: rotated here, negated and the sole's
+            # weight added in floats below
+            rotation.dot(force, out=rotated_force)
+            rotation.dot(torque, out=rotated_torque)
+            soles.append(position.tolist())
+        wrenches = [[-entry for entry in row] for row in self._rotated.tolist()]
+        for wrench, weight in zip(wrenches, self._sole_weights_n, strict=True):
+            wrench[2] += weight
+        self._wrenches[:] = wrenches
+        # the CoPs (sensors.cop_world), the ZMP and the contacts in floats: a dozen numbers
+        cops = []
+        for (sx, sy, sz), (_, _, fz, tx, ty, _) in zip(soles, wrenches, strict=True):
+            cops.append((sx - ty / fz, sy + tx / fz, sz) if fz >= threshold else _NO_COP)
+        self._cops[:] = cops
+        self._zmp[:] = maths.zmp_of_wrenches(soles, wrenches, threshold)
+        self._contact[:] = (wrenches[0][2] > threshold, wrenches[1][2] > threshold)
         self._contact_tick = self._tick
 
     def foot_wrenches(self) -> np.ndarray:
