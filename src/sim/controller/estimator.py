@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from sim.maths import GRAVITY_M_S2, zmp_on_ground
+from sim.maths import GRAVITY_M_S2, zmp_of_wrenches
 from sim.robot.model import Robot
 
 
@@ -204,8 +204,10 @@ class ComEstimator:
         q[6] = quat_wxyz[0]
         q[7:] = joints
         pin.forwardKinematics(model, data, q)
-        feet = [pin.updateFramePlacement(model, data, f).translation for f in self._frames]
-        force_left, force_right = wrenches[0, 2], wrenches[1, 2]
+        placements = [pin.updateFramePlacement(model, data, f) for f in self._frames]
+        feet = [placement.translation for placement in placements]
+        forces = wrenches.tolist()  # floats: the ZMP below is a dozen numbers
+        force_left, force_right = forces[0][2], forces[1][2]
         stance = 1 if force_right > force_left else 0  # the more loaded foot (left on a tie)
         anchor_force = force_left if self.anchor_side == 0 else force_right
         if stance != self.anchor_side and max(force_left, force_right) > 1.2 * anchor_force:
@@ -213,13 +215,18 @@ class ComEstimator:
             self._anchor_world = self._anchor_world - feet[self.anchor_side] + feet[stance]
             self.anchor_side = stance
         base = self._anchor_world - feet[self.anchor_side]
-        for side, frame in enumerate(self._frames):
-            rotation = data.oMf[frame].rotation
-            self.soles[side, :3] = feet[side] + base
-            self.soles[side, 3] = math.atan2(rotation[1, 0], rotation[0, 0])  # the yaw
+        bx, by, bz = base.tolist()
+        soles = []
+        for foot, placement in zip(feet, placements, strict=True):
+            (fx, fy, fz), rotation = foot.tolist(), placement.rotation
+            yaw = math.atan2(rotation[1, 0], rotation[0, 0])
+            soles.append((fx + bx, fy + by, fz + bz, yaw))
+        self.soles[:] = soles
         # the CoM of the kinematics above (the q overload would run them again)
         com = pin.centerOfMass(model, data, pin.KinematicLevel.POSITION, False) + base
-        zmp_on_ground(self.soles[:, :3], wrenches, self.config.zmp_min_force_n, self.zmp)
+        self.zmp[:] = zmp_of_wrenches(
+            [sole[:3] for sole in soles], forces, self.config.zmp_min_force_n
+        )
         (x, y, z), (x0, y0, z0) = com.tolist(), self.odometry_com.tolist()
         if not self._started:
             self.com_velocity[:] = 0.0

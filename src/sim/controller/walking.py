@@ -246,20 +246,24 @@ class WalkingController:
 
     def _set_targets(self, ref: WalkReference, correction: StabiliserOutput) -> None:
         """The IK targets: the walk reference plus the stabiliser's corrections."""
+        # floats: a few dozen numbers, fewer NumPy calls
         targets = self.targets
-        targets.com_m[:] = ref.com[0]
-        targets.com_m[:2] += correction.com_offset
-        targets.com_vel_m_s[:] = ref.com[1]
+        (x, y, z), velocity, _ = ref.com.tolist()
+        offset_x, offset_y = correction.com_offset.tolist()
+        targets.com_m[:] = (x + offset_x, y + offset_y, z)
+        targets.com_vel_m_s[:] = velocity
+        poses, rates = ref.sole_pose.tolist(), ref.sole_velocity.tolist()
+        tilts, heights = correction.foot_tilt.tolist(), correction.foot_height.tolist()
         for side, position, twist in (
             (LEFT, targets.left_sole_m, targets.left_sole_twist),
             (RIGHT, targets.right_sole_m, targets.right_sole_twist),
         ):
-            position[:] = ref.sole_pose[side, :3]
-            position[2] += correction.foot_height[side]
-            twist[:3] = ref.sole_velocity[side, :3]
-            twist[5] = ref.sole_velocity[side, 3]
-            roll, pitch = correction.foot_tilt[side]
-            sole_rotation(ref.sole_pose[side, 3], roll, pitch, self._sole_rotations[side])
+            x, y, z, yaw = poses[side]
+            position[:] = (x, y, z + heights[side])
+            vx, vy, vz, v_yaw = rates[side]
+            twist[:] = (vx, vy, vz, 0.0, 0.0, v_yaw)  # no roll or pitch rate
+            roll, pitch = tilts[side]
+            sole_rotation(yaw, roll, pitch, self._sole_rotations[side])
         targets.left_sole_rotation = self._sole_rotations[LEFT]
         targets.right_sole_rotation = self._sole_rotations[RIGHT]
         targets.torso_yaw_rad = ref.waist_yaw
