@@ -57,3 +57,28 @@ def test_bind_refuses_missing_or_unknown_sources_and_bad_shapes():
         log.bind({"t": np.zeros(()), "com": np.zeros(3), "zmp": np.zeros(2)})
     with pytest.raises(ValueError):
         log.bind({"t": np.zeros(()), "com": np.zeros(2)})
+
+
+def test_bind_refuses_sources_it_could_only_copy():
+    log = TrajectoryLog(3, ("t", "com"))
+    with pytest.raises(ValueError):
+        log.bind({"t": 0.0, "com": np.zeros(3)})  # a float is not updated in place
+    with pytest.raises(ValueError):
+        log.bind({"t": np.zeros(()), "com": [0.0, 0.0, 0.0]})
+
+
+def test_a_log_records_strided_views_and_trims_to_contiguous_arrays():
+    log = TrajectoryLog(2, ("t", "com", "foot_tilt"))
+    state = np.arange(12.0).reshape(3, 4)
+    tilt = np.zeros((2, 2))
+    clock = state[0, :1].reshape(())  # a 0-d view
+    log.bind({"t": clock, "com": state[:, 1], "foot_tilt": tilt.reshape(4)})
+    for n in range(2):
+        state += 1.0
+        tilt[1, 0] = n
+        log.record(n)
+    trimmed = log.trimmed(2)
+    assert trimmed["com"].tolist() == [[2.0, 6.0, 10.0], [3.0, 7.0, 11.0]]
+    assert trimmed["t"].tolist() == [1.0, 2.0]
+    assert trimmed["foot_tilt"][:, 2].tolist() == [0.0, 1.0]
+    assert all(values.flags.c_contiguous for values in trimmed.values())

@@ -68,6 +68,7 @@ def simulate_full(
     ik_us = np.zeros(n_ticks)
     bodies = np.arange(1, physics.model.nbody)
     link_poses = np.zeros((n_ticks, len(bodies), 7))  # x y z qw qx qy qz, for the 3D view
+    body_poses = (physics.data.xpos[1:], physics.data.xquat[1:])  # the bodies but the world
     push_force = np.zeros(3)
     use_truth = scenario.control.estimation == "ground_truth"
     polygons = _SupportPolygons(physics)
@@ -99,8 +100,7 @@ def simulate_full(
                 physics.step(q[7:])
                 logged.update(t + dt, physics, controller, polygons, n)
                 log.record(n)
-                link_poses[n, :, :3] = physics.data.xpos[1:]  # the bodies but the world
-                link_poses[n, :, 3:] = physics.data.xquat[1:]
+                np.concatenate(body_poses, axis=1, out=link_poses[n])
                 n_logged = n + 1
                 for observer in observers:
                     observer.after_step(n, physics, controller, log.arrays)

@@ -83,6 +83,9 @@ WALK_SERIES = tuple(key for key in TICK_SERIES if key != "waist_yaw")
 class TrajectoryLog:
     """Preallocated per-tick arrays of some of :data:`TICK_SERIES`; ``log[key][n] = value``.
 
+    The float series are column blocks of one (n_samples, columns) matrix, so that
+    :meth:`record` writes a tick's row in one call; the bool series are arrays of their own.
+
     Args:
         n_samples: the most samples the run can log.
         keys: the series to log.
@@ -92,12 +95,22 @@ class TrajectoryLog:
         unknown = set(keys) - set(TICK_SERIES)
         if unknown:
             raise KeyError(f"not in the trajectory schema: {sorted(unknown)}")
-        self.arrays = {
-            key: np.zeros((n_samples, *TICK_SERIES[key].shape), dtype=TICK_SERIES[key].dtype)
-            for key in keys
-        }
-
-        self._bound: list[tuple[np.ndarray, np.ndarray]] = []
+        floats = [key for key in keys if TICK_SERIES[key].dtype is not bool]
+        widths = {key: int(np.prod(TICK_SERIES[key].shape)) for key in floats}
+        self._rows = np.zeros((n_samples, sum(widths.values())))
+        self.arrays: dict[str, np.ndarray] = {}
+        column = 0
+        for key in keys:
+            series = TICK_SERIES[key]
+            if key in widths:
+                block = self._rows[:, column : column + widths[key]]  # a view
+                self.arrays[key] = block[:, 0] if series.shape == () else block
+                column += widths[key]
+            else:
+                self.arrays[key] = np.zeros((n_samples, *series.shape), dtype=series.dtype)
+        self._float_keys = floats
+        self._float_sources: list[np.ndarray] = []
+        self._bool_bound: list[tuple[np.ndarray, np.ndarray]] = []
 
     def __getitem__(self, key: str) -> np.ndarray:
         return self.arrays[key]
@@ -113,7 +126,8 @@ class TrajectoryLog:
 
         Raises:
             KeyError: if a series has no source, or a source no series.
-            ValueError: if a source's shape is not its series'.
+            ValueError: if a source's shape is not its series', or a float source is not
+                an array that a flat view can read (a copy would not follow its updates).
         """
         if set(sources) != set(self.arrays):
             raise KeyError(
@@ -124,16 +138,35 @@ class TrajectoryLog:
                 raise ValueError(
                     f"source {key!r}: shape {np.shape(source)}, expected {TICK_SERIES[key].shape}"
                 )
-        self._bound = [(self.arrays[key], source) for key, source in sources.items()]
+        self._float_sources = [_flat_view(key, sources[key]) for key in self._float_keys]
+        self._bool_bound = [
+            (self.arrays[key], source)
+            for key, source in sources.items()
+            if key not in self._float_keys
+        ]
 
     def record(self, n: int) -> None:
-        """Copy every bound source into sample ``n``."""
-        for series, source in self._bound:
+        """Copy every bound source into sample ``n``: the float row in one call."""
+        if self._float_sources:
+            np.concatenate(self._float_sources, out=self._rows[n])
+        for series, source in self._bool_bound:
             series[n] = source
 
     def trimmed(self, n_logged: int) -> dict[str, np.ndarray]:
-        """The first ``n_logged`` samples of every series (views)."""
-        return {key: values[:n_logged] for key, values in self.arrays.items()}
+        """The first ``n_logged`` samples of every series (contiguous copies of the float ones)."""
+        return {key: np.ascontiguousarray(values[:n_logged]) for key, values in self.arrays.items()}
+
+
+def _flat_view(key: str, source: np.ndarray) -> np.ndarray:
+    """``source`` as a 1-D view (a scalar's as one entry), for :meth:`TrajectoryLog.record`."""
+    if not isinstance(source, np.ndarray):
+        raise ValueError(f"source {key!r} is not an array updated in place")
+    flat = source.view()
+    try:
+        flat.shape = (source.size,)  # raises where only a copy could be flat
+    except AttributeError as error:
+        raise ValueError(f"source {key!r} cannot be read through a flat view") from error
+    return flat
 
 
 def check(trajectory: dict[str, np.ndarray]) -> None:

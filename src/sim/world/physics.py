@@ -147,6 +147,9 @@ class Physics:
             for i, site in enumerate(self._sole_sites)
         ]
         self._sole_weights_n = self._sole_weight_n.tolist()
+        self._sole_xmat = {
+            side: data.site_xmat[site] for side, site in zip(SIDES, self._sole_sites, strict=True)
+        }
         self._tick = 0  # control ticks since reset; the contact readers cache per tick
         self._contact_tick = -1
         self.reset()
@@ -266,7 +269,7 @@ class Physics:
 
     def sole_quaternion(self, side: str, out: np.ndarray) -> np.ndarray:
         """World orientation of a sole frame, w x y z, written into ``out`` (4,)."""
-        mujoco.mju_mat2Quat(out, self.data.site_xmat[self._sole_sites[SIDES.index(side)]])
+        mujoco.mju_mat2Quat(out, self._sole_xmat[side])
         return out
 
     # --- contact -------------------------------------------------------------------------
