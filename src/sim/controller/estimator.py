@@ -16,6 +16,7 @@ The IMU's orientation enters the odometry as it is read: a real IMU's attitude f
 """
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -106,14 +107,25 @@ class LipmKalmanFilter:
         self.position[:] = position
         self.velocity[:] = 0.0 if velocity is None else velocity
 
-    def update(self, measured_position: np.ndarray, zmp: np.ndarray | None) -> None:
-        """One tick: predict with the ZMP (None or NaN: unmeasured), correct with c."""
+    def update(
+        self, measured_position: Sequence[float], zmp: Sequence[float] | None
+    ) -> tuple[list[float], list[float]]:
+        """One tick: predict with the ZMP (None or NaN: unmeasured), correct with c.
+
+        Args:
+            measured_position: (2,) the odometry CoM x, y [m], an array or floats.
+            zmp: (2,) the measured ZMP x, y [m], an array or floats; None: unmeasured.
+
+        Returns:
+            The new position [m] and velocity [m/s] (x, y) as floats (also in
+            :attr:`position` and :attr:`velocity`).
+        """
         (a11, a12), (a21, a22) = self._a_scalars
         b1, b2 = self._b_scalars
         k1, k2 = self._gain_scalars
         c, v = self.position.tolist(), self.velocity.tolist()  # floats: scalar maths is faster
-        measured = measured_position.tolist()
-        ps = c if zmp is None else zmp.tolist()
+        measured = _floats(measured_position)
+        ps = c if zmp is None else _floats(zmp)
         for axis in (0, 1):
             p = ps[axis] if math.isfinite(ps[axis]) else c[axis]
             c_pred = a11 * c[axis] + a12 * v[axis] + b1 * p
@@ -123,6 +135,12 @@ class LipmKalmanFilter:
             v[axis] = v_pred + k2 * innovation
         self.position[:] = c
         self.velocity[:] = v
+        return c, v
+
+
+def _floats(values: Sequence[float]) -> list[float]:
+    """An array's entries as Python floats (a sequence of floats as it is)."""
+    return values.tolist() if isinstance(values, np.ndarray) else values
 
 
 def _steady_state_gain(a: np.ndarray, process: np.ndarray, measurement_var: float) -> np.ndarray:
@@ -222,27 +240,29 @@ class ComEstimator:
             yaw = math.atan2(rotation[1, 0], rotation[0, 0])
             soles.append((fx + bx, fy + by, fz + bz, yaw))
         self.soles[:] = soles
-        # the CoM of the kinematics above (the q overload would run them again)
-        com = pin.centerOfMass(model, data, pin.KinematicLevel.POSITION, False) + base
-        self.zmp[:] = zmp_of_wrenches(
-            [sole[:3] for sole in soles], forces, self.config.zmp_min_force_n
-        )
-        (x, y, z), (x0, y0, z0) = com.tolist(), self.odometry_com.tolist()
+        # the CoM of the kinematics above (the q overload would run them again), in floats
+        cx, cy, cz = pin.centerOfMass(model, data, pin.KinematicLevel.POSITION, False).tolist()
+        x, y, z = cx + bx, cy + by, cz + bz
+        zmp = zmp_of_wrenches([sole[:3] for sole in soles], forces, self.config.zmp_min_force_n)
+        self.zmp[:] = zmp
         if not self._started:
-            self.com_velocity[:] = 0.0
-            self.lipm.reset(com[:2])
-        else:  # the finite difference, low-passed (scalar maths: faster on 3 entries)
-            alpha, dt, velocity = self._alpha, self.dt_s, self.com_velocity.tolist()
-            self.com_velocity[:] = [
+            velocity = [0.0, 0.0, 0.0]
+            self.lipm.reset((x, y))
+        else:  # the finite difference, low-passed
+            alpha, dt = self._alpha, self.dt_s
+            velocity = [
                 v + alpha * ((p - p0) / dt - v)
-                for v, p, p0 in zip(velocity, (x, y, z), (x0, y0, z0), strict=True)
+                for v, p, p0 in zip(
+                    self.com_velocity.tolist(), (x, y, z), self.odometry_com.tolist(), strict=True
+                )
             ]
-        self.odometry_com[:] = com
-        self.com[:] = com
+        self.odometry_com[:] = (x, y, z)
         if self.config.velocity == "lipm_kalman":
             if self._started:
-                self.lipm.update(com[:2], self.zmp)
-            self.com[:2] = self.lipm.position
-            self.com_velocity[:2] = self.lipm.velocity
+                (x, y), velocity[:2] = self.lipm.update((x, y), zmp)
+            else:
+                velocity[:2] = self.lipm.velocity.tolist()
+        self.com[:] = (x, y, z)
+        self.com_velocity[:] = velocity
         self._started = True
         return self.com
