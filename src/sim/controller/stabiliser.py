@@ -163,7 +163,7 @@ class Stabiliser:
         # every input as Python floats: scalar maths is faster than numpy's on 2-vectors
         cfg, out, dt, omega = self.config, self.out, self.dt_s, self.omega
         (cx, cy, _), (vx, vy, _) = estimate.position_m.tolist(), estimate.velocity_m_s.tolist()
-        (rx, ry, _), (rvx, rvy, _) = reference.com[0].tolist(), reference.com[1].tolist()
+        (rx, ry, _), (rvx, rvy, _), _ = reference.com.tolist()
         soles, forces = reference.sole_pose.tolist(), wrenches.tolist()  # [side][entry]
         planned_contact = reference.in_contact.tolist()
         loaded = [
@@ -227,7 +227,7 @@ class Stabiliser:
         # 4. foot force difference in double support
         heights = out.foot_height.tolist()
         dz = 0.0
-        scheduled_double = bool(reference.scheduled_contact.all())
+        scheduled_double = all(reference.scheduled_contact.tolist())
         if loaded[0] and loaded[1] and scheduled_double:
             desired_difference = (2.0 * ratio - 1.0) * self.weight_n
             measured_difference = forces[0][2] - forces[1][2]

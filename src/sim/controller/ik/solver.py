@@ -147,6 +147,7 @@ class WholeBodyIk:
         for task in joint_tasks:
             self._regulariser[task.dofs] += task.weight()
         self._weighted_jacobian = np.zeros((n_rows, nv))
+        self._weighted_jacobian_t = self._weighted_jacobian.T  # a view, made once
         self._hessian = np.zeros((nv, nv))
         self._hessian_diagonal = self._hessian.reshape(-1)[:: nv + 1]
         self._gradient = np.zeros(nv)
@@ -303,11 +304,12 @@ class WholeBodyIk:
             self._jacobian, self._sqrt_weight_column, out=self._weighted_jacobian
         )
         # ndarray.dot: the BLAS calls of np.matmul (syrk, gemv), with less Python around them
-        weighted.T.dot(weighted, out=self._hessian)
+        weighted_t = self._weighted_jacobian_t
+        weighted_t.dot(weighted, out=self._hessian)
         self._hessian_diagonal += self._regulariser
         velocity = self._task_velocity
         velocity *= self._sqrt_weight
-        weighted.T.dot(velocity, out=self._gradient)
+        weighted_t.dot(velocity, out=self._gradient)
         for task, gradient in self._joint_views:
             task.add_gradient(q, targets, gradient)
         self.bounds.update(self._q_joints, self.config.dt_s)

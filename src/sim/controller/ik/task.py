@@ -41,7 +41,7 @@ LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 def yaw_rotation(yaw_rad: float, out: np.ndarray) -> np.ndarray:
     """Write Rz(yaw) into ``out`` (3, 3), whose third row and column must be (0, 0, 1)."""
     c, s = math.cos(yaw_rad), math.sin(yaw_rad)
-    out[0, 0], out[0, 1], out[1, 0], out[1, 1] = c, -s, s, c
+    out[:2, :2] = ((c, -s), (s, c))  # one write: fewer NumPy calls than four
     return out
 
 
