@@ -150,6 +150,15 @@ class Physics:
         self._sole_xmat = {
             side: data.site_xmat[site] for side, site in zip(SIDES, self._sole_sites, strict=True)
         }
+        self._sole_xpos = {
+            side: data.site_xpos[site] for side, site in zip(SIDES, self._sole_sites, strict=True)
+        }
+        # the readers' views of the state, made once (each call would make a new one)
+        self._base_position = data.qpos[:3]
+        self._base_quaternion = data.sensordata[self._imu_quat]
+        self._base_force = data.xfrc_applied[self._base_body, :3]
+        self._com = data.subtree_com[self._base_body]
+        self._com_velocity = data.subtree_linvel[self._base_body]
         self._tick = 0  # control ticks since reset; the contact readers cache per tick
         self._contact_tick = -1
         self.reset()
@@ -193,7 +202,7 @@ class Physics:
 
     def apply_base_force(self, force_n: np.ndarray) -> None:
         """Push the base at its CoM with a world-frame force (N) until changed (zero stops)."""
-        self.data.xfrc_applied[self._base_body, :3] = force_n
+        self._base_force[:] = force_n
 
     def step(self, q_joints: np.ndarray | None = None) -> None:
         """Advance one control tick, optionally setting new joint targets first."""
@@ -223,11 +232,11 @@ class Physics:
 
     def base_position(self) -> np.ndarray:
         """Base (``base_link``) origin in the world frame (m)."""
-        return self.data.qpos[:3]
+        return self._base_position
 
     def base_quaternion(self) -> np.ndarray:
         """Base orientation from the IMU, world from base, w x y z."""
-        return self.data.sensordata[self._imu_quat]
+        return self._base_quaternion
 
     def base_linear_velocity(self) -> np.ndarray:
         """Base origin velocity in the world frame (m/s)."""
@@ -255,17 +264,17 @@ class Physics:
 
     def com_position(self) -> np.ndarray:
         """Whole-body centre of mass in the world frame (m)."""
-        return self.data.subtree_com[self._base_body]
+        return self._com
 
     def com_velocity(self) -> np.ndarray:
         """Whole-body CoM velocity in the world frame (m/s), as of the tick's last substep."""
         mujoco.mj_comVel(self.model, self.data)
         mujoco.mj_subtreeVel(self.model, self.data)
-        return self.data.subtree_linvel[self._base_body]
+        return self._com_velocity
 
     def sole_position(self, side: str) -> np.ndarray:
         """World position of a sole frame (``left`` or ``right``), as Pinocchio's (m)."""
-        return self.data.site_xpos[self._sole_sites[SIDES.index(side)]]
+        return self._sole_xpos[side]
 
     def sole_quaternion(self, side: str, out: np.ndarray) -> np.ndarray:
         """World orientation of a sole frame, w x y z, written into ``out`` (4,)."""
@@ -348,6 +357,6 @@ class Physics:
     def has_fallen(self) -> bool:
         """Whether the base is lower or more tilted than the config's fall thresholds."""
         return bool(
-            self.data.qpos[2] < self.config.fall_base_height_m
+            self._base_position[2] < self.config.fall_base_height_m
             or math.degrees(self.base_tilt_rad()) > self.config.fall_tilt_deg
         )
