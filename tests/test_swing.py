@@ -32,6 +32,21 @@ def test_swing_lifts_at_zero_velocity_and_lands_flat_on_its_target_at_the_landin
     assert np.allclose(swing.horizontal(1.04)[0], [0.0, -0.1, 0.0])
 
 
+def test_the_1khz_read_is_horizontal_bit_for_bit():
+    swing = SwingFoot(SwingConfig(), 1.0, 1.7, np.array([0.0, -0.1, 0.0]))
+    times = np.arange(0.99, 1.75, 0.001)
+    for t in times[:20]:  # before any target: the start, still
+        assert swing.horizontal_rate(t) == (swing.horizontal(t)[0].tolist(), [0.0, 0.0, 0.0])
+    swing.retarget(1.0, np.array([0.16, -0.1, 0.1]))
+    for t in times:
+        if abs(t - 1.3) < 5e-4:
+            swing.retarget(t, np.array([0.18, -0.08, 0.12]))
+        pose, velocity, _ = swing.horizontal(t)
+        assert swing.horizontal_rate(t) == (pose.tolist(), velocity.tolist())
+    swing.touch_down(1.72)
+    assert swing.horizontal_rate(1.74) == (swing.landed_pose.tolist(), [0.0, 0.0, 0.0])
+
+
 def test_retargeting_mid_swing_keeps_the_reference_smooth():
     swing = SwingFoot(SwingConfig(), 0.0, 0.7, np.zeros(3))
     swing.retarget(0.0, np.array([0.2, 0.0, 0.0]))

@@ -5,7 +5,7 @@ import pytest
 
 from sim import scenario as scenarios
 from sim.planner.basis_choice import BasisChoice
-from sim.planner.lipm import integrate, state_at
+from sim.planner.lipm import axis_state_at, integrate, state_at
 from sim.planner.steps import walking_schedule
 from sim.planner.walker import Walker
 from sim.runs.lipm import initial_footholds, simulate_lipm
@@ -28,6 +28,32 @@ def test_state_at_is_the_cubic_of_integrate():
     out = np.zeros((3, 2))
     for tau in (0.0, 0.013, 0.1):
         assert np.allclose(state_at(state, jerk, tau, out), integrate(state, jerk, [tau])[0])
+
+
+def test_axis_state_at_is_state_at_bit_for_bit():
+    rng = np.random.default_rng(3)
+    out = np.zeros((3, 2))
+    for _ in range(200):
+        state, jerk, tau = rng.normal(size=(3, 2)), rng.normal(size=2) * 10.0, rng.uniform(0, 0.1)
+        expected = state_at(state, jerk, tau, out)
+        for axis in (0, 1):
+            c, v, a = state[:, axis].tolist()
+            floats = axis_state_at(c, v, a, float(jerk[axis]), tau)
+            assert np.array_equal(floats, expected[:, axis])
+
+
+def test_com_at_is_the_committed_cubic_bit_for_bit():
+    scenario, walker = make_walker()
+    out, expected = np.zeros((3, 2)), np.zeros((3, 2))
+    for k in range(8):
+        plan = walker.step(scenario.velocity_at(k * walker.period_s))
+        for i in range(1, 100, 7):
+            t = k * walker.period_s + i * 0.001
+            tau = t - k * walker.period_s
+            state_at(plan.start_com, plan.com_jerk[0], tau, expected)
+            assert np.array_equal(walker.com_at(t, out), expected)
+            yaw = state_at(plan.start_yaw, plan.yaw.jerk[0], tau, np.zeros(3))[0]
+            assert walker.yaw_at(t) == yaw
 
 
 def test_a_step_follows_the_plans_first_jerk_for_one_sample():
