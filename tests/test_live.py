@@ -21,9 +21,9 @@ SCRIPT = (
     (1.2, teleop.KEY_LEFT),
     (1.6, teleop.KEY_INSERT),
     (2.0, teleop.KEY_ENTER),
-    (2.7, teleop.KEY_UP),
+    (4.3, teleop.KEY_UP),
 )
-DURATION_S = 3.5
+DURATION_S = 5.8
 
 
 class ScriptedKeys(NoObserver):
@@ -80,12 +80,12 @@ def test_the_session_walks_turns_stops_and_walks_on(session):
     assert result.end == "completed"
     traj = result.trajectory
     t, command = traj["t"], traj["command"]
-    at = {s: int(round(s * 1000)) - 1 for s in (1.0, 1.9, 2.6, 3.5)}
+    at = {s: int(round(s * 1000)) - 1 for s in (1.0, 1.9, 2.6, 3.3, 4.3, 5.8)}
     # forward at 0.1 m/s, ramped: reached in 0.4 s
     assert command[at[1.0], 0] == pytest.approx(0.1)
     assert command[at[1.9], 2] == pytest.approx(0.1)
     assert np.all(command[at[2.6]] == 0.0)  # stopped: zero at once (slowing is not ramped)
-    assert command[at[3.5], 0] == pytest.approx(0.05)
+    assert command[at[5.8], 0] == pytest.approx(0.05)
     # the command never jumps by more than the ramp allows when it grows
     growth = np.diff(np.abs(command), axis=0)
     assert growth.max() <= 0.025 + 1e-12
@@ -96,12 +96,19 @@ def test_the_session_walks_turns_stops_and_walks_on(session):
     # 0.1 s; a float boundary may add a tick, as for a scenario's push (Push.active)
     assert len(pushed) in (100, 101) and t[pushed[0]] == pytest.approx(1.601)
     assert len(keys.pushes) == 1
+    # stopped, it finished its step, closed and stood: both feet down and still, then on
+    standing = slice(at[3.3], at[4.3])
+    assert traj["contact"][standing].all()
+    for sole in ("left_sole", "right_sole"):
+        assert np.ptp(traj[sole][standing, :2], axis=0).max() < 1e-3, sole
+    steps_after = traj["footsteps"][traj["footsteps"][:, 0] > 4.3]
+    assert len(steps_after) == 1 and steps_after[0, 1] > traj["com"][at[4.3], 0]
 
 
 def test_the_recorded_session_reruns_bit_for_bit(session):
     keys, result, path, _ = session
     replayed_scenario = load(str(path))
-    assert replayed_scenario.control.stepping == "throughout"
+    assert replayed_scenario.control.stepping == "online"
     assert len(replayed_scenario.commands) == 3 and len(replayed_scenario.pushes) == 1
     replay = simulate(replayed_scenario, BasisChoice())
     assert replay.end == "completed"

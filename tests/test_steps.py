@@ -1,14 +1,8 @@
 import numpy as np
 import pytest
 
-from sim.planner.steps import (
-    LEFT,
-    RIGHT,
-    GaitTiming,
-    SupportSchedule,
-    count_steps,
-    walks_schedule,
-)
+from sim.planner.steps import LEFT, RIGHT, GaitTiming, SupportSchedule
+from sim.planner.walks import count_steps, walks_schedule
 
 
 def test_four_seconds_of_walking_take_four_steps_and_a_closing_step():
@@ -121,3 +115,19 @@ def test_a_pause_too_short_to_come_to_rest_keeps_stepping():
 def test_walks_must_not_overlap():
     with pytest.raises(ValueError):
         SupportSchedule(GaitTiming(), [4, 4], 0.1, 16, [1.0, 5.0])
+
+
+def test_a_walk_grows_and_is_cut_short_keeping_its_timing_and_sides():
+    schedule = walks_schedule(GaitTiming(), [(1.0, 4.0)], 0.1, 16)
+    lifts, sides = schedule.lift_times_s.copy(), schedule.sides.copy()
+    schedule.resize_last_walk(schedule.n_steps + 3, now_s=2.0)
+    assert schedule.n_footholds == len(sides) + 3
+    assert np.allclose(np.diff(schedule.lift_times_s), 0.8)  # the gait goes on
+    assert np.array_equal(schedule.lift_times_s[: len(lifts)], lifts)
+    assert np.all(schedule.sides[2:] != schedule.sides[1:-1])  # still alternating
+    assert schedule.walk_ends_s[-1] == pytest.approx(schedule.land_times_s[-1])
+    schedule.resize_last_walk(2, now_s=2.0)  # the step lifting at 2.6 closes the walk
+    assert schedule.n_steps == 2 and schedule.closing_footholds == {3}
+    assert np.array_equal(schedule.sides, sides[:4])
+    with pytest.raises(ValueError, match="already lifted"):
+        schedule.resize_last_walk(1, now_s=2.7)

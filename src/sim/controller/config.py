@@ -32,9 +32,10 @@ class ControlConfig:
         stepping: ``commanded``: the robot steps while the command is non-zero and stands
             between (the support schedule is planned from the scenario's walking
             intervals, known ahead); ``throughout``: it steps from the first initial
-            double support to the end of the run, in place while the command is zero.
-            A teleoperated session steps throughout: its command is not known ahead,
-            and a schedule planned from it would foresee its stops.
+            double support to the end of the run, in place while the command is zero;
+            ``online``: as ``commanded``, but the schedule is grown from the command as
+            it comes instead of planned ahead (controller/online_steps.py), so a stop
+            is not foreseen: a teleoperated session steps online.
         step_timing: step timing adaptation (controller/step_timing.py): with a DCM error
             beyond the dead band, the swing foot's touchdown time is decided with its
             foothold (sooner or later, the rest of the walk moved with it) instead of

@@ -23,6 +23,7 @@ from sim.controller.config import ControlConfig
 from sim.controller.contact import ContactDetector
 from sim.controller.estimator import ComEstimate, ComEstimator
 from sim.controller.ik import IkTargets, WholeBodyIk
+from sim.controller.online_steps import OnlineStepping
 from sim.controller.references import ReferenceInterpolator, WalkReference
 from sim.controller.stabiliser import Stabiliser, StabiliserConfig, StabiliserOutput
 from sim.controller.step_timing import TimingLimits, decide_landing
@@ -92,6 +93,8 @@ class WalkingController:
         footholds, com_state = initial_state(robot, schedule)
         self.walker = Walker(config, bases, schedule, footholds, com_state)
         self.interpolator = ReferenceInterpolator(self.walker)
+        #: the schedule grown from the command as it comes (``stepping = "online"``)
+        self.online = OnlineStepping(self.walker) if self.control.stepping == "online" else None
         polygon = config.polygon
         self.stabiliser = Stabiliser(
             stabiliser or StabiliserConfig(),
@@ -156,6 +159,8 @@ class WalkingController:
         self._correct_landed_footholds(k * period)
         velocity = self.command.velocity_at(k * period)
         self.velocity_command[:] = velocity  # in place: the log reads this buffer
+        if self.online is not None and self.online.update(k * period, velocity):
+            self.interpolator.on_new_walk()
         landed = self.interpolator.landed_early()
         if landed is not None:
             # a foot down before its planned land time: its foothold is where it is

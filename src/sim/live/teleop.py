@@ -8,9 +8,10 @@ or the next 1 ms tick (a push), so a session is a piecewise-constant target over
 samples plus pushes at ticks: a scenario (:meth:`Teleop.scenario`), and re-running that
 scenario gives the session's trajectory bit for bit.
 
-The session steps throughout (``[control] stepping = "throughout"``): the support schedule
-is planned ahead, and a keyboard's stops are not known ahead, so "stop" makes the robot
-step in place with a zero command rather than stand still.
+The session steps online (``[control] stepping = "online"``): a keyboard's command is not
+known ahead, so the support schedule grows from it as it comes
+(:class:`sim.controller.online_steps.OnlineStepping`). "Stop" makes the robot finish its
+step, close its feet and stand; a key then starts a new walk.
 """
 
 import threading
@@ -73,18 +74,18 @@ HELP = (
     ("Up / Down", "v_x +/-"),
     ("Page Up / Page Down", "v_y left / right"),
     ("Left / Right", "turn left / right (ω_z +/-)"),
-    ("Enter", "stop (zero command, steps in place)"),
+    ("Enter", "stop (zero command: closes the feet and stands)"),
     ("Insert", "push the robot to its left"),
 )
 
 
 def teleop_scenario(duration_s: float, name: str = "teleop") -> Scenario:
-    """The scenario a keyboard session starts from: no command, stepping throughout."""
+    """The scenario a keyboard session starts from: no command, stepping online."""
     return parse(
         {
             "description": "A keyboard session: the command comes from the keys.",
             "duration_s": duration_s,
-            "control": {"stepping": "throughout"},
+            "control": {"stepping": "online"},
         },
         name,
     )

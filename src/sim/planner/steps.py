@@ -282,6 +282,55 @@ class SupportSchedule:
         self.walk_ends_s = self.land_times_s[self.walk_first_step + self.walk_steps]
         self._layouts.clear()
 
+    def resize_last_walk(self, n_steps: int, now_s: float) -> None:
+        """Give the last walk ``n_steps`` (its closing step included), longer or shorter.
+
+        A command not known ahead (a keyboard): the walk grows a step at a time while the
+        command lasts and is cut short when it ends, so its closing step is the first to
+        lift after the stop. Added steps follow the last one at the gait's timing (after
+        its own single support, which a retimed step changed); cut steps are dropped with
+        their footholds. Cached layouts are dropped.
+
+        Args:
+            n_steps: the walk's steps from now on.
+            now_s: the time now: a step lifted by then cannot be cut [s].
+
+        Raises:
+            ValueError: no walk, a walk of no steps, or a cut that drops a step already
+                lifted.
+        """
+        if self.n_steps == 0 or n_steps < 1:
+            raise ValueError("only a walk under way can be resized, to one step or more")
+        timing = self.timing
+        first = int(self.walk_first_step[-1])  # the walk's first step (1-based)
+        total = first - 1 + n_steps  # steps in the schedule after the resize
+        if total < self.n_steps:
+            if self.lift_times_s[total] <= now_s + _EPS_S:
+                raise ValueError("a step already lifted cannot be cut")
+            self.lift_times_s = self.lift_times_s[:total]
+            self.single_supports_s = self.single_supports_s[:total]
+            self.land_times_s = self.land_times_s[: total + 2]
+            self.sides = self.sides[: total + 2]
+        elif total > self.n_steps:
+            added = total - self.n_steps
+            next_lift_s = self.land_times_s[-1] + timing.double_support_s
+            lifts = next_lift_s + np.arange(added) * timing.step_s
+            self.lift_times_s = np.concatenate([self.lift_times_s, lifts])
+            self.single_supports_s = np.concatenate(
+                [self.single_supports_s, np.full(added, timing.single_support_s)]
+            )
+            self.land_times_s = np.concatenate(
+                [self.land_times_s, lifts + timing.single_support_s]
+            )
+            self.sides = np.concatenate(
+                [self.sides, [self.sides[-2 + (i % 2)] for i in range(added)]]
+            )
+        self.n_steps = total
+        self.walk_steps = self.walk_steps.copy()
+        self.walk_steps[-1] = n_steps
+        self.walk_ends_s = self.land_times_s[self.walk_first_step + self.walk_steps]
+        self._layouts.clear()
+
     def retime_landing(self, foothold: int, land_s: float) -> float:
         """Move the landing of ``foothold`` (a step not yet landed) to ``land_s``.
 
@@ -340,82 +389,3 @@ class SupportSchedule:
             land_sample=land_sample,
             predecessor=np.array([self.predecessor(i) for i in footholds]),
         )
-
-
-def count_steps(timing: GaitTiming, walking_until_s: float) -> int:
-    """Steps taken to walk until ``walking_until_s``, plus one closing step.
-
-    Steps start while the command is non-zero; a last step then brings the feet side by
-    side. No command, no steps.
-    """
-    if walking_until_s <= _EPS_S:
-        return 0
-    walking = max(0.0, walking_until_s - timing.initial_double_support_s)
-    return int(np.ceil(walking / timing.step_s - 1e-9)) + 1
-
-
-def walking_schedule(
-    timing: GaitTiming,
-    walking_from_s: float,
-    walking_until_s: float,
-    period_s: float,
-    horizon: int,
-) -> SupportSchedule:
-    """The support sequence of a run commanded to walk over [walking_from_s, walking_until_s).
-
-    The robot stands, its CoP reference between the feet, until the command comes; the
-    initial double support then shifts it onto the first stance foot, so a robot told to
-    walk later does not step in place until then.
-    """
-    walks = [(walking_from_s, walking_until_s)] if walking_until_s > _EPS_S else []
-    return walks_schedule(timing, walks, period_s, horizon)
-
-
-def walks_schedule(
-    timing: GaitTiming,
-    walks_s: Sequence[tuple[float, float]],
-    period_s: float,
-    horizon: int,
-) -> SupportSchedule:
-    """The support sequence of a run commanded to walk over each of ``walks_s``, standing between.
-
-    Each walk [start, end) is stepped as :func:`walking_schedule` steps one: an initial
-    double support from the command's start, steps while it lasts, a closing step; then
-    the final transfer, and double support until the next walk's command. A walk whose
-    command comes before the previous walk has come to rest (its final transfer done)
-    is joined to it: the robot steps in place through the short pause, as it cannot stop
-    and start again sooner.
-
-    Args:
-        timing: the gait durations.
-        walks_s: (start, end) of each walk, in time order, not overlapping [s].
-        period_s: MPC sampling period T [s].
-        horizon: N_p.
-    """
-    starts: list[float] = []
-    ends: list[float] = []
-    steps: list[int] = []
-    for start_s, end_s in walks_s:
-        if end_s <= _EPS_S:
-            continue
-        start_s = max(0.0, start_s)
-        if starts:
-            rest_s = (
-                starts[-1]
-                + timing.initial_double_support_s
-                + (steps[-1] - 1) * timing.step_s
-                + timing.single_support_s
-                + timing.final_transfer_s
-            )
-            if start_s < rest_s - _EPS_S:  # too soon to stop: one walk
-                ends[-1] = end_s
-                steps[-1] = count_steps(timing, end_s - starts[-1])
-                continue
-        starts.append(start_s)
-        ends.append(end_s)
-        steps.append(count_steps(timing, end_s - start_s))
-    if not starts:
-        return SupportSchedule(timing, 0, period_s, horizon, 0.0)
-    if len(starts) == 1:
-        return SupportSchedule(timing, steps[0], period_s, horizon, starts[0])
-    return SupportSchedule(timing, steps, period_s, horizon, starts)

@@ -137,6 +137,23 @@ class Walker:
         self.footholds = np.vstack([self.footholds, extra])
         self.generator.rescheduled(self.k)
 
+    def resize_last_walk(self, n_steps: int) -> None:
+        """Give the schedule's last walk ``n_steps`` (:meth:`SupportSchedule.resize_last_walk`).
+
+        Added footholds are first guessed where each foot last stood; cut ones are dropped.
+        The solves from the next one on plan the new walk.
+        """
+        schedule = self.schedule
+        old = schedule.n_footholds
+        schedule.resize_last_walk(n_steps, self.k * self.period_s)
+        new = schedule.n_footholds
+        if new < old:
+            self.footholds = self.footholds[:new].copy()
+        elif new > old:
+            extra = np.array([self.footholds[old - 2 + (i % 2)] for i in range(new - old)])
+            self.footholds = np.vstack([self.footholds, extra])
+        self.generator.rescheduled(self.k)
+
     def restart_com(self, position_m: np.ndarray, velocity_m_s: np.ndarray) -> None:
         """Re-plan from a measured CoM position and velocity (x, y), keeping its acceleration."""
         self.com_state[0] = position_m

@@ -283,6 +283,8 @@ def _log_plans(rec, result: RunResult) -> None:
     for plan in plans:
         t_k = plan.k * period
         ahead = np.flatnonzero((land > t_k + 1e-9) & (land <= t_k + horizon_s + 1e-9))
+        # a schedule that grew during the run (recovery or online walks): what it planned
+        ahead = ahead[ahead < len(plan.footholds)]
         held.append(plan.footholds[ahead])
         sides.append(schedule.sides[ahead])
         lengths.append(len(ahead))

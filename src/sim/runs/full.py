@@ -19,7 +19,8 @@ from sim.controller.stabiliser import StabiliserConfig
 from sim.controller.walking import WalkingController
 from sim.planner.command import CommandSource
 from sim.planner.plan import Bases
-from sim.planner.steps import LEFT, RIGHT, SupportSchedule, walks_schedule
+from sim.planner.steps import LEFT, RIGHT, SupportSchedule
+from sim.planner.walks import walks_schedule
 from sim.robot.model import Robot, load_robot
 from sim.runs.observers import RunObserver
 from sim.runs.results import RunResult
@@ -178,13 +179,17 @@ def walking_controller(
 
 
 def stepping_walks_s(scenario: Scenario) -> tuple[tuple[float, float], ...]:
-    """The walks the support schedule steps: the scenario's, or one throughout the run.
+    """The walks the support schedule steps: the scenario's, one throughout the run, or none.
 
     With ``[control] stepping = "throughout"`` the one walk ends past anything a horizon
     sees from within the run (the duration, the horizon and two steps later), so the
     plans of a run do not depend on its duration: a teleoperated session and its
-    re-run as a scenario (which ends when the session ended) plan the same steps.
+    re-run as a scenario (which ends when the session ended) plan the same steps. With
+    ``"online"`` the schedule starts standing and grows from the command as it comes
+    (:class:`sim.controller.online_steps.OnlineStepping`).
     """
+    if scenario.control.stepping == "online":
+        return ()
     if scenario.control.stepping != "throughout":
         return scenario.walks_s
     config = scenario.config

@@ -265,9 +265,9 @@ def _check_feasible(scenario: Scenario, source: str) -> None:
             f"{source}: [control] estimation must be 'odometry' or 'ground_truth', "
             f"got {scenario.control.estimation!r}"
         )
-    if scenario.control.stepping not in ("commanded", "throughout"):
+    if scenario.control.stepping not in ("commanded", "throughout", "online"):
         raise ScenarioError(
-            f"{source}: [control] stepping must be 'commanded' or 'throughout', "
+            f"{source}: [control] stepping must be 'commanded', 'throughout' or 'online', "
             f"got {scenario.control.stepping!r}"
         )
     if scenario.config.timing.first_swing not in ("left", "right"):

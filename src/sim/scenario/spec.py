@@ -95,7 +95,7 @@ class Scenario:
 
         The robot walks over each and stands between them (a zero segment, or a gap
         between segments, is a command to stand); the support schedule takes one walk
-        per run (:func:`sim.planner.steps.walks_schedule`).
+        per run (:func:`sim.planner.walks.walks_schedule`).
         """
         walks: list[tuple[float, float]] = []
         for seg in self.commands:

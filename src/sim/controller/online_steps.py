@@ -1,0 +1,84 @@
+"""Stepping for a command not known ahead (a keyboard): ``[control] stepping = "online"``.
+
+A scenario's support schedule is built before the run from its command
+(:mod:`sim.planner.walks`). A keyboard's command comes one MPC sample at a time, so here
+the schedule grows and shrinks while the run goes, by the same rules a scenario's walk
+follows:
+
+- standing, a non-zero command starts a walk: the gait's initial double support, then steps;
+- while the command lasts, the walk is kept a horizon and two steps ahead of the sample (a
+  step is added as its end comes nearer), so no horizon sees it close;
+- a zero command cuts the walk: its closing step is the first step to lift at or after the
+  stop, as a scenario's walk closes when its command ends. The robot finishes the step in
+  progress, takes the closing step and stands;
+- a command before the closing step lifts takes the walk on; once it has lifted, the robot
+  first comes to rest (closing step landed, final transfer done), then a new walk starts.
+
+Each decision depends only on the command at MPC samples and the schedule, so a session
+re-run as a scenario file (same command, same samples) plans the same steps bit for bit.
+"""
+
+import math
+
+import numpy as np
+
+from sim.planner.walker import Walker
+
+_EPS_S = 1e-9
+
+
+class OnlineStepping:
+    """Grows the walker's support schedule from the command, one MPC sample at a time.
+
+    Args:
+        walker: the walker whose schedule is edited (it starts with no walk).
+    """
+
+    def __init__(self, walker: Walker):
+        self.walker = walker
+        config = walker.config
+        self.timing = config.timing
+        #: how far ahead of the sample a walk under way is kept from closing [s]
+        self.ahead_s = config.horizon * config.period_s + 2.0 * config.timing.step_s
+
+    def update(self, t_s: float, velocity: np.ndarray) -> bool:
+        """Start, extend or cut the walk for the command ``velocity`` at ``t_s``.
+
+        Returns:
+            Whether the schedule changed (its footholds are then to be learnt again).
+        """
+        schedule = self.walker.schedule
+        timing = self.timing
+        moving = bool(np.any(velocity != 0.0))
+        if schedule.n_steps == 0 or t_s >= self._rest_s() - _EPS_S:
+            if not moving:
+                return False
+            # a new walk whose closing step lands at least ``ahead_s`` from now
+            to_close_s = self.ahead_s - timing.initial_double_support_s - timing.single_support_s
+            n_steps = max(1, math.ceil(to_close_s / timing.step_s - 1e-9) + 1)
+            self.walker.append_walk(t_s, n_steps, timing.initial_double_support_s)
+            return True
+        closing_lift_s = float(schedule.lift_times_s[-1])
+        if closing_lift_s <= t_s + _EPS_S:
+            return False  # closing: the robot comes to rest before it walks again
+        steps = int(schedule.walk_steps[-1])
+        first = int(schedule.walk_first_step[-1])
+        if moving:
+            short_s = t_s + self.ahead_s - float(schedule.walk_ends_s[-1])
+            if short_s <= _EPS_S:
+                return False
+            added = math.ceil(short_s / timing.step_s - 1e-9)
+            self.walker.resize_last_walk(steps + added)
+            return True
+        # the first step to lift at or after the stop closes the walk
+        lifts = schedule.lift_times_s[first - 1 :]
+        closing = int(np.searchsorted(lifts, t_s - _EPS_S))  # 0-based within the walk
+        if closing + 1 >= steps:
+            return False
+        self.walker.resize_last_walk(closing + 1)
+        return True
+
+    def _rest_s(self) -> float:
+        """When the last walk has come to rest: its closing step landed, its transfer done."""
+        schedule = self.walker.schedule
+        return float(schedule.walk_ends_s[-1]) + self.timing.final_transfer_s
