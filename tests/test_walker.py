@@ -6,8 +6,8 @@ import pytest
 from sim import scenario as scenarios
 from sim.planner.basis_choice import BasisChoice
 from sim.planner.lipm import integrate, state_at
-from sim.planner.walks import walking_schedule
 from sim.planner.walker import Walker
+from sim.planner.walks import walking_schedule
 from sim.runs.lipm import initial_footholds, simulate_lipm
 
 

@@ -319,9 +319,7 @@ class SupportSchedule:
             self.single_supports_s = np.concatenate(
                 [self.single_supports_s, np.full(added, timing.single_support_s)]
             )
-            self.land_times_s = np.concatenate(
-                [self.land_times_s, lifts + timing.single_support_s]
-            )
+            self.land_times_s = np.concatenate([self.land_times_s, lifts + timing.single_support_s])
             self.sides = np.concatenate(
                 [self.sides, [self.sides[-2 + (i % 2)] for i in range(added)]]
             )

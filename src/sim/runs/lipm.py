@@ -16,8 +16,8 @@ from sim import interrupts
 from sim.maths import GRAVITY_M_S2
 from sim.planner.plan import Bases
 from sim.planner.steps import LEFT, SupportSchedule
-from sim.planner.walks import walks_schedule
 from sim.planner.walker import Walker
+from sim.planner.walks import walks_schedule
 from sim.runs.results import RunResult
 from sim.scenario.spec import Scenario
 
