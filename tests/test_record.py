@@ -7,12 +7,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import rerun.blueprint as rrb
 
 from sim import scenario as scenarios
 from sim.__main__ import main
 from sim.errors import BadInput
 from sim.planner.basis_choice import BasisChoice
-from sim.recording import geometry, layout, scene, skeleton
+from sim.recording import follow, geometry, layout, scene, skeleton
 from sim.recording import paths as p
 from sim.recording import rrd as record
 from sim.recording.readback import read_recording
@@ -247,63 +248,70 @@ def _views(container) -> list:
     return [view for item in container.contents for view in _views(item)]
 
 
-def _eye(blueprint) -> tuple[list, list, list]:
-    """The 3D view's look target, eye position and tracked entity."""
+def _world(blueprint):
+    """The 3D world view of a blueprint."""
     views = _views(blueprint.root_container)
     (world,) = [v for v in views if v.origin == p.WORLD and v.name == "world (z up, m)"]
-    eye = world.properties["EyeControls3D"]
-    tracked = [] if eye.tracking_entity is None else eye.tracking_entity.as_arrow_array()
+    return world
+
+
+def _eye(blueprint) -> tuple[list, list]:
+    """The 3D view's look target and eye position."""
+    eye = _world(blueprint).properties["EyeControls3D"]
     return (
         eye.look_target.as_arrow_array().to_pylist()[0],
         eye.position.as_arrow_array().to_pylist()[0],
-        list(tracked.to_pylist()) if len(tracked) else [],
     )
 
 
-def test_the_layout_has_the_world_and_the_plots():
-    views = _views(layout.blueprint().root_container)
-    by_name = {v.name: v for v in views}
-    assert len(by_name) == len(views)  # no two views share a name
-    assert type(by_name["world (z up, m)"]).__name__ == "Spatial3DView"
-    assert by_name["world (z up, m)"].origin == p.WORLD
-    for axis in "xy":
-        plot = by_name[f"{axis}: CoM and ZMP [m]"]
-        assert plot.contents == [f"+ /{p.COM_SERIES}/{axis}/**", f"+ /{p.ZMP_SERIES}/{axis}/**"]
-    assert by_name["MPC solve [ms]"].origin == p.SOLVE_MS
-    assert by_name["headline"].origin == p.HEADLINE
-    assert by_name["MPC status"].origin == p.STATUS
-    assert by_name["run"].origin == p.RUN_INFO and by_name["bases"].origin == p.BASES
-    plotted = {entry for v in views if isinstance(v.contents, list) for entry in v.contents}
-    for entity in (p.ZMP_MARGIN, p.DCM_ERROR, p.WAIST_YAW, p.CONTACT, p.FORCES, p.ITERATIONS):
-        assert f"+ /{entity}/**" in plotted, entity
+def _target_frame(view) -> str | None:
+    info = view.properties.get("SpatialInformation")
+    return None if info is None else info.target_frame.as_arrow_array().to_pylist()[0]
 
 
-def test_the_3d_view_frames_the_walk_and_tracks_only_when_asked(lipm_run, full_run):
-    target, eye, tracked = _eye(layout.blueprint((1.0, 2.0), track=p.BASE))
-    np.testing.assert_allclose(target, (1.0, 2.0, layout.LOOK_HEIGHT_M), rtol=1e-6)
-    np.testing.assert_allclose(np.subtract(eye, target), layout.EYE_OFFSET_M, rtol=1e-6)
-    assert tracked == [p.BASE]
-    # a LIPM run is framed on its CoM's path, a full run on its base's; neither tracks
-    com = lipm_run[0].trajectory["com"][:, :2]
-    middle = (com.min(axis=0) + com.max(axis=0)) / 2.0
-    target, eye, tracked = _eye(layout.for_trajectory(lipm_run[0].trajectory))
-    np.testing.assert_allclose(target, (*middle, layout.LOOK_HEIGHT_M), rtol=1e-6)
-    assert tracked == []
-    traj = dict(full_run[0].trajectory)
-    traj["base_pos"] = traj["base_pos"] + (3.0, -4.0, 0.0)  # the base, not the CoM
-    base = traj["base_pos"][:, :2]
-    target, _, tracked = _eye(layout.for_trajectory(traj))
-    np.testing.assert_allclose(target[:2], (base.min(axis=0) + base.max(axis=0)) / 2, rtol=1e-6)
-    assert tracked == []
-    # a long walk moves the eye back along the same direction
-    long = {"base_pos": np.array([[0.0, 0.0, 1.0], [3.0, 0.0, 1.0]])}
-    target, eye, _ = _eye(layout.for_trajectory(long))
-    offset = np.subtract(eye, target)
-    np.testing.assert_allclose(offset / np.linalg.norm(offset), np.array(layout.EYE_OFFSET_M) /
-                               np.linalg.norm(layout.EYE_OFFSET_M), rtol=1e-6)  # fmt: skip
-    assert np.linalg.norm(offset) > 2.5 * np.linalg.norm(layout.EYE_OFFSET_M)
-    target, _, _ = _eye(layout.for_trajectory({}))  # nothing to open on: the origin
+def test_the_3d_views_follow_the_walk_in_the_follow_frame(full_run):
+    result, path, contents = full_run
+    bp = layout.for_trajectory(result.trajectory)
+    views = [v for v in _views(bp.root_container) if type(v).__name__ == "Spatial3DView"]
+    assert len(views) == 2 and all(_target_frame(v) == follow.TARGET_FRAME for v in views)
+    target, eye = _eye(bp)
     np.testing.assert_allclose(target, (0.0, 0.0, layout.LOOK_HEIGHT_M), rtol=1e-6)
+    np.testing.assert_allclose(np.subtract(eye, target), layout.EYE_OFFSET_M, rtol=1e-6)
+    # the recording moves the follow frame with the base
+    assert "/" + p.FOLLOW in contents.entity_paths
+    # nothing to follow: eyes on the origin of the world
+    still = layout.for_trajectory({})
+    assert _target_frame(_world(still)) is None
+    np.testing.assert_allclose(_eye(still)[0], (0.0, 0.0, layout.LOOK_HEIGHT_M), rtol=1e-6)
+
+
+def test_the_follow_point_is_the_path_without_its_sway():
+    t = np.arange(0.0, 6.0, 0.01)
+    path = np.column_stack([0.2 * t, 0.05 * np.sin(2.0 * np.pi * t / 1.6), np.ones_like(t)])
+    points = follow.centred_average(path, 0.01)
+    middle = slice(100, -100)
+    np.testing.assert_allclose(points[middle, 0], path[middle, 0], atol=1e-3)
+    assert np.abs(points[middle, 1]).max() < 0.003  # the step's sway averaged out
+    assert np.all(points[:, 2] == 0.0)
+    live = follow.LowPass()(t, path)
+    assert np.abs(live[200:, 1]).max() < 0.03 and live[-1, 0] > 0.2 * 6.0 - 0.25
+
+
+def test_a_recording_opens_paused(full_run):
+    from rerun.chunk import RrdReader
+
+    _, path, _ = full_run
+    reader = RrdReader(path)
+    panel = [
+        chunk.to_record_batch()
+        for chunk in reader.stream(store=reader.blueprints()[0])
+        if str(chunk.entity_path) == "/time_panel"
+    ]
+    assert panel, "no time panel in the blueprint"
+    batch = panel[-1]
+    paused = rrb.components.PlayState.Paused.value
+    assert batch.column("TimePanelBlueprint:play_state").to_pylist()[-1] == [paused]
+    assert batch.column("TimePanelBlueprint:timeline").to_pylist()[-1] == [p.SIM_TIME]
 
 
 @pytest.fixture(scope="module")

@@ -1,9 +1,10 @@
 """The blueprint a recording opens on, and the one of a live stream.
 
-The 3D world framing the whole walk above a top view of the ground (footholds, support
+The 3D world following the robot above a top view of the ground (footholds, support
 polygon, CoM projection and ZMP, no meshes in the way), and the plots: CoM/ZMP x and y,
-the MPC solve times, the other series in tabs. It opens on ``sim_time`` with the time
-panel collapsed; the per-solve entities are on that timeline too (at t = k T).
+the MPC solve times, the other series in tabs. It opens paused at the start of
+``sim_time`` with the time panel collapsed; the per-solve entities are on that timeline
+too (at t = k T).
 
 The plots' y ranges come from the data (:func:`value_range`) with room for the legend
 above the curves, so a legend does not cover them and one outlier (a 4 ms solve among
@@ -11,11 +12,12 @@ above the curves, so a legend does not cover them and one outlier (a 4 ms solve 
 the median solve and says so in its title.
 """
 
-import inspect
-
 import numpy as np
+import rerun as rr
 import rerun.blueprint as rrb
+from rerun.blueprint.archetypes import TimePanelBlueprint
 
+from sim.recording import follow
 from sim.recording import paths as p
 
 #: The eye's offset from the point it looks at, and that point's height [m]:
@@ -60,39 +62,44 @@ def _plot(name: str, *entities: str, origin: str = p.PLOTS, y_range=None) -> rrb
     )
 
 
-def world_view(
-    start_xy: tuple[float, float] = (0.0, 0.0), track: str | None = None, scale: float = 1.0
-):
-    """The 3D world, looking at ``start_xy`` [m] from :data:`EYE_OFFSET_M` times ``scale``.
+def world_view(start_xy: tuple[float, float] = (0.0, 0.0), follow_walk: bool = True):
+    """The 3D world from :data:`EYE_OFFSET_M`, following the walk or looking at ``start_xy``.
 
-    With ``track`` the eye follows that entity (``tracking_entity``). The layouts do not
-    ask for it: in rerun 0.41 and 0.46's web viewer it puts the eye on the entity, a
-    close-up of the pelvis (seen in headless Chromium), so :func:`for_trajectory` frames
-    the whole walk instead.
+    Following, the view renders in the frame that moves with the walk
+    (:mod:`sim.recording.follow`), its eye fixed in that frame, so the robot stays in view
+    from the start to the end; else the eye looks at ``start_xy`` [m] from the world.
     """
-    x, y = start_xy
-    controls = _orbit((x, y, LOOK_HEIGHT_M), EYE_OFFSET_M, scale, (0.0, 0.0, 1.0), track)
-    return rrb.Spatial3DView(origin=p.WORLD, name="world (z up, m)", eye_controls=controls)
-
-
-def _orbit(target, offset_m, scale: float, up, track: str | None):
-    """An orbital eye looking at ``target`` from ``target + scale * offset_m``."""
-    eye = tuple(a + scale * b for a, b in zip(target, offset_m, strict=True))
-    return rrb.EyeControls3D(
-        kind=rrb.components.Eye3DKind.Orbital,
-        position=eye,
-        look_target=target,
-        eye_up=up,
-        tracking_entity=track,
+    controls = _orbit(_target(start_xy, LOOK_HEIGHT_M, follow_walk), EYE_OFFSET_M, (0.0, 0.0, 1.0))
+    return rrb.Spatial3DView(
+        origin=p.WORLD,
+        name="world (z up, m)",
+        eye_controls=controls,
+        spatial_information=_frame(follow_walk),
     )
 
 
-def ground_view(
-    start_xy: tuple[float, float] = (0.0, 0.0), track: str | None = None, scale: float = 1.0
-):
+def _target(start_xy, height_m: float, follow_walk: bool) -> tuple[float, float, float]:
+    """Where an eye looks: above the follow frame's origin, or above ``start_xy``."""
+    x, y = (0.0, 0.0) if follow_walk else start_xy
+    return (x, y, height_m)
+
+
+def _frame(follow_walk: bool):
+    """The spatial information that renders a view in the follow frame, or None."""
+    return rrb.SpatialInformation(target_frame=follow.TARGET_FRAME) if follow_walk else None
+
+
+def _orbit(target, offset_m, up):
+    """An orbital eye looking at ``target`` from ``target + offset_m``."""
+    eye = tuple(a + b for a, b in zip(target, offset_m, strict=True))
+    return rrb.EyeControls3D(
+        kind=rrb.components.Eye3DKind.Orbital, position=eye, look_target=target, eye_up=up
+    )
+
+
+def ground_view(start_xy: tuple[float, float] = (0.0, 0.0), follow_walk: bool = True):
     """The ground seen from above without the robot's meshes: feet, polygon, CoM, ZMP."""
-    x, y = start_xy
-    controls = _orbit((x, y, 0.0), TOP_EYE_OFFSET_M, scale, (0.0, 1.0, 0.0), track)
+    controls = _orbit(_target(start_xy, 0.0, follow_walk), TOP_EYE_OFFSET_M, (0.0, 1.0, 0.0))
     contents = [
         f"+ /{p.WORLD}/**",
         f"- /{p.LINKS}/**",
@@ -107,6 +114,7 @@ def ground_view(
         contents=contents,
         name="ground from above: feet, support polygon, CoM on the ground, ZMP",
         eye_controls=controls,
+        spatial_information=_frame(follow_walk),
     )
 
 
@@ -126,21 +134,19 @@ def _solve_title_and_range(solve_ms):
 
 
 def blueprint(
-    start_xy: tuple[float, float] = (0.0, 0.0),
-    track: str | None = None,
     ranges: dict | None = None,
     solve_ms=None,
-    scale: float = 1.0,
+    follow_walk: bool = True,
+    start_xy: tuple[float, float] = (0.0, 0.0),
 ) -> rrb.Blueprint:
     """The default layout of a run's recording.
 
     Args:
-        start_xy: where the run starts, in the world [m]: the 3D views open on it.
-        track: an entity for the 3D views to follow, or None for a fixed eye (see
-            :func:`world_view`).
-        scale: the eyes' distance, times their default offsets (1: one step's frame).
         ranges: plot name -> y range, from :func:`ranges_of`; missing ones autoscale.
         solve_ms: the solves' cycle times [ms], for the clipped solve-time plot.
+        follow_walk: the 3D views follow the walk (the recording logs the follow frame);
+            else they look at ``start_xy``.
+        start_xy: where a view that does not follow looks, in the world [m].
     """
     ranges = ranges or {}
     velocity = f"{p.VELOCITY}/"
@@ -174,8 +180,8 @@ def blueprint(
         row_shares=[2, 2, 1.5, 2.5],
     )
     world = rrb.Vertical(
-        world_view(start_xy, track, scale),
-        ground_view(start_xy, track, scale),
+        world_view(start_xy, follow_walk),
+        ground_view(start_xy, follow_walk),
         row_shares=[3, 2],
     )
     return rrb.Blueprint(
@@ -185,19 +191,14 @@ def blueprint(
     )
 
 
-def live(start_xy: tuple[float, float] = (0.0, 0.0)) -> rrb.Blueprint:
-    """The layout of a live stream: the 3D views over the start, CoM/ZMP, solve times.
-
-    The eyes stand back (the walk's length is not known yet): twice the default distance.
-    """
+def live() -> rrb.Blueprint:
+    """The layout of a live stream: the 3D views following the walk, CoM/ZMP, solve times."""
     plots = rrb.Vertical(
         _plot("x: CoM and ZMP [m]", f"{p.COM_SERIES}/x", f"{p.ZMP_SERIES}/x"),
         _plot("y: CoM and ZMP [m]", f"{p.COM_SERIES}/y", f"{p.ZMP_SERIES}/y"),
         _plot("MPC solve [ms] (live)", origin=p.SOLVE_MS),
     )
-    world = rrb.Vertical(
-        world_view(start_xy, scale=2.0), ground_view(start_xy, scale=1.5), row_shares=[3, 2]
-    )
+    world = rrb.Vertical(world_view(), ground_view(), row_shares=[3, 2])
     return rrb.Blueprint(
         rrb.Horizontal(world, plots, column_shares=[3, 2]),
         rrb.TimePanel(timeline=p.SIM_TIME, state=rrb.components.PanelState.Collapsed),
@@ -205,20 +206,34 @@ def live(start_xy: tuple[float, float] = (0.0, 0.0)) -> rrb.Blueprint:
     )
 
 
-def _time_panel() -> rrb.TimePanel:
-    """The time panel on simulated time, collapsed, paused at the start where rerun allows.
+class _PausedTimePanel(rrb.TimePanel):
+    """A time panel that also asks the viewer to start paused.
 
-    rerun 0.46 has no ``play_state`` (the viewer opens a file at its last frame and
-    paused); a loop over the whole run (``loop_mode``) is what it offers instead.
+    rerun 0.46's SDK has no ``play_state`` argument, though its viewer reads the
+    component; it is logged in the same chunk as the panel's own. With a loop mode set,
+    a paused viewer puts the time cursor at the start of the data rather than its end.
     """
-    options = {
-        "timeline": p.SIM_TIME,
-        "state": rrb.components.PanelState.Collapsed,
-        "loop_mode": rrb.components.LoopMode.All,
-    }
-    if "play_state" in inspect.signature(rrb.TimePanel.__init__).parameters:
-        options["play_state"] = rrb.components.PlayState.Paused
-    return rrb.TimePanel(**options)
+
+    def _log_to_stream(self, stream) -> None:
+        panel = TimePanelBlueprint(
+            state=self.state, timeline=self.timeline, loop_mode=self.loop_mode
+        )
+        paused = rrb.components.PlayStateBatch(rrb.components.PlayState.Paused).described(
+            rr.ComponentDescriptor(
+                "TimePanelBlueprint:play_state",
+                component_type="rerun.blueprint.components.PlayState",
+            )
+        )
+        stream.log(self.blueprint_path(), panel, [paused])
+
+
+def _time_panel() -> rrb.TimePanel:
+    """The time panel on simulated time, collapsed, paused at the start, looping on play."""
+    return _PausedTimePanel(
+        timeline=p.SIM_TIME,
+        state=rrb.components.PanelState.Collapsed,
+        loop_mode=rrb.components.LoopMode.All,
+    )
 
 
 def ranges_of(traj: dict) -> dict:
@@ -235,21 +250,10 @@ def ranges_of(traj: dict) -> dict:
     return {k: v for k, v in ranges.items() if v is not None}
 
 
-#: The path length [m] one default eye distance frames; longer walks move the eye back.
-FRAMED_PATH_M = 1.0
-
-
 def for_trajectory(traj: dict, solve_ms=None) -> rrb.Blueprint:
-    """The layout for a run: the 3D views framing the walk of its base (or CoM), scaled plots.
+    """The layout for a run: the 3D views following its walk, the plots scaled to its data.
 
-    The eyes look at the middle of the path, from far enough to see all of it: the robot
-    stays in view from the start to the end without following it.
+    A trajectory without a base or CoM path (nothing to follow) gets eyes on the origin.
     """
-    key = "base_pos" if "base_pos" in traj else "com"
-    path = traj[key][:, :2] if key in traj and len(traj[key]) else np.zeros((1, 2))
-    lo, hi = path.min(axis=0), path.max(axis=0)
-    middle = (lo + hi) / 2.0
-    scale = max(1.0, float(np.hypot(*(hi - lo))) / FRAMED_PATH_M)
-    return blueprint(
-        (float(middle[0]), float(middle[1])), None, ranges_of(traj), solve_ms, scale=scale
-    )
+    moving = any(key in traj and len(traj[key]) for key in ("base_pos", "com"))
+    return blueprint(ranges_of(traj), solve_ms, follow_walk=moving)

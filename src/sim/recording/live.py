@@ -26,7 +26,7 @@ import numpy as np
 import rerun as rr
 
 from sim.errors import BadInput
-from sim.recording import geometry, layout, scene
+from sim.recording import follow, geometry, layout, scene
 from sim.recording import paths as p
 from sim.recording.series import MEASURED_RGB, REFERENCE_RGB, ZMP_REF_RGB, ZMP_RGB, sim_times
 from sim.runs.observers import NoObserver
@@ -124,6 +124,7 @@ class LiveStream(NoObserver):
         self._scene_first = 0  # first tick whose 3D drawings are not yet sent
         self._scene_batch_ticks = 1
         self._plans_sent = 0
+        self._follow = follow.LowPass()
         self._links: list[tuple[int, np.ndarray]] = []  # (tick, (L, 7) poses) since the last batch
         self._bodies = np.zeros(0, dtype=int)
         self._batch_ticks = 1
@@ -153,7 +154,8 @@ class LiveStream(NoObserver):
         if self.copy_to is not None:
             sinks.append(rr.FileSink(str(self.copy_to)))
         start = physics.base_position()[:2]
-        rec.set_sinks(*sinks, default_blueprint=layout.live(tuple(map(float, start))))
+        rec.set_sinks(*sinks, default_blueprint=layout.live())
+        self._follow = follow.LowPass()
         rec.send_recording_name(f"{self.name} (live)")
         self.rec = rec
         rec.log(p.WORLD, rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
@@ -269,6 +271,7 @@ class LiveStream(NoObserver):
             scene.send_com_markers(rec, t3, log["com"][rows])
             for side, entity in p.SOLES.items():
                 scene.send_points(rec, t3, entity, log[f"{side}_sole"][rows])
+            follow.send(rec, t3, self._follow(log["t"][rows], log["base_pos"][rows]))
             rec.send_columns(
                 p.BASE,
                 indexes=[t3],

@@ -13,6 +13,8 @@ TIMELINES = (SIM_TIME, MPC_TIME)
 
 # 3D world, z up, SI units
 WORLD = "world"
+#: A frame moved with the walk (recording/follow.py): the 3D views render in it
+FOLLOW = "world/follow"
 FLOOR = "world/floor"
 COM = "world/com/measured"
 COM_TRAIL = "world/com/measured_trail"

@@ -13,7 +13,7 @@ per tick. Styles (colours, radii) are logged once, static.
 import numpy as np
 import rerun as rr
 
-from sim.recording import geometry, skeleton
+from sim.recording import follow, geometry, skeleton
 from sim.recording import paths as p
 from sim.recording.series import (
     MEASURED_RGB,
@@ -75,6 +75,9 @@ def log_scene(rec: rr.RecordingStream, result: RunResult) -> None:
     _log_plans(rec, result)
     _log_robot(rec, traj, sim)
     log_link_meshes(rec, traj, result.link_meshes)
+    key = "base_pos" if "base_pos" in traj else "com"
+    if key in traj and len(traj[key]):
+        follow.send(rec, sim, follow.centred_average(traj[key], SCENE_PERIOD_S))
 
 
 def decimated(traj: dict, period_s: float) -> dict:
