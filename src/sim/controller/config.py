@@ -42,6 +42,17 @@ class ControlConfig:
         recovery_steps: with step timing, a robot pushed while standing, its DCM beyond
             ``standing_step_margin_m`` inside its soles, takes this many steps (the last
             a closing step beside the other foot) planned from its measured CoM.
+        recovery_capture: with step timing, recovery steps from standing as a capture
+            step (controller/recovery.py): the foot on the side the DCM leaves (or the
+            less loaded one) steps after ``recovery_transfer_s``, for
+            ``recovery_single_support_s``, to where the measured DCM will be at its
+            landing, re-decided every sample while it swings; the walker's reference
+            restarts from the measured CoM. False: the walk's steps alternate from the
+            last closing step, and the step timing adaptation places them.
+        recovery_transfer_s: with ``recovery_capture``, the weight transfer before the
+            first recovery step lifts [s].
+        recovery_single_support_s: with ``recovery_capture``, the single support of each
+            recovery step [s].
         standing_step_margin_m: how far inside the soles' outer edges the standing DCM
             may go before the robot steps [m]; the polygon's CoP margin by default.
         min_single_support_s: shortest single support a retimed step may have [s].
@@ -62,6 +73,9 @@ class ControlConfig:
     stepping: str = "commanded"
     step_timing: bool = False
     recovery_steps: int = 4
+    recovery_capture: bool = False
+    recovery_transfer_s: float = 0.1
+    recovery_single_support_s: float = 0.3
     standing_step_margin_m: float = 0.02
     min_single_support_s: float = 0.45
     max_single_support_s: float = 0.8

@@ -23,6 +23,7 @@ from sim.controller.config import ControlConfig
 from sim.controller.contact import ContactDetector
 from sim.controller.estimator import ComEstimate, ComEstimator
 from sim.controller.ik import IkTargets, WholeBodyIk
+from sim.controller.recovery import capture_step, choose_swing_side
 from sim.controller.references import ReferenceInterpolator, WalkReference
 from sim.controller.stabiliser import Stabiliser, StabiliserConfig, StabiliserOutput
 from sim.controller.step_timing import TimingLimits, decide_landing
@@ -110,6 +111,8 @@ class WalkingController:
         self.step_adjustments = 0
         self.retimed_steps: set[int] = set()  # footholds whose landing time was adapted
         self.recovery_walks = 0  # walks added to recover from pushes while standing
+        self._capture_foothold = -1  # the recovery step placed at the capture point
+        self._normal_n = np.zeros(2)  # the feet's vertical forces at the last tick [N]
         self._timing_limits = TimingLimits(
             min_single_support_s=self.control.min_single_support_s,
             max_single_support_s=self.control.max_single_support_s,
@@ -149,9 +152,12 @@ class WalkingController:
             walker.restart_com(estimate.position_m[:2], estimate.velocity_m_s[:2])
             self.replans_from_measured += 1
         if self.control.step_timing and self._dcm_beyond_the_feet(k * period):
-            # pushed while standing: recovery steps; the step adjustment places them
-            walker.append_walk(k * period, self.control.recovery_steps, period)
-            self.interpolator.on_new_walk()
+            if self.control.recovery_capture:
+                self._start_capture_walk(k * period)
+            else:
+                # pushed while standing: recovery steps; the step adjustment places them
+                walker.append_walk(k * period, self.control.recovery_steps, period)
+                self.interpolator.on_new_walk()
             self.recovery_walks += 1
         self._correct_landed_footholds(k * period)
         velocity = self.command.velocity_at(k * period)
@@ -163,7 +169,10 @@ class WalkingController:
             plan = walker.solve(velocity, (foothold, pose[:2]))
         else:
             plan = walker.solve(velocity)
-            if self.control.step_timing:
+            capture = self._capture_hold(k * period)
+            if capture is not None:
+                adjusted = capture
+            elif self.control.step_timing:
                 adjusted = self._timed_step(k, plan)
             else:
                 adjusted = self._adjusted_step(k, plan)
@@ -201,6 +210,7 @@ class WalkingController:
         k, phase = divmod(round(t / self.dt_s), round(period / self.dt_s))
         self.estimator.update(joints, quat_wxyz, wrenches)
         np.greater(wrenches[:, 2], self.stabiliser.config.contact_force_n, out=self._loaded)
+        self._normal_n[:] = wrenches[:, 2]
         estimate = self.estimate
         if self.control.estimation == "ground_truth" and ground_truth is not None:
             estimate.position_m[:] = ground_truth[0]
@@ -333,6 +343,68 @@ class WalkingController:
         x, y = decision.target_xy
         walker.set_foothold(swinging, x, y, plan.footholds[swinging, 2])
         return swinging, decision.target_xy
+
+    def _start_capture_walk(self, t: float) -> None:
+        """Recovery steps from standing, the first a capture step (controller/recovery.py).
+
+        The stepping foot is chosen from the measured DCM and the feet's loads, the walk
+        added with a short transfer and short single supports, and the walker's reference
+        restarted from the measured CoM, so the stabiliser does not pull the robot back to
+        where it stood.
+        """
+        control, walker, schedule = self.control, self.walker, self.schedule
+        feet = np.empty((2, 3))
+        feet[schedule.sides[-2:]] = walker.footholds[-2:]
+        half_width = self.config.polygon.sole_width_m / 2.0 - control.standing_step_margin_m
+        side = choose_swing_side(self._measured_dcm(), feet, self._normal_n, half_width)
+        walker.restart_com(self.estimate.position_m[:2], self.estimate.velocity_m_s[:2])
+        self._capture_foothold = schedule.n_footholds
+        walker.append_walk(
+            t,
+            control.recovery_steps,
+            control.recovery_transfer_s,
+            control.recovery_single_support_s,
+            first_side=side,
+        )
+        self.interpolator.on_new_walk()
+
+    def _capture_hold(self, t: float) -> tuple[int, np.ndarray] | None:
+        """The capture step's foothold from the measured DCM, or None (none under way).
+
+        Re-decided every sample until the foothold is frozen before its landing.
+        """
+        i = self._capture_foothold
+        schedule = self.schedule
+        if i < 0:
+            return None
+        land_s = float(schedule.land_times_s[i])
+        if land_s <= t + self.config.timing.freeze_before_landing_s + 1e-9:
+            # frozen: the next step of the walk is a capture step too, but its closing one
+            closing = i + 1 in schedule.closing_footholds
+            self._capture_foothold = -1 if closing or i + 1 >= schedule.n_footholds else i + 1
+            return None
+        if schedule.swing_foothold(t) not in (i, -1):
+            return None  # the step before it still swings
+        side = int(schedule.sides[i])
+        feet = np.empty((2, 3))
+        feet[side] = self.walker.footholds[i - 2]
+        feet[1 - side] = self.walker.footholds[i - 1]
+        hull = self.config.hull
+        step = capture_step(
+            side,
+            self._measured_dcm(),
+            feet,
+            self.walker.omega,
+            land_s - t,
+            self.config.polygon.half_extents_m,
+            (-hull.forward_min_m, hull.forward_max_m, hull.width_min_m, hull.width_max_m),
+        )
+        return i, step.target_xy
+
+    def _measured_dcm(self) -> np.ndarray:
+        """(2,) the estimated DCM ξ = c + ċ / ω (x, y) [m]."""
+        estimate = self.estimate
+        return estimate.position_m[:2] + estimate.velocity_m_s[:2] / self.walker.omega
 
     def _dcm_beyond_the_feet(self, t: float) -> bool:
         """Standing, with the estimated DCM beyond what the ankles can hold.

@@ -241,14 +241,24 @@ class SupportSchedule:
             return j + 1
         return -1
 
-    def append_walk(self, start_s: float, n_steps: int, double_support_s: float) -> None:
+    def append_walk(
+        self,
+        start_s: float,
+        n_steps: int,
+        double_support_s: float,
+        single_support_s: float | None = None,
+        first_side: int | None = None,
+    ) -> bool:
         """Add a walk of ``n_steps`` (its closing step included) from ``start_s`` on.
 
         Recovery steps from standing: the robot stands after the schedule's last walk (or
         has never walked) and is pushed beyond what its ankles can hold. The walk's initial
         double support, which shifts the CoP onto the first stance foot, lasts
-        ``double_support_s`` instead of the gait's. Its first step swings the foot that
-        stood during the last closing step (the feet keep alternating).
+        ``double_support_s`` instead of the gait's, and its steps' single supports
+        ``single_support_s`` (the gait's if None). Its first step swings the foot that
+        stood during the last closing step (the feet keep alternating), or ``first_side``:
+        then the two standing footholds swap sides when needed (both are down, and the
+        robot stands between them), and True is returned: the caller swaps their poses.
 
         Raises:
             ValueError: a walk that begins before the last one has come to rest.
@@ -256,8 +266,13 @@ class SupportSchedule:
         timing = self.timing
         if self.n_steps and start_s < self.walk_ends_s[-1] + timing.final_transfer_s - _EPS_S:
             raise ValueError("a walk begins before the previous one has come to rest")
+        single_s = timing.single_support_s if single_support_s is None else single_support_s
+        swapped = first_side is not None and int(self.sides[-2]) != first_side
+        if swapped:
+            self.sides = self.sides.copy()
+            self.sides[-2:] = self.sides[-1], self.sides[-2]
         lift_s = start_s + double_support_s
-        lifts = lift_s + np.arange(n_steps) * timing.step_s
+        lifts = lift_s + np.arange(n_steps) * (single_s + timing.double_support_s)
         if self.n_steps == 0:  # the schedule stood throughout: the walk replaces it
             self.walk_steps = np.array([n_steps])
             self.walk_starts_s = np.array([start_s])
@@ -275,12 +290,11 @@ class SupportSchedule:
             sides.append(sides[-2])
         self.sides = np.array(sides)
         self.lift_times_s = np.concatenate([self.lift_times_s, lifts])
-        self.single_supports_s = np.concatenate(
-            [self.single_supports_s, np.full(n_steps, timing.single_support_s)]
-        )
-        self.land_times_s = np.concatenate([self.land_times_s, lifts + timing.single_support_s])
+        self.single_supports_s = np.concatenate([self.single_supports_s, np.full(n_steps, single_s)])
+        self.land_times_s = np.concatenate([self.land_times_s, lifts + single_s])
         self.walk_ends_s = self.land_times_s[self.walk_first_step + self.walk_steps]
         self._layouts.clear()
+        return swapped
 
     def retime_landing(self, foothold: int, land_s: float) -> float:
         """Move the landing of ``foothold`` (a step not yet landed) to ``land_s``.

@@ -123,15 +123,24 @@ class Walker:
             self.generator.rescheduled(self.k)
         return delta
 
-    def append_walk(self, start_s: float, n_steps: int, double_support_s: float) -> None:
+    def append_walk(
+        self,
+        start_s: float,
+        n_steps: int,
+        double_support_s: float,
+        single_support_s: float | None = None,
+        first_side: int | None = None,
+    ) -> None:
         """Add a walk to the schedule (recovery steps from standing).
 
-        Its footholds are first guessed where each foot stands; the solves from the next
-        one on plan it.
+        See :meth:`SupportSchedule.append_walk`; when the standing footholds swap sides
+        (``first_side``), their poses swap too. Its footholds are first guessed where each
+        foot stands; the solves from the next one on plan it.
         """
         schedule = self.schedule
         old = schedule.n_footholds
-        schedule.append_walk(start_s, n_steps, double_support_s)
+        if schedule.append_walk(start_s, n_steps, double_support_s, single_support_s, first_side):
+            self.footholds[old - 2 : old] = self.footholds[[old - 1, old - 2]]
         guesses = [self.footholds[i - 2] for i in range(old, old + 2)]
         extra = np.array([guesses[(i - old) % 2] for i in range(old, schedule.n_footholds)])
         self.footholds = np.vstack([self.footholds, extra])
