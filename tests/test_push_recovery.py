@@ -2,6 +2,8 @@
 
 import dataclasses
 
+import numpy as np
+
 from sim import scenario as scenarios
 from sim.controller.config import ControlConfig
 from sim.planner.basis_choice import BasisChoice
@@ -33,3 +35,32 @@ def test_a_standing_robot_pushed_beyond_its_ankles_steps():
     assert result.extra["recovery_walks"] == 1
     footsteps = result.trajectory["footsteps"]
     assert len(footsteps) >= 3 and footsteps[2, 1] > 0.1  # a step forward, landed
+
+
+CAPTURE = ControlConfig(step_timing=True, recovery_capture=True, recovery_steps=2)
+
+
+def test_standing_unpushed_with_capture_steps_takes_no_step():
+    stand = dataclasses.replace(standing(2.0), control=CAPTURE)
+    result = simulate_full(stand, BasisChoice("pulse").build(16))
+    assert not result.fell
+    assert result.extra["recovery_walks"] == 0
+    assert len(result.trajectory["footsteps"]) == 2
+
+
+def test_a_standing_robot_pushed_forward_outward_steps_and_comes_to_rest():
+    # 0.45 m/s forward and to the right (-y): the DCM leaves the soles' front edges by
+    # 3 cm; the ankles alone hold 0.3 m/s (docs/benchmarks.md, the standing row)
+    dv = 0.45 * MASS_KG / 0.05 / 2**0.5
+    push = Push(1.0, 0.05, (dv, -dv, 0.0))
+    stand = dataclasses.replace(standing(3.0, [push]), control=CAPTURE)
+    result = simulate_full(stand, BasisChoice("pulse").build(16))
+    assert not result.fell and result.extra["recovery_walks"] == 1
+    trajectory = result.trajectory
+    footsteps = trajectory["footsteps"]
+    assert len(footsteps) == 4  # a step and the closing step beside it
+    assert np.all(footsteps[2:, 1] > 0.15)  # both forward
+    assert footsteps[2, 0] < footsteps[3, 0] < 2.3  # landed in turn, soon after the push
+    last_s = trajectory["t"] > 2.7  # at rest, both feet down
+    assert np.abs(trajectory["com_vel"][last_s, :2]).max() < 0.06
+    assert trajectory["contact"][last_s].all()

@@ -23,7 +23,7 @@ from sim.controller.config import ControlConfig
 from sim.controller.contact import ContactDetector
 from sim.controller.estimator import ComEstimate, ComEstimator
 from sim.controller.ik import IkTargets, WholeBodyIk
-from sim.controller.recovery import capture_step, choose_swing_side
+from sim.controller.recovery import choose_swing_side
 from sim.controller.references import ReferenceInterpolator, WalkReference
 from sim.controller.stabiliser import Stabiliser, StabiliserConfig, StabiliserOutput
 from sim.controller.step_timing import TimingLimits, decide_landing
@@ -111,7 +111,7 @@ class WalkingController:
         self.step_adjustments = 0
         self.retimed_steps: set[int] = set()  # footholds whose landing time was adapted
         self.recovery_walks = 0  # walks added to recover from pushes while standing
-        self._capture_foothold = -1  # the recovery step placed at the capture point
+        self._capture_walk_end_s = -1.0  # a capture walk's closing landing [s]
         self._normal_n = np.zeros(2)  # the feet's vertical forces at the last tick [N]
         self._timing_limits = TimingLimits(
             min_single_support_s=self.control.min_single_support_s,
@@ -169,9 +169,8 @@ class WalkingController:
             plan = walker.solve(velocity, (foothold, pose[:2]))
         else:
             plan = walker.solve(velocity)
-            capture = self._capture_hold(k * period)
-            if capture is not None:
-                adjusted = capture
+            if self._capture_walk_under_way(k * period):
+                adjusted = None  # the plan from the measured CoM places the steps
             elif self.control.step_timing:
                 adjusted = self._timed_step(k, plan)
             else:
@@ -345,12 +344,13 @@ class WalkingController:
         return swinging, decision.target_xy
 
     def _start_capture_walk(self, t: float) -> None:
-        """Recovery steps from standing, the first a capture step (controller/recovery.py).
+        """Recovery steps from standing, planned from the measured CoM (controller/recovery.py).
 
         The stepping foot is chosen from the measured DCM and the feet's loads, the walk
         added with a short transfer and short single supports, and the walker's reference
-        restarted from the measured CoM, so the stabiliser does not pull the robot back to
-        where it stood.
+        restarted from the measured CoM: the MPC's CoP and terminal DCM constraints then
+        place the footholds where the measured DCM can be caught, and the stabiliser no
+        longer pulls the robot back to where it stood.
         """
         control, walker, schedule = self.control, self.walker, self.schedule
         feet = np.empty((2, 3))
@@ -358,7 +358,6 @@ class WalkingController:
         half_width = self.config.polygon.sole_width_m / 2.0 - control.standing_step_margin_m
         side = choose_swing_side(self._measured_dcm(), feet, self._normal_n, half_width)
         walker.restart_com(self.estimate.position_m[:2], self.estimate.velocity_m_s[:2])
-        self._capture_foothold = schedule.n_footholds
         walker.append_walk(
             t,
             control.recovery_steps,
@@ -367,39 +366,16 @@ class WalkingController:
             first_side=side,
         )
         self.interpolator.on_new_walk()
+        self._capture_walk_end_s = float(schedule.walk_ends_s[-1])
 
-    def _capture_hold(self, t: float) -> tuple[int, np.ndarray] | None:
-        """The capture step's foothold from the measured DCM, or None (none under way).
+    def _capture_walk_under_way(self, t: float) -> bool:
+        """A capture walk has not landed its closing step by t: no step adjustment.
 
-        Re-decided every sample until the foothold is frozen before its landing.
+        Its plan starts from the measured state, so the DCM error the adjustments answer
+        is already in it; moving a foothold from the swing foot's position at the
+        adjustment's bounded speed would only pull the step short.
         """
-        i = self._capture_foothold
-        schedule = self.schedule
-        if i < 0:
-            return None
-        land_s = float(schedule.land_times_s[i])
-        if land_s <= t + self.config.timing.freeze_before_landing_s + 1e-9:
-            # frozen: the next step of the walk is a capture step too, but its closing one
-            closing = i + 1 in schedule.closing_footholds
-            self._capture_foothold = -1 if closing or i + 1 >= schedule.n_footholds else i + 1
-            return None
-        if schedule.swing_foothold(t) not in (i, -1):
-            return None  # the step before it still swings
-        side = int(schedule.sides[i])
-        feet = np.empty((2, 3))
-        feet[side] = self.walker.footholds[i - 2]
-        feet[1 - side] = self.walker.footholds[i - 1]
-        hull = self.config.hull
-        step = capture_step(
-            side,
-            self._measured_dcm(),
-            feet,
-            self.walker.omega,
-            land_s - t,
-            self.config.polygon.half_extents_m,
-            (-hull.forward_min_m, hull.forward_max_m, hull.width_min_m, hull.width_max_m),
-        )
-        return i, step.target_xy
+        return t < self._capture_walk_end_s
 
     def _measured_dcm(self) -> np.ndarray:
         """(2,) the estimated DCM ξ = c + ċ / ω (x, y) [m]."""

@@ -290,7 +290,9 @@ class SupportSchedule:
             sides.append(sides[-2])
         self.sides = np.array(sides)
         self.lift_times_s = np.concatenate([self.lift_times_s, lifts])
-        self.single_supports_s = np.concatenate([self.single_supports_s, np.full(n_steps, single_s)])
+        self.single_supports_s = np.concatenate(
+            [self.single_supports_s, np.full(n_steps, single_s)]
+        )
         self.land_times_s = np.concatenate([self.land_times_s, lifts + single_s])
         self.walk_ends_s = self.land_times_s[self.walk_first_step + self.walk_steps]
         self._layouts.clear()
