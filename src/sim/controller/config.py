@@ -41,18 +41,20 @@ class ControlConfig:
             the foothold alone. False: today's location-only step adjustment.
         recovery_steps: with step timing, a robot pushed while standing, its DCM beyond
             ``standing_step_margin_m`` inside its soles, takes this many steps (the last
-            a closing step beside the other foot) planned from its measured CoM.
-        recovery_capture: with step timing, recovery steps from standing as a capture
-            step (controller/recovery.py): the foot on the side the DCM leaves (or the
-            less loaded one) steps after ``recovery_transfer_s``, for
-            ``recovery_single_support_s``, to where the measured DCM will be at its
-            landing, re-decided every sample while it swings; the walker's reference
-            restarts from the measured CoM. False: the walk's steps alternate from the
-            last closing step, and the step timing adaptation places them.
+            a closing step beside the other foot).
+        recovery_capture: with step timing, recovery steps from standing as capture
+            steps (controller/recovery.py): the foot on the side the DCM leaves the
+            soles (or the less loaded one) steps first, after ``recovery_transfer_s``,
+            each step in ``recovery_single_support_s``; the walker's reference restarts
+            from the measured CoM, so the MPC's CoP and terminal DCM constraints place
+            the steps where the measured DCM can be caught, and no step adjustment moves
+            them until the walk's closing step has landed. False: the steps alternate
+            from the last closing step and the step timing adaptation places them.
         recovery_transfer_s: with ``recovery_capture``, the weight transfer before the
             first recovery step lifts [s].
         recovery_single_support_s: with ``recovery_capture``, the single support of each
-            recovery step [s].
+            recovery step [s]. 0.4 s, and the gait's 0.7 s, leave the CoM on one foot so
+            long that the QP from a CoM moving at 0.3 m/s has no solution.
         standing_step_margin_m: how far inside the soles' outer edges the standing DCM
             may go before the robot steps [m]; the polygon's CoP margin by default.
         min_single_support_s: shortest single support a retimed step may have [s].

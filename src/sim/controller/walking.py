@@ -12,7 +12,9 @@ plans around it (on by default); ``ControlConfig.replan_dcm_threshold_m`` re-pla
 the estimated CoM when the DCM error is larger (off by default). With
 ``ControlConfig.step_timing`` (off by default) the swing foot's touchdown time is decided
 with its foothold (controller/step_timing.py) and the schedule re-planned around it, and a
-robot pushed while standing takes recovery steps (a walk added to the schedule).
+robot pushed while standing takes recovery steps (a walk added to the schedule); with
+``ControlConfig.recovery_capture`` those are capture steps, planned from the measured CoM
+(controller/recovery.py picks the foot).
 """
 
 import time

@@ -249,6 +249,11 @@ def _check_feasible(scenario: Scenario, source: str) -> None:
         )
     if control.recovery_steps < 1:
         raise ScenarioError(f"{source}: [control] recovery_steps must be at least 1")
+    for name in ("recovery_transfer_s", "recovery_single_support_s"):
+        if getattr(control, name) <= 0:
+            raise ScenarioError(
+                f"{source}: [control] {name} = {getattr(control, name):g} must be positive"
+            )
     if control.swing_speed_m_s <= 0:
         raise ScenarioError(f"{source}: [control] swing_speed_m_s must be positive")
     for name in ("step_dcm_gain", "step_dcm_deadband_m", "step_reach_m_s", "timing_cost_m_s"):
