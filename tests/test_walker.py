@@ -1,12 +1,15 @@
 """Tests of sim.planner.walker: the reference state the LIPM loop and the controller share."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 from sim import scenario as scenarios
 from sim.planner.basis_choice import BasisChoice
+from sim.planner.config import GeneratorConfig
 from sim.planner.lipm import integrate, state_at
-from sim.planner.steps import walking_schedule
+from sim.planner.steps import LEFT, SupportSchedule, walking_schedule
 from sim.planner.walker import Walker
 from sim.runs.lipm import initial_footholds, simulate_lipm
 
@@ -83,3 +86,28 @@ def test_the_dcm_error_is_zero_on_the_reference_and_follows_a_velocity_error():
     assert np.allclose(walker.dcm_error(com, velocity), 0.0)
     velocity[1] += 0.1
     assert np.allclose(walker.dcm_error(com, velocity), (0.0, 0.1 / walker.omega))
+
+
+def pushed_stand_walker():
+    """A walker standing 1.1 s, then restarted at 0.35 m/s forward with a capture walk."""
+    config = GeneratorConfig()
+    schedule = SupportSchedule(config.timing, 0, config.period_s, config.horizon)
+    feet = np.array([[0.0, -0.085, 0.0], [0.0, 0.085, 0.0]])
+    walker = Walker(config, BasisChoice("pulse").build(16), schedule, feet, np.zeros((3, 2)))
+    for _ in range(11):
+        walker.step(np.zeros(3))
+    walker.restart_com(np.array([0.03, 0.0]), np.array([0.35, 0.0]))
+    walker.append_walk(1.1, 2, 0.1, 0.3, first_side=LEFT)
+    return walker
+
+
+def test_a_further_reaching_hull_catches_what_the_gaits_cannot():
+    walker = pushed_stand_walker()
+    hull = walker.config.hull
+    assert not walker.solve(np.zeros(3)).stats.feasible  # 0.22 m forward is too short
+    walker.use_hull(dataclasses.replace(hull, forward_max_m=0.35, forward_min_m=-0.24))
+    plan = walker.solve(np.zeros(3))
+    assert plan.stats.feasible
+    assert hull.forward_max_m < plan.footholds[2, 0] <= 0.35 + 1e-9  # the left foot, further
+    walker.use_hull(hull)  # back to the gait's generator
+    assert not walker.solve(np.zeros(3)).stats.feasible

@@ -55,6 +55,13 @@ class ControlConfig:
         recovery_single_support_s: with ``recovery_capture``, the single support of each
             recovery step [s]. 0.4 s, and the gait's 0.7 s, leave the CoM on one foot so
             long that the QP from a CoM moving at 0.3 m/s has no solution.
+        recovery_reach_scale: with ``recovery_capture``, the foot hull's forward and
+            backward bounds (``forward_max_m``, ``forward_min_m``) are scaled by this
+            while the walk lasts, so recovery steps may reach further than the gait's
+            (1: the gait's hull). At 1.6 (0.35 m forward, 0.24 m back) a stand pushed
+            forward at 0.525 m/s or backward at 0.45 m/s is caught (at 1 it is not), but
+            one pushed forward at 0.45 m/s falls: the plan steps further than it must and
+            the feet overshoot their footholds by several cm.
         standing_step_margin_m: how far inside the soles' outer edges the standing DCM
             may go before the robot steps [m]; the polygon's CoP margin by default.
         min_single_support_s: shortest single support a retimed step may have [s].
@@ -78,6 +85,7 @@ class ControlConfig:
     recovery_capture: bool = False
     recovery_transfer_s: float = 0.1
     recovery_single_support_s: float = 0.3
+    recovery_reach_scale: float = 1.0
     standing_step_margin_m: float = 0.02
     min_single_support_s: float = 0.45
     max_single_support_s: float = 0.8

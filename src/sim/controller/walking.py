@@ -17,6 +17,7 @@ robot pushed while standing takes recovery steps (a walk added to the schedule);
 (controller/recovery.py picks the foot).
 """
 
+import dataclasses
 import time
 
 import numpy as np
@@ -161,6 +162,9 @@ class WalkingController:
                 walker.append_walk(k * period, self.control.recovery_steps, period)
                 self.interpolator.on_new_walk()
             self.recovery_walks += 1
+        if self._capture_walk_end_s >= 0.0 and not self._capture_walk_under_way(k * period):
+            walker.use_hull(self.config.hull)  # the capture walk has closed
+            self._capture_walk_end_s = -1.0
         self._correct_landed_footholds(k * period)
         velocity = self.command.velocity_at(k * period)
         self.velocity_command[:] = velocity  # in place: the log reads this buffer
@@ -351,7 +355,8 @@ class WalkingController:
         The stepping foot is chosen from the measured DCM and the feet's loads, the walk
         added with a short transfer and short single supports, and the walker's reference
         restarted from the measured CoM: the MPC's CoP and terminal DCM constraints then
-        place the footholds where the measured DCM can be caught, and the stabiliser no
+        place the footholds where the measured DCM can be caught, within a foot hull that
+        may reach further forward and back while the walk lasts, and the stabiliser no
         longer pulls the robot back to where it stood.
         """
         control, walker, schedule = self.control, self.walker, self.schedule
@@ -369,6 +374,14 @@ class WalkingController:
         )
         self.interpolator.on_new_walk()
         self._capture_walk_end_s = float(schedule.walk_ends_s[-1])
+        hull, scale = self.config.hull, control.recovery_reach_scale
+        walker.use_hull(
+            dataclasses.replace(
+                hull,
+                forward_max_m=scale * hull.forward_max_m,
+                forward_min_m=scale * hull.forward_min_m,
+            )
+        )
 
     def _capture_walk_under_way(self, t: float) -> bool:
         """A capture walk has not landed its closing step by t: no step adjustment.

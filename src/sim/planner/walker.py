@@ -11,10 +11,13 @@ Nothing else integrates the reference: the LIPM loop and the robot controller bo
 it from here.
 """
 
+import dataclasses
+
 import numpy as np
 
 from sim.planner.command import held_over_horizon
 from sim.planner.config import GeneratorConfig
+from sim.planner.constraints import FootHull
 from sim.planner.generator import PatternGenerator
 from sim.planner.lipm import integrate, state_at
 from sim.planner.plan import Bases, Plan
@@ -53,6 +56,8 @@ class Walker:
         self.config = config
         self.schedule = schedule
         self.generator = PatternGenerator(config, bases, schedule)
+        #: the generator of each foot hull planned with, the configuration's first
+        self._generators = {config.hull: self.generator}
         self.period_s = config.period_s
         self.k = 0
         self.com_state = np.array(com_state, dtype=float)
@@ -120,7 +125,7 @@ class Walker:
         """
         delta = self.schedule.retime_landing(foothold, land_s)
         if delta:
-            self.generator.rescheduled(self.k)
+            self._rescheduled()
         return delta
 
     def append_walk(
@@ -144,7 +149,26 @@ class Walker:
         guesses = [self.footholds[i - 2] for i in range(old, old + 2)]
         extra = np.array([guesses[(i - old) % 2] for i in range(old, schedule.n_footholds)])
         self.footholds = np.vstack([self.footholds, extra])
-        self.generator.rescheduled(self.k)
+        self._rescheduled()
+
+    def use_hull(self, hull: FootHull) -> None:
+        """Plan from the next solve on with the foot hull ``hull`` (eq. 11).
+
+        Recovery steps may reach further than the gait's; each hull's generator is made
+        once (its horizons condensed as first solved) and kept, so going back to the
+        configuration's hull costs nothing.
+        """
+        generator = self._generators.get(hull)
+        if generator is None:
+            config = dataclasses.replace(self.config, hull=hull)
+            generator = PatternGenerator(config, self.generator.bases, self.schedule)
+            self._generators[hull] = generator
+        self.generator = generator
+
+    def _rescheduled(self) -> None:
+        """The schedule changed from sample k on: every generator re-condenses from there."""
+        for generator in self._generators.values():
+            generator.rescheduled(self.k)
 
     def restart_com(self, position_m: np.ndarray, velocity_m_s: np.ndarray) -> None:
         """Re-plan from a measured CoM position and velocity (x, y), keeping its acceleration."""

@@ -254,6 +254,11 @@ def _check_feasible(scenario: Scenario, source: str) -> None:
             raise ScenarioError(
                 f"{source}: [control] {name} = {getattr(control, name):g} must be positive"
             )
+    if control.recovery_reach_scale < 1:
+        raise ScenarioError(
+            f"{source}: [control] recovery_reach_scale = {control.recovery_reach_scale:g} "
+            "must be at least 1 (recovery steps reach no less than the gait's)"
+        )
     if control.swing_speed_m_s <= 0:
         raise ScenarioError(f"{source}: [control] swing_speed_m_s must be positive")
     for name in ("step_dcm_gain", "step_dcm_deadband_m", "step_reach_m_s", "timing_cost_m_s"):
