@@ -42,7 +42,27 @@ class ControlConfig:
             the foothold alone. False: today's location-only step adjustment.
         recovery_steps: with step timing, a robot pushed while standing, its DCM beyond
             ``standing_step_margin_m`` inside its soles, takes this many steps (the last
-            a closing step beside the other foot) planned from its measured CoM.
+            a closing step beside the other foot).
+        recovery_capture: with step timing, recovery steps from standing as capture
+            steps (controller/recovery.py): the foot on the side the DCM leaves the
+            soles (or the less loaded one) steps first, after ``recovery_transfer_s``,
+            each step in ``recovery_single_support_s``; the walker's reference restarts
+            from the measured CoM, so the MPC's CoP and terminal DCM constraints place
+            the steps where the measured DCM can be caught, and no step adjustment moves
+            them until the walk's closing step has landed. False: the steps alternate
+            from the last closing step and the step timing adaptation places them.
+        recovery_transfer_s: with ``recovery_capture``, the weight transfer before the
+            first recovery step lifts [s].
+        recovery_single_support_s: with ``recovery_capture``, the single support of each
+            recovery step [s]. 0.4 s, and the gait's 0.7 s, leave the CoM on one foot so
+            long that the QP from a CoM moving at 0.3 m/s has no solution.
+        recovery_reach_scale: with ``recovery_capture``, the foot hull's forward and
+            backward bounds (``forward_max_m``, ``forward_min_m``) are scaled by this
+            while the walk lasts, so recovery steps may reach further than the gait's
+            (1: the gait's hull). At 1.6 (0.35 m forward, 0.24 m back) a stand pushed
+            forward at 0.525 m/s or backward at 0.45 m/s is caught (at 1 it is not), but
+            one pushed forward at 0.45 m/s falls: the plan steps further than it must and
+            the feet overshoot their footholds by several cm.
         standing_step_margin_m: how far inside the soles' outer edges the standing DCM
             may go before the robot steps [m]; the polygon's CoP margin by default.
         min_single_support_s: shortest single support a retimed step may have [s].
@@ -63,6 +83,10 @@ class ControlConfig:
     stepping: str = "commanded"
     step_timing: bool = False
     recovery_steps: int = 4
+    recovery_capture: bool = False
+    recovery_transfer_s: float = 0.1
+    recovery_single_support_s: float = 0.3
+    recovery_reach_scale: float = 1.0
     standing_step_margin_m: float = 0.02
     min_single_support_s: float = 0.45
     max_single_support_s: float = 0.8

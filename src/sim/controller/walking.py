@@ -12,9 +12,12 @@ plans around it (on by default); ``ControlConfig.replan_dcm_threshold_m`` re-pla
 the estimated CoM when the DCM error is larger (off by default). With
 ``ControlConfig.step_timing`` (off by default) the swing foot's touchdown time is decided
 with its foothold (controller/step_timing.py) and the schedule re-planned around it, and a
-robot pushed while standing takes recovery steps (a walk added to the schedule).
+robot pushed while standing takes recovery steps (a walk added to the schedule); with
+``ControlConfig.recovery_capture`` those are capture steps, planned from the measured CoM
+(controller/recovery.py picks the foot).
 """
 
+import dataclasses
 import time
 
 import numpy as np
@@ -24,6 +27,7 @@ from sim.controller.contact import ContactDetector
 from sim.controller.estimator import ComEstimate, ComEstimator
 from sim.controller.ik import IkTargets, WholeBodyIk
 from sim.controller.online_steps import OnlineStepping
+from sim.controller.recovery import choose_swing_side
 from sim.controller.references import ReferenceInterpolator, WalkReference
 from sim.controller.stabiliser import Stabiliser, StabiliserConfig, StabiliserOutput
 from sim.controller.step_timing import TimingLimits, decide_landing
@@ -113,6 +117,8 @@ class WalkingController:
         self.step_adjustments = 0
         self.retimed_steps: set[int] = set()  # footholds whose landing time was adapted
         self.recovery_walks = 0  # walks added to recover from pushes while standing
+        self._capture_walk_end_s = -1.0  # a capture walk's closing landing [s]
+        self._normal_n = np.zeros(2)  # the feet's vertical forces at the last tick [N]
         self._timing_limits = TimingLimits(
             min_single_support_s=self.control.min_single_support_s,
             max_single_support_s=self.control.max_single_support_s,
@@ -152,10 +158,16 @@ class WalkingController:
             walker.restart_com(estimate.position_m[:2], estimate.velocity_m_s[:2])
             self.replans_from_measured += 1
         if self.control.step_timing and self._dcm_beyond_the_feet(k * period):
-            # pushed while standing: recovery steps; the step adjustment places them
-            walker.append_walk(k * period, self.control.recovery_steps, period)
-            self.interpolator.on_new_walk()
+            if self.control.recovery_capture:
+                self._start_capture_walk(k * period)
+            else:
+                # pushed while standing: recovery steps; the step adjustment places them
+                walker.append_walk(k * period, self.control.recovery_steps, period)
+                self.interpolator.on_new_walk()
             self.recovery_walks += 1
+        if self._capture_walk_end_s >= 0.0 and not self._capture_walk_under_way(k * period):
+            walker.use_hull(self.config.hull)  # the capture walk has closed
+            self._capture_walk_end_s = -1.0
         self._correct_landed_footholds(k * period)
         velocity = self.command.velocity_at(k * period)
         self.velocity_command[:] = velocity  # in place: the log reads this buffer
@@ -168,7 +180,9 @@ class WalkingController:
             plan = walker.solve(velocity, (foothold, pose[:2]))
         else:
             plan = walker.solve(velocity)
-            if self.control.step_timing:
+            if self._capture_walk_under_way(k * period):
+                adjusted = None  # the plan from the measured CoM places the steps
+            elif self.control.step_timing:
                 adjusted = self._timed_step(k, plan)
             else:
                 adjusted = self._adjusted_step(k, plan)
@@ -206,6 +220,7 @@ class WalkingController:
         k, phase = divmod(round(t / self.dt_s), round(period / self.dt_s))
         self.estimator.update(joints, quat_wxyz, wrenches)
         np.greater(wrenches[:, 2], self.stabiliser.config.contact_force_n, out=self._loaded)
+        self._normal_n[:] = wrenches[:, 2]
         estimate = self.estimate
         if self.control.estimation == "ground_truth" and ground_truth is not None:
             estimate.position_m[:] = ground_truth[0]
@@ -342,6 +357,54 @@ class WalkingController:
         x, y = decision.target_xy
         walker.set_foothold(swinging, x, y, plan.footholds[swinging, 2])
         return swinging, decision.target_xy
+
+    def _start_capture_walk(self, t: float) -> None:
+        """Recovery steps from standing, planned from the measured CoM (controller/recovery.py).
+
+        The stepping foot is chosen from the measured DCM and the feet's loads, the walk
+        added with a short transfer and short single supports, and the walker's reference
+        restarted from the measured CoM: the MPC's CoP and terminal DCM constraints then
+        place the footholds where the measured DCM can be caught, within a foot hull that
+        may reach further forward and back while the walk lasts, and the stabiliser no
+        longer pulls the robot back to where it stood.
+        """
+        control, walker, schedule = self.control, self.walker, self.schedule
+        feet = np.empty((2, 3))
+        feet[schedule.sides[-2:]] = walker.footholds[-2:]
+        half_width = self.config.polygon.sole_width_m / 2.0 - control.standing_step_margin_m
+        side = choose_swing_side(self._measured_dcm(), feet, self._normal_n, half_width)
+        walker.restart_com(self.estimate.position_m[:2], self.estimate.velocity_m_s[:2])
+        walker.append_walk(
+            t,
+            control.recovery_steps,
+            control.recovery_transfer_s,
+            control.recovery_single_support_s,
+            first_side=side,
+        )
+        self.interpolator.on_new_walk()
+        self._capture_walk_end_s = float(schedule.walk_ends_s[-1])
+        hull, scale = self.config.hull, control.recovery_reach_scale
+        walker.use_hull(
+            dataclasses.replace(
+                hull,
+                forward_max_m=scale * hull.forward_max_m,
+                forward_min_m=scale * hull.forward_min_m,
+            )
+        )
+
+    def _capture_walk_under_way(self, t: float) -> bool:
+        """A capture walk has not landed its closing step by t: no step adjustment.
+
+        Its plan starts from the measured state, so the DCM error the adjustments answer
+        is already in it; moving a foothold from the swing foot's position at the
+        adjustment's bounded speed would only pull the step short.
+        """
+        return t < self._capture_walk_end_s
+
+    def _measured_dcm(self) -> np.ndarray:
+        """(2,) the estimated DCM ξ = c + ċ / ω (x, y) [m]."""
+        estimate = self.estimate
+        return estimate.position_m[:2] + estimate.velocity_m_s[:2] / self.walker.omega
 
     def _dcm_beyond_the_feet(self, t: float) -> bool:
         """Standing, with the estimated DCM beyond what the ankles can hold.

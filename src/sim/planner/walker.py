@@ -11,10 +11,13 @@ Nothing else integrates the reference: the LIPM loop and the robot controller bo
 it from here.
 """
 
+import dataclasses
+
 import numpy as np
 
 from sim.planner.command import held_over_horizon
 from sim.planner.config import GeneratorConfig
+from sim.planner.constraints import FootHull
 from sim.planner.generator import PatternGenerator
 from sim.planner.lipm import axis_state_at, integrate
 from sim.planner.plan import Bases, Plan
@@ -53,6 +56,8 @@ class Walker:
         self.config = config
         self.schedule = schedule
         self.generator = PatternGenerator(config, bases, schedule)
+        #: the generator of each foot hull planned with, the configuration's first
+        self._generators = {config.hull: self.generator}
         self.period_s = config.period_s
         self.k = 0
         self.com_state = np.array(com_state, dtype=float)
@@ -121,22 +126,50 @@ class Walker:
         """
         delta = self.schedule.retime_landing(foothold, land_s)
         if delta:
-            self.generator.rescheduled(self.k)
+            self._rescheduled()
         return delta
 
-    def append_walk(self, start_s: float, n_steps: int, double_support_s: float) -> None:
+    def append_walk(
+        self,
+        start_s: float,
+        n_steps: int,
+        double_support_s: float,
+        single_support_s: float | None = None,
+        first_side: int | None = None,
+    ) -> None:
         """Add a walk to the schedule (recovery steps from standing).
 
-        Its footholds are first guessed where each foot stands; the solves from the next
-        one on plan it.
+        See :meth:`SupportSchedule.append_walk`; when the standing footholds swap sides
+        (``first_side``), their poses swap too. Its footholds are first guessed where each
+        foot stands; the solves from the next one on plan it.
         """
         schedule = self.schedule
         old = schedule.n_footholds
-        schedule.append_walk(start_s, n_steps, double_support_s)
+        if schedule.append_walk(start_s, n_steps, double_support_s, single_support_s, first_side):
+            self.footholds[old - 2 : old] = self.footholds[[old - 1, old - 2]]
         guesses = [self.footholds[i - 2] for i in range(old, old + 2)]
         extra = np.array([guesses[(i - old) % 2] for i in range(old, schedule.n_footholds)])
         self.footholds = np.vstack([self.footholds, extra])
-        self.generator.rescheduled(self.k)
+        self._rescheduled()
+
+    def use_hull(self, hull: FootHull) -> None:
+        """Plan from the next solve on with the foot hull ``hull`` (eq. 11).
+
+        Recovery steps may reach further than the gait's; each hull's generator is made
+        once (its horizons condensed as first solved) and kept, so going back to the
+        configuration's hull costs nothing.
+        """
+        generator = self._generators.get(hull)
+        if generator is None:
+            config = dataclasses.replace(self.config, hull=hull)
+            generator = PatternGenerator(config, self.generator.bases, self.schedule)
+            self._generators[hull] = generator
+        self.generator = generator
+
+    def _rescheduled(self) -> None:
+        """The schedule changed from sample k on: every generator re-condenses from there."""
+        for generator in self._generators.values():
+            generator.rescheduled(self.k)
 
     def resize_last_walk(self, n_steps: int) -> None:
         """Give the schedule's last walk ``n_steps`` (:meth:`SupportSchedule.resize_last_walk`).
@@ -153,7 +186,7 @@ class Walker:
         elif new > old:
             extra = np.array([self.footholds[old - 2 + (i % 2)] for i in range(new - old)])
             self.footholds = np.vstack([self.footholds, extra])
-        self.generator.rescheduled(self.k)
+        self._rescheduled()
 
     def restart_com(self, position_m: np.ndarray, velocity_m_s: np.ndarray) -> None:
         """Re-plan from a measured CoM position and velocity (x, y), keeping its acceleration."""
