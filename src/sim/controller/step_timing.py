@@ -43,6 +43,11 @@ class TimingLimits:
             offset [m/s]: 0.2 puts 0.1 s of timing change on a par with 2 cm of DCM
             offset the step cannot catch.
         grid_s: resolution of the landing times tried [s].
+        latest_delay_phase: a landing may be moved later only up to this phase of the
+            single support (0.5: the apex). Past it the foot is descending: slowed down
+            there, it skims the ground while it travels to the new foothold, touches
+            down short of it and is dragged on (with the stance foot: a mid-swing
+            backward push of 0.3 m/s fell so).
     """
 
     min_single_support_s: float = 0.45
@@ -51,6 +56,7 @@ class TimingLimits:
     swing_speed_m_s: float = 0.5
     timing_cost_m_s: float = 0.2
     grid_s: float = 0.01
+    latest_delay_phase: float = 0.5
 
 
 @dataclass(frozen=True)
@@ -145,6 +151,8 @@ def decide_landing(
     nominal = remaining_s
     lower = max(limits.min_remaining_s, limits.min_single_support_s - elapsed_s)
     upper = max(nominal, limits.max_single_support_s - elapsed_s)
+    if elapsed_s > limits.latest_delay_phase * (elapsed_s + remaining_s):
+        upper = nominal  # descending: not later
     lower = min(lower, nominal)
     taus = np.arange(lower, upper + 0.5 * limits.grid_s, limits.grid_s)
     taus = np.union1d(taus, [nominal])
