@@ -52,6 +52,13 @@ class ControlConfig:
             it survives at 0.5.
         timing_cost_m_s: with step timing, what moving a landing by 1 s costs against
             the DCM offset the step cannot catch [m/s].
+        recovery_forward_m: a step adjusted for a DCM error beyond the dead band may land
+            this much further forward, and further back, than the foot hull allows a
+            planned step (``FootHull.forward_max_m``, ``forward_min_m``) [m]. Talos walks
+            on steps of 0.35-0.4 m forward and back (the IK within 3.5 cm), the hull
+            plans 0.22 / 0.15. 0: the hull's.
+        recovery_outward_m: the same outward, beyond ``FootHull.width_max_m`` [m]
+            (Talos side-steps 0.5 m); the inner bound, the feet's gap, is never widened.
     """
 
     replan_dcm_threshold_m: float = math.inf
@@ -67,3 +74,5 @@ class ControlConfig:
     max_single_support_s: float = 0.8
     swing_speed_m_s: float = 0.5
     timing_cost_m_s: float = 0.2
+    recovery_forward_m: float = 0.0
+    recovery_outward_m: float = 0.0

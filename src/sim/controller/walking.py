@@ -16,6 +16,7 @@ robot pushed while standing takes recovery steps (a walk added to the schedule).
 """
 
 import time
+from dataclasses import replace
 
 import numpy as np
 
@@ -29,6 +30,7 @@ from sim.controller.step_timing import TimingLimits, decide_landing
 from sim.maths import sole_rotation, yaw_of_rotation
 from sim.planner.command import CommandSource
 from sim.planner.config import GeneratorConfig
+from sim.planner.constraints import FootHull
 from sim.planner.plan import Bases, Plan
 from sim.planner.steps import LEFT, RIGHT, SupportSchedule
 from sim.planner.walker import Walker
@@ -56,6 +58,22 @@ def initial_state(robot: Robot, schedule: SupportSchedule) -> tuple[np.ndarray, 
     com_state = np.zeros((3, 2))
     com_state[0] = robot.com(q)[:2]
     return footholds, com_state
+
+
+def recovery_hull(hull: FootHull, control: ControlConfig) -> FootHull | None:
+    """The hull of a step adjusted after a push: ``hull`` widened forward, back and outward.
+
+    None when ``control`` widens nothing (an adjusted step stays in the planner's hull).
+    """
+    forward, outward = control.recovery_forward_m, control.recovery_outward_m
+    if forward <= 0.0 and outward <= 0.0:
+        return None
+    return replace(
+        hull,
+        forward_max_m=hull.forward_max_m + forward,
+        forward_min_m=hull.forward_min_m - forward,
+        width_max_m=hull.width_max_m + outward,
+    )
 
 
 class WalkingController:
@@ -116,6 +134,8 @@ class WalkingController:
             swing_speed_m_s=self.control.swing_speed_m_s,
             timing_cost_m_s=self.control.timing_cost_m_s,
         )
+        #: where an adjusted step may land (None: the planner's hull)
+        self._recovery_hull = recovery_hull(config.hull, self.control)
         self.ik_us = 0.0
         self.reference: WalkReference = self.interpolator.reference
         self.correction: StabiliserOutput = self.stabiliser.out
@@ -168,7 +188,7 @@ class WalkingController:
             else:
                 adjusted = self._adjusted_step(k, plan)
             if adjusted is not None:
-                plan = walker.solve(velocity, adjusted)
+                plan = walker.solve(velocity, adjusted, self._recovery_hull)
                 self.step_adjustments += 1
         walker.commit(plan)
         if landed is not None:
@@ -319,7 +339,7 @@ class WalkingController:
             walker.footholds[swinging - 1],
             plan.footholds[swinging],
             int(schedule.sides[swinging]),
-            self.config.hull,
+            self._recovery_hull or self.config.hull,
             position[:2],
             self.interpolator.swing_config.flat_s,
             land_s - t,

@@ -381,16 +381,38 @@ class RotatedRows:
         self._lo[rows[left]] = np.minimum(np.maximum(lo[left], width[left]), hi[left])
         self._hi[rows[~left]] = np.maximum(np.minimum(hi[~left], -width[~left]), lo[~left])
 
-    def hold(self, row: int, predecessor_xy: np.ndarray, target_xy: np.ndarray) -> None:
+    def hold(
+        self,
+        row: int,
+        predecessor_xy: np.ndarray,
+        target_xy: np.ndarray,
+        wider: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> None:
         """Turn the foot rows ``row`` (along) and ``row + 1`` (across) into equalities.
 
         Call after ``update``. The foothold is held at ``R(θ_p)ᵀ (target - p)``, clipped
         to its hull, in the frame of its stance foot p, which the caller must have checked
         is fixed (a free p would move with the held foothold).
+
+        Args:
+            row: the foothold's along row.
+            predecessor_xy: (2,) its stance foot p [m].
+            target_xy: (2,) where to hold it, world frame [m].
+            wider: (lo, hi) bounds (along, across) of a larger hull in p's frame, whose
+                outer sides widen the hull the hold is clipped to (a recovery step); its
+                inner side (the feet's gap) stays the hull's [m].
         """
         c, s = self._cos[row], self._sin[row]
         dx, dy = np.asarray(target_xy, dtype=float) - np.asarray(predecessor_xy, dtype=float)
         rows = slice(row, row + 2)
-        local = np.clip((c * dx + s * dy, -s * dx + c * dy), self._lo[rows], self._hi[rows])
+        lo, hi = self._lo[rows], self._hi[rows]
+        if wider is not None:
+            inner_lo, inner_hi = lo[1], hi[1]
+            lo, hi = np.minimum(lo, wider[0]), np.maximum(hi, wider[1])
+            if inner_lo > 0.0:  # a left foot: its lower across bound is the inner one
+                lo[1] = inner_lo
+            else:
+                hi[1] = inner_hi
+        local = np.clip((c * dx + s * dy, -s * dx + c * dy), lo, hi)
         self.lower[rows] = local - self._offset[rows]
         self.upper[rows] = local - self._offset[rows]

@@ -37,7 +37,7 @@ from sim.planner.condensed import (
     orthonormalising,
 )
 from sim.planner.config import GeneratorConfig, mean_window_samples
-from sim.planner.constraints import RotatedRows, StateColumns, cop_rows, foot_rows
+from sim.planner.constraints import FootHull, RotatedRows, StateColumns, cop_rows, foot_rows
 from sim.planner.lipm import Lipm
 from sim.planner.orientation import OrientationQp, YawPlan
 from sim.planner.plan import Bases, Plan, SolveStats
@@ -161,6 +161,7 @@ class PatternGenerator:
         footholds: np.ndarray,
         velocity_ref: np.ndarray,
         hold: tuple[int, np.ndarray] | None = None,
+        hold_hull: FootHull | None = None,
     ) -> Plan:
         """Plan from the state at sample k.
 
@@ -180,6 +181,8 @@ class PatternGenerator:
             hold: (foothold, x y): keep that free foothold at this world position, or at
                 the point of its kinematic hull nearest to it [m]. Its stance foot must
                 have landed (a swing foot's target).
+            hold_hull: a larger hull the held foothold may use beyond the generator's
+                (a recovery step), its inner bound the generator's; None: the generator's.
         """
         start = time.perf_counter()
         if footholds.ndim != 2 or footholds.shape[1] != 3:
@@ -200,7 +203,9 @@ class PatternGenerator:
         )
         # a free foothold takes the waist yaw at its landing
         yaw_involved = np.where(layout.free, yaw.yaw[qp.land], footholds.take(qp.involved_yaw))
-        h, g = self._position_qp(qp, com, yaw, yaw_involved, footholds, velocity_ref, hold)
+        h, g = self._position_qp(
+            qp, com, yaw, yaw_involved, footholds, velocity_ref, hold, hold_hull
+        )
         x0 = None
         if warm is not None:  # primal only: shifted multipliers cost more than they saved
             x0 = np.concatenate((warm[1], footholds.take(qp.free_xy)))
@@ -313,7 +318,15 @@ class PatternGenerator:
         return spread.reshape(self._n_c, 4 * n_p)
 
     def _position_qp(
-        self, qp: HorizonQp, com, yaw: YawPlan, yaw_involved, footholds, velocity_ref, hold
+        self,
+        qp: HorizonQp,
+        com,
+        yaw: YawPlan,
+        yaw_involved,
+        footholds,
+        velocity_ref,
+        hold,
+        hold_hull=None,
     ):
         """Fill the gradient and the constraint rows of this solve; (H, g)."""
         wts = self.config.weights
@@ -337,7 +350,10 @@ class PatternGenerator:
                 stance = int(qp.layout.predecessor[qp.layout.free_positions[j]])
                 if stance in qp.free:
                     raise ValueError(f"foothold {foothold}'s stance foot is not fixed yet")
-                qp.rows.hold(qp.n_cop_rows + 2 * j, footholds[stance, :2], xy)
+                wider = None
+                if hold_hull is not None:
+                    wider = hold_hull.bounds(int(self.schedule.sides[foothold]), closing=False)
+                qp.rows.hold(qp.n_cop_rows + 2 * j, footholds[stance, :2], xy, wider)
         return qp.hessian[beta], g_and_offsets[:n]
 
     def _warm_start(self, k: int):

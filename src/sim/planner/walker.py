@@ -15,6 +15,7 @@ import numpy as np
 
 from sim.planner.command import held_over_horizon
 from sim.planner.config import GeneratorConfig
+from sim.planner.constraints import FootHull
 from sim.planner.generator import PatternGenerator
 from sim.planner.lipm import integrate, state_at
 from sim.planner.plan import Bases, Plan
@@ -72,7 +73,12 @@ class Walker:
         """The LIPM's natural frequency sqrt(g / h) [1/s]."""
         return self.generator.lipm.omega
 
-    def solve(self, velocity: np.ndarray, hold: tuple[int, np.ndarray] | None = None) -> Plan:
+    def solve(
+        self,
+        velocity: np.ndarray,
+        hold: tuple[int, np.ndarray] | None = None,
+        hold_hull: FootHull | None = None,
+    ) -> Plan:
         """Plan at sample k from the reference state, without committing to the plan.
 
         Args:
@@ -80,10 +86,11 @@ class Walker:
                 horizon.
             hold: (foothold, x y): a swing foot's foothold held at this world position
                 (see :meth:`PatternGenerator.solve`).
+            hold_hull: a larger hull the held foothold may use (a recovery step).
         """
         velocity_ref = held_over_horizon(velocity, self.config.horizon)
         return self.generator.solve(
-            self.k, self.com_state, self.yaw_state, self.footholds, velocity_ref, hold
+            self.k, self.com_state, self.yaw_state, self.footholds, velocity_ref, hold, hold_hull
         )
 
     def commit(self, plan: Plan) -> None:
