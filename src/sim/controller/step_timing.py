@@ -39,6 +39,8 @@ class TimingLimits:
             (the swing's still time before touchdown plus some travel).
         swing_speed_m_s: mean horizontal speed the swing foot may travel at to its new
             foothold over the time left, minus its still time before touchdown [m/s].
+        swing_forward_speed_m_s: the same along the stance foot, where the leg swings
+            freely (0: ``swing_speed_m_s``); ``swing_speed_m_s`` is across it [m/s].
         timing_cost_m_s: what moving the landing by 1 s costs, as an unreachable DCM
             offset [m/s]: 0.2 puts 0.1 s of timing change on a par with 2 cm of DCM
             offset the step cannot catch.
@@ -54,6 +56,7 @@ class TimingLimits:
     max_single_support_s: float = 0.8
     min_remaining_s: float = 0.15
     swing_speed_m_s: float = 0.5
+    swing_forward_speed_m_s: float = 0.0
     timing_cost_m_s: float = 0.2
     grid_s: float = 0.01
     latest_delay_phase: float = 0.5
@@ -85,9 +88,10 @@ def project_foothold(
 ) -> np.ndarray:
     """(n, 2) targets moved into the hull of ``stance`` (x, y, yaw) and the swing's reach.
 
-    Alternating projections onto the two boxes (the hull's, in the stance foot's frame,
-    and ±reach per world axis around the swing foot); a few rounds settle on a point of
-    their intersection when there is one (else on a compromise between them).
+    Both are boxes in the stance foot's frame (the hull's, and ±reach per axis around the
+    swing foot), so per axis the target is clipped to the reach, then to the hull: the
+    nearest point of their intersection when there is one, else the hull's point nearest
+    the reach (the hull last: never crossing).
 
     Args:
         target_xy: (n, 2) ideal footholds [m].
@@ -96,7 +100,8 @@ def project_foothold(
         hull: the kinematic hull.
         yaw_rad: the landing foot's yaw (widens the hull's inner bound when turned).
         swing_xy: (2,) where the swing foot is now [m].
-        reach_m: (n,) how far it can still travel, per axis [m].
+        reach_m: (n,) or (n, 2) how far it can still travel, along and across the stance
+            foot [m].
     """
     lo, hi = hull.bounds(side, closing=False)
     inner = float(hull.inner_width_m(yaw_rad - stance[2]))
@@ -106,13 +111,12 @@ def project_foothold(
         hi = np.array([hi[0], min(hi[1], -inner)])
     c, s = np.cos(stance[2]), np.sin(stance[2])
     rotation = np.array([[c, -s], [s, c]])
-    u = np.array(target_xy, dtype=float)
-    reach = np.asarray(reach_m, dtype=float)[:, None]
-    for _ in range(3):
-        local = np.clip((u - stance[:2]) @ rotation, lo, hi)
-        u = stance[:2] + local @ rotation.T
-        u = swing_xy + np.clip(u - swing_xy, -reach, reach)
-    local = np.clip((u - stance[:2]) @ rotation, lo, hi)  # the hull last: never crossing
+    reach = np.asarray(reach_m, dtype=float)
+    if reach.ndim == 1:
+        reach = reach[:, None]
+    local = (np.asarray(target_xy, dtype=float) - stance[:2]) @ rotation
+    swing = (np.asarray(swing_xy, dtype=float) - stance[:2]) @ rotation
+    local = np.clip(np.clip(local, swing - reach, swing + reach), lo, hi)
     return stance[:2] + local @ rotation.T
 
 
@@ -163,7 +167,9 @@ def decide_landing(
     # location-only adjustment's
     nominal_shift = (xi_ref - stance[:2]) * np.exp(omega * nominal) * (growth - 1.0)
     ideal = planned[:2] + nominal_shift + gain * excess_m * growth
-    reach = limits.swing_speed_m_s * np.maximum(0.0, taus - flat_s)
+    along = limits.swing_forward_speed_m_s or limits.swing_speed_m_s
+    speeds = np.array([along, limits.swing_speed_m_s])
+    reach = np.maximum(0.0, taus - flat_s)[:, None] * speeds
     reachable = project_foothold(ideal, stance, side, hull, planned[2], swing_xy, reach)
     unreachable = np.linalg.norm(ideal - reachable, axis=1)
     # what this step cannot catch goes on diverging until the next step catches it, the

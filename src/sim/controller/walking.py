@@ -132,6 +132,7 @@ class WalkingController:
             min_single_support_s=self.control.min_single_support_s,
             max_single_support_s=self.control.max_single_support_s,
             swing_speed_m_s=self.control.swing_speed_m_s,
+            swing_forward_speed_m_s=self.control.swing_forward_speed_m_s,
             timing_cost_m_s=self.control.timing_cost_m_s,
         )
         #: where an adjusted step may land (None: the planner's hull)

@@ -251,7 +251,15 @@ def _check_feasible(scenario: Scenario, source: str) -> None:
         raise ScenarioError(f"{source}: [control] recovery_steps must be at least 1")
     if control.swing_speed_m_s <= 0:
         raise ScenarioError(f"{source}: [control] swing_speed_m_s must be positive")
-    for name in ("step_dcm_gain", "step_dcm_deadband_m", "step_reach_m_s", "timing_cost_m_s"):
+    for name in (
+        "step_dcm_gain",
+        "step_dcm_deadband_m",
+        "step_reach_m_s",
+        "timing_cost_m_s",
+        "swing_forward_speed_m_s",
+        "recovery_forward_m",
+        "recovery_outward_m",
+    ):
         if getattr(control, name) < 0:
             raise ScenarioError(
                 f"{source}: [control] {name} = {getattr(control, name):g} must not be negative"
