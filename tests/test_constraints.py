@@ -11,7 +11,7 @@ from sim.planner.constraints import (
     cop_rows,
     foot_rows,
 )
-from sim.planner.steps import GaitTiming, SupportSchedule
+from sim.planner.steps import LEFT, RIGHT, GaitTiming, SupportSchedule
 
 N_X, N_Y = 5, 4
 
@@ -210,3 +210,37 @@ def test_planned_footholds_keep_the_soles_a_centimetre_apart_turning_at_the_limi
         turns.append(abs(after[3] - before[3]))
     if velocity[:2] == (0.0, 0.0):
         assert max(turns) == pytest.approx(FootHull().max_step_yaw_rad, abs=1e-6)
+
+
+def test_a_hold_in_a_wider_hull_goes_further_out_but_never_closer_to_the_stance_foot():
+    layout, rows, _, blocks = rows_of(10)
+    position = {int(i): c for c, i in enumerate(layout.footholds)}
+    j, c = next(
+        (j, c)
+        for j, c in enumerate(layout.free_positions)
+        if not layout.free[position[int(layout.predecessor[c])]]
+    )
+    p = position[int(layout.predecessor[c])]
+    yaw = np.zeros(len(layout.footholds))
+    stance = np.array([0.3, -0.1])
+    known = np.zeros(rows.offset_map.shape[1])
+    fixed_j = int(np.flatnonzero(np.flatnonzero(~layout.free) == p)[0])
+    known[6 + 2 * fixed_j : 8 + 2 * fixed_j] = stance
+    n_cop = blocks[0].x.shape[0]
+    r = slice(n_cop + 2 * j, n_cop + 2 * j + 2)
+    left = blocks[1].lower[2 * j + 1] > 0
+    side = 1.0 if left else -1.0
+    hull = FootHull()
+    wider = FootHull(forward_max_m=0.35, forward_min_m=-0.3, width_max_m=0.55)
+    bounds = wider.bounds(LEFT if left else RIGHT, closing=False)
+    m = len(layout.free_positions)
+    for local, held in (
+        ((0.9, side * 0.9), (0.35, side * 0.55)),  # beyond both: the wider hull's corner
+        ((-0.9, 0.0), (-0.3, side * hull.width_min_m)),  # across the stance: the gap kept
+    ):
+        rows.update(yaw, rows.offset_map @ known)
+        rows.hold(n_cop + 2 * j, stance, stance + np.array(local), bounds)
+        z = np.zeros(rows.c.shape[1])
+        z[N_X + N_Y + j], z[N_X + N_Y + m + j] = stance + np.array(held)
+        assert np.allclose(rows.c[r] @ z, rows.lower[r])
+        assert np.array_equal(rows.lower[r], rows.upper[r])

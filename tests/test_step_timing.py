@@ -1,5 +1,7 @@
 """Step timing adaptation: the schedule, the swing and the decision of when to land."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -96,3 +98,40 @@ def test_a_forward_push_beyond_reach_lands_sooner_and_shorter():
     lo, hi = FootHull().bounds(RIGHT, closing=False)
     assert decision.target_xy[0] - 0.4 <= hi[0] + 1e-9  # within the hull
     assert lo[1] - 1e-9 <= decision.target_xy[1] - 0.085 <= hi[1] + 1e-9
+
+
+def test_a_descending_swing_is_never_landed_later():
+    # 0.1 s before touchdown (past the apex), pushed backward beyond what the foot can
+    # still reach: a later landing would reach further, but the foot would skim the floor
+    late = decide([-0.06, 0.0], remaining_s=0.1)
+    assert late.remaining_s <= 0.1 + 1e-9
+    # the same push before the apex may be answered later
+    early = decide([-0.06, 0.0], remaining_s=0.45)
+    assert early.remaining_s >= 0.45 - 1e-9
+
+
+def test_the_swing_reaches_further_along_the_stance_foot_than_across_it():
+    forward = dataclasses.replace(TimingLimits(), swing_forward_speed_m_s=1.0)
+    stance, swing = np.array([0.4, 0.085, 0.0]), np.array([0.45, -0.065])
+    kwargs = dict(omega=OMEGA, gain=2.0, xi_ref=np.array([0.42, 0.04]), stance=stance)
+    target = np.array([0.55, -0.065, 0.0])
+    for excess, axis in (([0.2, 0.0], 0), ([0.0, -0.2], 1)):
+        reach = {}
+        for name, limits in (("same", TimingLimits()), ("forward", forward)):
+            decision = decide_landing(
+                limits,
+                excess_m=np.array(excess),
+                planned=target,
+                side=RIGHT,
+                hull=FootHull(),
+                swing_xy=swing,
+                flat_s=0.05,
+                remaining_s=0.2,
+                elapsed_s=0.5,
+                **kwargs,
+            )
+            reach[name] = abs(decision.target_xy[axis] - swing[axis])  # travelled
+        if axis == 0:
+            assert reach["forward"] > reach["same"] + 0.04  # 0.5 m/s more for 0.1 s
+        else:
+            assert reach["forward"] == pytest.approx(reach["same"])  # across: unchanged
