@@ -64,11 +64,6 @@ class ControlConfig:
             plans 0.22 / 0.15. 0: the hull's.
         recovery_outward_m: the same outward, beyond ``FootHull.width_max_m`` [m]
             (Talos side-steps 0.5 m); the inner bound, the feet's gap, is never widened.
-        absorb_push: once a step adjusted after a push has landed, with the DCM error
-            still beyond the dead band, the walker re-plans once from the estimated CoM
-            (and from its own reference again if no plan is feasible from there): the
-            push is absorbed into the plan instead of fought by the stabiliser, which
-            otherwise pulls the CoM back to a reference the push has left behind.
     """
 
     replan_dcm_threshold_m: float = math.inf
@@ -87,4 +82,3 @@ class ControlConfig:
     timing_cost_m_s: float = 0.2
     recovery_forward_m: float = 0.0
     recovery_outward_m: float = 0.0
-    absorb_push: bool = False

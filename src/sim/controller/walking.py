@@ -39,9 +39,6 @@ from sim.robot.model import Robot
 #: a landing is moved only by at least this much, so noise in the DCM error does not
 #: jitter the timing of a step it barely changes [s]
 _RETIME_MIN_S = 0.02
-#: absorbing a push, the walker re-plans from these shares of the way from its reference
-#: state to the measured one, the first one feasible
-_ABSORBED_SHARES = (1.0, 0.5, 0.25)
 
 
 def initial_state(robot: Robot, schedule: SupportSchedule) -> tuple[np.ndarray, np.ndarray]:
@@ -131,8 +128,6 @@ class WalkingController:
         self.step_adjustments = 0
         self.retimed_steps: set[int] = set()  # footholds whose landing time was adapted
         self.recovery_walks = 0  # walks added to recover from pushes while standing
-        self.absorbed_pushes = 0  # re-plans from the measured CoM after an adjusted step
-        self._absorb_after: int | None = None  # the adjusted foothold to absorb at landing
         self._timing_limits = TimingLimits(
             min_single_support_s=self.control.min_single_support_s,
             max_single_support_s=self.control.max_single_support_s,
@@ -182,27 +177,13 @@ class WalkingController:
         self._correct_landed_footholds(k * period)
         velocity = self.command.velocity_at(k * period)
         self.velocity_command[:] = velocity  # in place: the log reads this buffer
-        hold = None
         landed = self.interpolator.landed_early()
         if landed is not None:
             # a foot down before its planned land time: its foothold is where it is
             foothold, pose = landed
-            hold = (foothold, pose[:2])
-        reference = self._absorb(k * period)
-        plan = walker.solve(velocity, hold)
-        if reference is not None:
-            measured = walker.com_state[:2].copy()
-            for share in _ABSORBED_SHARES[1:]:
-                if plan.stats.feasible:
-                    break
-                # no plan from the measured state: from part of the way there
-                walker.com_state[:2] = reference[:2] + share * (measured - reference[:2])
-                plan = walker.solve(velocity, hold)
-            if not plan.stats.feasible:
-                walker.com_state[:] = reference  # from the reference, as without absorbing
-                self.absorbed_pushes -= 1
-                plan = walker.solve(velocity, hold)
-        if landed is None:
+            plan = walker.solve(velocity, (foothold, pose[:2]))
+        else:
+            plan = walker.solve(velocity)
             if self.control.step_timing:
                 adjusted = self._timed_step(k, plan)
             else:
@@ -210,7 +191,6 @@ class WalkingController:
             if adjusted is not None:
                 plan = walker.solve(velocity, adjusted, self._recovery_hull)
                 self.step_adjustments += 1
-                self._absorb_after = adjusted[0]
         walker.commit(plan)
         if landed is not None:
             walker.set_foothold(foothold, *pose)  # the hold is x, y only: the yaw too
@@ -374,31 +354,6 @@ class WalkingController:
         x, y = decision.target_xy
         walker.set_foothold(swinging, x, y, plan.footholds[swinging, 2])
         return swinging, decision.target_xy
-
-    def _absorb(self, t: float) -> np.ndarray | None:
-        """Re-plan from the measured CoM once a step adjusted after a push has landed.
-
-        With ``absorb_push``, at the first sample after the landing, the DCM error still
-        beyond the dead band: the walker's reference state becomes the estimated CoM
-        (position, velocity), so the stabiliser stops pulling the robot back to where it
-        was before the push and the plan's next steps catch it from where it is. Returns
-        the reference state replaced, to go back to if no plan is feasible from there, or
-        None (nothing absorbed).
-        """
-        foothold = self._absorb_after
-        if (
-            not self.control.absorb_push
-            or foothold is None
-            or self.schedule.land_times_s[foothold] > t + 1e-9
-        ):
-            return None
-        self._absorb_after = None
-        if self._dcm_excess() is None:
-            return None
-        reference = self.walker.com_state.copy()
-        self.walker.restart_com(self.estimate.position_m[:2], self.estimate.velocity_m_s[:2])
-        self.absorbed_pushes += 1
-        return reference
 
     def _dcm_beyond_the_feet(self, t: float) -> bool:
         """Standing, with the estimated DCM beyond what the ankles can hold.
