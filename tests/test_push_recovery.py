@@ -35,22 +35,26 @@ def test_a_standing_robot_pushed_beyond_its_ankles_steps():
     assert len(footsteps) >= 3 and footsteps[2, 1] > 0.1  # a step forward, landed
 
 
-def test_a_mid_swing_forward_push_the_foothold_adjustment_falls_under_is_caught():
-    # 0.45 m/s forward at 45 % of the third step's single support (the push matrix's
-    # cell): the location-only adjustment falls; the step answering it may reach further
-    # (the recovery hull, a faster swing along the foot) and the walker, once it has
-    # landed, plans on from the measured CoM instead of pulling it back
-    push = Push(2.715, 0.05, (0.45 * MASS_KG / 0.05, 0.0, 0.0))
+def mid_swing_push(dv_m_s: float, forward: float, outward: float, control=None):
+    """The forward walk pushed at 45 % of the third step's single support (the push
+    matrix's cell, left stance), Δv in the stance foot's (forward, outward) direction."""
+    force = dv_m_s * MASS_KG / 0.05
+    push = Push(2.715, 0.05, (force * forward, -force * outward, 0.0))
     walk = dataclasses.replace(scenarios.load("forward"), duration_s=4.8, pushes=(push,))
-    bases = BasisChoice("pulse").build(16)
-    assert simulate_full(walk, bases).fell
-    recovery = ControlConfig(
-        step_timing=True,
-        recovery_forward_m=0.13,
-        recovery_outward_m=0.07,
-        swing_forward_speed_m_s=0.8,
-        absorb_push=True,
-    )
-    result = simulate_full(dataclasses.replace(walk, control=recovery), bases)
+    if control is not None:
+        walk = dataclasses.replace(walk, control=control)
+    return simulate_full(walk, BasisChoice("pulse").build(16))
+
+
+def test_a_mid_swing_backward_push_is_caught_without_skimming_the_floor():
+    # 0.3 m/s backward: the foothold moves back as the swing descends; landing later there
+    # had the slowed foot skim the floor, touch down short and drag the stance foot
+    result = mid_swing_push(0.3, -1.0, 0.0, TIMING)
     assert not result.fell
-    assert result.extra["absorbed_pushes"] >= 1
+    assert result.extra["max_stance_slip_m"] < 0.01
+
+
+def test_a_mid_swing_push_the_foothold_adjustment_falls_under_is_caught_by_step_timing():
+    d = 0.5**0.5  # forward-outward, 0.45 m/s
+    assert mid_swing_push(0.45, d, d).fell
+    assert not mid_swing_push(0.45, d, d, TIMING).fell

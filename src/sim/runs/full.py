@@ -128,7 +128,6 @@ def simulate_full(
     extra["step_adjustments"] = controller.step_adjustments
     extra["retimed_steps"] = len(controller.retimed_steps)
     extra["recovery_walks"] = controller.recovery_walks
-    extra["absorbed_pushes"] = controller.absorbed_pushes
     extra["pushes"] = [
         {"time_s": p.time_s, "force_n": list(p.force_n), "impulse_n_s": p.impulse_n_s}
         for p in scenario.pushes
