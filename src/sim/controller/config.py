@@ -54,8 +54,8 @@ class ControlConfig:
             ``swing_speed_m_s``, which is then the speed across it) [m/s]. At 0.8 m/s in
             every direction, mid-swing forward pushes gained 0.15 m/s and outward ones
             lost 0.3; at 0.8 along only (with the recovery hull) the mid-swing row moved
-            by one bisection step at most (forward-outward +0.075, backward-inward
-            -0.075), so it stays 0.
+            by one bisection step at most (forward-outward and backward +0.075,
+            backward-inward -0.075), so it stays 0.
         timing_cost_m_s: with step timing, what moving a landing by 1 s costs against
             the DCM offset the step cannot catch [m/s].
         recovery_forward_m: a step adjusted for a DCM error beyond the dead band may land
