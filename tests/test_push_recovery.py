@@ -64,3 +64,28 @@ def test_a_standing_robot_pushed_forward_outward_steps_and_comes_to_rest():
     last_s = trajectory["t"] > 2.7  # at rest, both feet down
     assert np.abs(trajectory["com_vel"][last_s, :2]).max() < 0.06
     assert trajectory["contact"][last_s].all()
+
+
+def mid_swing_push(dv_m_s: float, forward: float, outward: float, control=None):
+    """The forward walk pushed at 45 % of the third step's single support (the push
+    matrix's cell, left stance), Δv in the stance foot's (forward, outward) direction."""
+    force = dv_m_s * MASS_KG / 0.05
+    push = Push(2.715, 0.05, (force * forward, -force * outward, 0.0))
+    walk = dataclasses.replace(scenarios.load("forward"), duration_s=4.8, pushes=(push,))
+    if control is not None:
+        walk = dataclasses.replace(walk, control=control)
+    return simulate_full(walk, BasisChoice("pulse").build(16))
+
+
+def test_a_mid_swing_backward_push_is_caught_without_skimming_the_floor():
+    # 0.3 m/s backward: the foothold moves back as the swing descends; landing later there
+    # had the slowed foot skim the floor, touch down short and drag the stance foot
+    result = mid_swing_push(0.3, -1.0, 0.0, TIMING)
+    assert not result.fell
+    assert result.extra["max_stance_slip_m"] < 0.01
+
+
+def test_a_mid_swing_push_the_foothold_adjustment_falls_under_is_caught_by_step_timing():
+    d = 0.5**0.5  # forward-outward, 0.45 m/s
+    assert mid_swing_push(0.45, d, d).fell
+    assert not mid_swing_push(0.45, d, d, TIMING).fell

@@ -71,8 +71,21 @@ class ControlConfig:
             travel at to a new foothold in the time left [m/s]. As ``step_reach_m_s``: at
             1.0 the robot fell from mid-swing pushes (0.38 m/s outward, 0.27 inward) that
             it survives at 0.5.
+        swing_forward_speed_m_s: with step timing, the same along the stance foot (0:
+            ``swing_speed_m_s``, which is then the speed across it) [m/s]. At 0.8 m/s in
+            every direction, mid-swing forward pushes gained 0.15 m/s and outward ones
+            lost 0.3; at 0.8 along only (with the recovery hull) the mid-swing row moved
+            by one bisection step at most (forward-outward and backward +0.075,
+            backward-inward -0.075), so it stays 0.
         timing_cost_m_s: with step timing, what moving a landing by 1 s costs against
             the DCM offset the step cannot catch [m/s].
+        recovery_forward_m: a step adjusted for a DCM error beyond the dead band may land
+            this much further forward, and further back, than the foot hull allows a
+            planned step (``FootHull.forward_max_m``, ``forward_min_m``) [m]. Talos walks
+            on steps of 0.35-0.4 m forward and back (the IK within 3.5 cm), the hull
+            plans 0.22 / 0.15. 0: the hull's.
+        recovery_outward_m: the same outward, beyond ``FootHull.width_max_m`` [m]
+            (Talos side-steps 0.5 m); the inner bound, the feet's gap, is never widened.
     """
 
     replan_dcm_threshold_m: float = math.inf
@@ -91,4 +104,7 @@ class ControlConfig:
     min_single_support_s: float = 0.45
     max_single_support_s: float = 0.8
     swing_speed_m_s: float = 0.5
+    swing_forward_speed_m_s: float = 0.0
     timing_cost_m_s: float = 0.2
+    recovery_forward_m: float = 0.0
+    recovery_outward_m: float = 0.0

@@ -77,7 +77,12 @@ class Walker:
         """The LIPM's natural frequency sqrt(g / h) [1/s]."""
         return self.generator.lipm.omega
 
-    def solve(self, velocity: np.ndarray, hold: tuple[int, np.ndarray] | None = None) -> Plan:
+    def solve(
+        self,
+        velocity: np.ndarray,
+        hold: tuple[int, np.ndarray] | None = None,
+        hold_hull: FootHull | None = None,
+    ) -> Plan:
         """Plan at sample k from the reference state, without committing to the plan.
 
         Args:
@@ -85,10 +90,11 @@ class Walker:
                 horizon.
             hold: (foothold, x y): a swing foot's foothold held at this world position
                 (see :meth:`PatternGenerator.solve`).
+            hold_hull: a larger hull the held foothold may use (a recovery step).
         """
         velocity_ref = held_over_horizon(velocity, self.config.horizon)
         return self.generator.solve(
-            self.k, self.com_state, self.yaw_state, self.footholds, velocity_ref, hold
+            self.k, self.com_state, self.yaw_state, self.footholds, velocity_ref, hold, hold_hull
         )
 
     def commit(self, plan: Plan) -> None:
