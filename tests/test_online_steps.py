@@ -54,3 +54,18 @@ def test_a_command_after_the_closing_step_lifted_waits_until_the_robot_rests():
     joined = drive([(0.0, 0.2), (2.0, 0.0), (2.1, 0.15)], 4.0)
     assert len(joined.schedule.walk_starts_s) == 1
     assert joined.schedule.walk_ends_s[-1] > 4.0 + 1.6
+
+
+def test_a_walk_it_did_not_start_is_left_as_planned():
+    config = scenarios.load("forward").config
+    schedule = walks_schedule(config.timing, [], config.period_s, config.horizon)
+    footholds = initial_footholds(schedule, config.hull.stance_width_m)
+    walker = Walker(config, BasisChoice().build(16), schedule, footholds, np.zeros((3, 2)))
+    online = OnlineStepping(walker)
+    walker.append_walk(1.0, 4, 0.1)  # recovery steps from standing
+    assert not online.update(1.1, np.zeros(3))  # a zero command does not cut it
+    assert schedule.walk_steps.tolist() == [4]
+    rest_s = schedule.walk_ends_s[-1] + schedule.timing.final_transfer_s
+    assert not online.update(rest_s - 0.1, np.array([0.1, 0.0, 0.0]))  # nor extends it
+    assert online.update(rest_s, np.array([0.1, 0.0, 0.0]))  # at rest: the command's walk
+    assert len(schedule.walk_starts_s) == 2

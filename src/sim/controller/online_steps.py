@@ -14,6 +14,9 @@ follows:
 - a command before the closing step lifts takes the walk on; once it has lifted, the robot
   first comes to rest (closing step landed, final transfer done), then a new walk starts.
 
+A walk added by something else (the recovery steps of a push while standing) is left as
+it was planned: the command takes over once the robot has come to rest after it.
+
 Each decision depends only on the command at MPC samples and the schedule, so a session
 re-run as a scenario file (same command, same samples) plans the same steps bit for bit.
 """
@@ -40,6 +43,7 @@ class OnlineStepping:
         self.timing = config.timing
         #: how far ahead of the sample a walk under way is kept from closing [s]
         self.ahead_s = config.horizon * config.period_s + 2.0 * config.timing.step_s
+        self._walks_started: set[int] = set()  # indices of the walks this object started
 
     def update(self, t_s: float, velocity: np.ndarray) -> bool:
         """Start, extend or cut the walk for the command ``velocity`` at ``t_s``.
@@ -57,7 +61,10 @@ class OnlineStepping:
             to_close_s = self.ahead_s - timing.initial_double_support_s - timing.single_support_s
             n_steps = max(1, math.ceil(to_close_s / timing.step_s - 1e-9) + 1)
             self.walker.append_walk(t_s, n_steps, timing.initial_double_support_s)
+            self._walks_started.add(len(schedule.walk_starts_s) - 1)
             return True
+        if len(schedule.walk_starts_s) - 1 not in self._walks_started:
+            return False  # not this command's walk: it ends as it was planned
         closing_lift_s = float(schedule.lift_times_s[-1])
         if closing_lift_s <= t_s + _EPS_S:
             return False  # closing: the robot comes to rest before it walks again
