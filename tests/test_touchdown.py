@@ -51,13 +51,26 @@ def test_the_swing_meets_the_ground_at_its_land_time_at_the_landing_speed():
 
 
 def test_a_late_foot_keeps_descending_smoothly_to_its_bound():
-    cfg = SwingConfig(late_speed_m_s=0.1, late_ramp_s=0.02, late_depth_m=0.02)
+    cfg = SwingConfig(late_speed_m_s=0.1, late_cruise_m_s=0.1, late_ramp_s=0.02, late_depth_m=0.02)
     swing = SwingFoot(cfg, 0.0, 0.7, np.zeros(3))
     times = np.arange(0.69, 1.2, 1e-3)
     z, dz = np.array([swing.height(t) for t in times]).T
     assert np.all(np.diff(z[times > 0.7]) <= 0.0) and z.min() == pytest.approx(-0.02)
     assert np.abs(dz).max() <= 0.1 + 1e-9 and np.abs(np.diff(dz)).max() < 0.01  # no jump
     assert swing.height(0.7 + 0.02 / 0.1 + 0.05) == pytest.approx((-0.02, 0.0))
+
+
+def test_a_late_foot_speeds_up_to_find_lower_ground_before_the_other_foot_lifts():
+    cfg = SwingConfig()
+    swing = SwingFoot(cfg, 0.0, 0.7, np.zeros(3))
+    times = np.arange(0.7, 1.0, 1e-3)
+    z, dz = np.array([swing.height(t) for t in times]).T
+    # 2 cm below the planned ground (a floor step down) within the 0.1 s double support
+    assert swing.height(0.7 + 0.08)[0] < -0.02
+    assert z.min() == pytest.approx(-cfg.late_depth_m) and np.all(np.diff(z) <= 0.0)
+    assert np.abs(dz).max() <= cfg.late_cruise_m_s + 1e-9
+    assert np.abs(np.diff(z) / 1e-3 - dz[:-1]).max() < 0.02  # the velocity is the slope
+    assert np.abs(np.diff(dz)).max() <= 1e-3 * cfg.late_cruise_m_s / cfg.late_ramp_s + 1e-9
 
 
 def test_a_swing_leaving_from_below_the_ground_blends_back_to_the_planned_ground():
@@ -122,7 +135,8 @@ def test_a_late_foot_descends_to_the_bound_and_lands_when_it_feels_the_ground():
         if t >= contact_at + 0.05:
             break
     assert -cfg.late_depth_m < lowest < -0.003
-    assert landed_z == pytest.approx(lowest, abs=3e-4)  # stance where it stopped
+    # stance where it stopped (the descent covers late_cruise_m_s x 1 ms a tick)
+    assert landed_z == pytest.approx(lowest, abs=1.5e-3 * cfg.late_cruise_m_s)
 
 
 def test_contact_during_the_lift_is_not_a_touchdown():
@@ -208,3 +222,55 @@ def test_only_a_sole_measured_well_above_the_planned_ground_is_on_higher_ground(
     swing.touch_down(0.62, sole_height_m)
     assert swing.on_higher_ground == held
     assert swing.height(0.7)[0] == pytest.approx(z if held else 0.0)
+
+
+def test_a_foot_that_feels_higher_ground_short_of_its_target_stops_there():
+    """A contact 2 cm above the planned ground is a touchdown even 3 cm short of the target.
+
+    Near the target only, the foot on a floor step went on down to the planned ground and
+    pressed the stance foot off it (the forward walk over a +2 cm step fell).
+    """
+    scenario, walker = make_walker("forward")
+    references = ReferenceInterpolator(walker)
+    side, lift, land = first_swing(walker.schedule)
+    feel_at = land - 0.15
+    frozen = None
+    for k in range(40):
+        walker.step(scenario.velocity_at(k * walker.period_s))
+        references.on_plan(k * walker.period_s)
+        for i in range(1, 101):
+            t = k * walker.period_s + i * 1e-3
+            soles = references.reference.sole_pose.copy()
+            soles[side, 0] -= 0.03  # the measured sole: short of its reference
+            high = soles.copy()
+            high[side, 2] = 0.02  # on a step 2 cm up
+            touching = np.array([t >= feel_at or s != side for s in (0, 1)])
+            ref = references.at(t, touching, high if t >= feel_at else soles)
+            if feel_at + 2e-3 <= t < land:
+                assert ref.in_contact[side]
+                frozen = ref.sole_pose[side].copy() if frozen is None else frozen
+                assert np.array_equal(ref.sole_pose[side], frozen)  # not lowered
+        if k * walker.period_s > land:
+            break
+    assert frozen is not None and frozen[2] > 0.01
+
+
+def test_a_contact_short_of_the_target_on_the_planned_ground_is_not_a_touchdown():
+    scenario, walker = make_walker("forward")
+    references = ReferenceInterpolator(walker)
+    side, lift, land = first_swing(walker.schedule)
+    feel_at = land - 0.15
+    for k in range(40):
+        walker.step(scenario.velocity_at(k * walker.period_s))
+        references.on_plan(k * walker.period_s)
+        for i in range(1, 101):
+            t = k * walker.period_s + i * 1e-3
+            soles = references.reference.sole_pose.copy()
+            soles[side, 0] -= 0.03
+            soles[side, 2] = 0.001  # at the planned ground, a few mm of compliance
+            touching = np.array([t >= feel_at or s != side for s in (0, 1)])
+            ref = references.at(t, touching, soles)
+            if feel_at <= t < land - 1e-6:
+                assert not ref.in_contact[side]  # dragged on to its target by the clock
+        if k * walker.period_s > land:
+            break

@@ -180,7 +180,7 @@ class ReferenceInterpolator:
                 swing.touchdown_s is None
                 and touching[side]
                 and swing.phase(t) >= self.swing_config.arm_phase
-                and (swinging < 0 or self._near_target(swing, sole))
+                and (swinging < 0 or self._near_target(swing, sole) or self._above_plan(sole))
             ):
                 self._touch_down(t, swing, None if sole is None else float(sole[2]))
         landed = touching is None or (swing is not None and swing.touchdown_s is not None)
@@ -249,6 +249,15 @@ class ReferenceInterpolator:
             return True
         dx, dy = sole[0] - swing.target[0], sole[1] - swing.target[1]
         return dx * dx + dy * dy <= self.swing_config.arm_distance_m**2
+
+    def _above_plan(self, sole: np.ndarray | None) -> bool:
+        """The measured sole is more than ``higher_ground_m`` above the planned ground.
+
+        A foot that feels the ground there has met higher ground (a floor step, a slope)
+        wherever it is horizontally: it cannot go on down, and driving it on to its
+        target's planned height pressed it into the ground and lifted the stance foot.
+        """
+        return sole is not None and float(sole[2]) > self.swing_config.higher_ground_m
 
     def landed_early(self) -> tuple[int, np.ndarray] | None:
         """(foothold, (x, y, yaw)) of a swing foot down before its planned land time, or None.

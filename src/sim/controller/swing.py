@@ -43,7 +43,13 @@ class SwingConfig:
             fast enough that the foot is not skimming the floor for long before the land
             time (so it touches down near it), slow enough that the impact stays gentle
             (and the three ticks of contact debounce cost 0.3 mm).
-        late_ramp_s: time over which the late descent comes to rest at its bound [s].
+        late_cruise_m_s: past its planned land time a foot that has felt nothing speeds up
+            from ``late_speed_m_s`` to this over ``late_ramp_s`` [m/s]: the ground is lower
+            than planned (a floor step down, a slope down), and at ``late_speed_m_s`` a
+            foot 2 cm short of it was still in the air when the other foot lifted, 0.1 s
+            later, and the robot dropped onto it.
+        late_ramp_s: time over which the late descent speeds up, and over which it comes
+            to rest at its bound [s].
         late_depth_m: the late descent stops this far below the planned ground [m].
         higher_ground_m: a foot that touched down with its sole measured more than this
             above the planned ground has met higher ground (a floor step, a slope), not
@@ -55,8 +61,9 @@ class SwingConfig:
     arm_phase: float = 0.5
     arm_distance_m: float = 0.015
     late_speed_m_s: float = 0.1
+    late_cruise_m_s: float = 0.3
     late_ramp_s: float = 0.02
-    late_depth_m: float = 0.02
+    late_depth_m: float = 0.04
     higher_ground_m: float = 0.005
 
 
@@ -251,15 +258,25 @@ class SwingFoot:
     def _late_descent(self, tau_s: float) -> tuple[float, float]:
         """Height [m] and vertical velocity [m/s] tau_s after the planned land time.
 
-        On at ``late_speed_m_s`` (the speed the swing met the planned ground with), then
-        to rest with constant deceleration over ``late_ramp_s``, at ``late_depth_m`` below
-        the planned ground.
+        From ``late_speed_m_s`` (the speed the swing met the planned ground with) up to
+        ``late_cruise_m_s`` over ``late_ramp_s``, on at it, then to rest with constant
+        deceleration over ``late_ramp_s``, at ``late_depth_m`` below the planned ground.
+        A bound too shallow for the speed-up: on at ``late_speed_m_s`` alone.
         """
         cfg = self.config
-        speed, depth = cfg.late_speed_m_s, cfg.late_depth_m
-        ramp = min(cfg.late_ramp_s, 2.0 * depth / speed)  # a bound too shallow: no cruise
+        start, depth, ramp = cfg.late_speed_m_s, cfg.late_depth_m, cfg.late_ramp_s
+        speed = max(start, cfg.late_cruise_m_s)
+        speed_up_m = 0.5 * (start + speed) * ramp
+        if speed_up_m + 0.5 * speed * ramp > depth:
+            speed, speed_up_m = start, start * min(ramp, depth / start)
+            ramp = min(ramp, 2.0 * depth / speed)  # a bound too shallow: no cruise
+        accel = (speed - start) / ramp
+        if tau_s < ramp and accel > 0.0:
+            return -(start * tau_s + 0.5 * accel * tau_s * tau_s), -(start + accel * tau_s)
         brake_m = 0.5 * speed * ramp  # depth covered while coming to rest
-        stop_s = (depth - brake_m) / speed  # start of the deceleration
+        stop_s = (depth - brake_m) / speed  # start of the deceleration, from 0 at the speed
+        # the speed-up covered speed_up_m in ramp s: the cruise at speed, shifted by that
+        tau_s -= (speed * ramp - speed_up_m) / speed if accel > 0.0 else 0.0
         if tau_s < stop_s:
             return -speed * tau_s, -speed
         tau_s = min(tau_s - stop_s, ramp)
