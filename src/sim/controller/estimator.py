@@ -177,6 +177,8 @@ class ComEstimator:
         self.com_velocity = np.zeros(3)
         self.zmp = np.zeros(2)  # measured, in the odometry's world frame (NaN: unloaded)
         self.soles = np.zeros((2, 4))  # left/right sole x, y, z, yaw in the world
+        # left/right sole roll, pitch in the world [rad] (R = Rz(yaw) Ry(pitch) Rx(roll))
+        self.sole_tilts = np.zeros((2, 2))
         self._started = False
 
     def reset(
@@ -217,6 +219,10 @@ class ComEstimator:
             rotation = data.oMf[frame].rotation
             self.soles[side, :3] = feet[side] + base
             self.soles[side, 3] = math.atan2(rotation[1, 0], rotation[0, 0])  # the yaw
+            self.sole_tilts[side] = (
+                math.atan2(rotation[2, 1], rotation[2, 2]),
+                -math.asin(max(-1.0, min(1.0, rotation[2, 0]))),
+            )
         # the CoM of the kinematics above (the q overload would run them again)
         com = pin.centerOfMass(model, data, pin.KinematicLevel.POSITION, False) + base
         zmp_on_ground(self.soles[:, :3], wrenches, self.config.zmp_min_force_n, self.zmp)

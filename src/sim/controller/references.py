@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sim.controller.swing import SwingConfig, SwingFoot
+from sim.controller.swing import SwingConfig, SwingFoot, smoothstep
 from sim.maths import GRAVITY_M_S2
 from sim.planner.steps import LEFT
 from sim.planner.walker import Walker
@@ -46,6 +46,8 @@ class WalkReference:
         waist_yaw: waist yaw [rad].
         sole_pose: (2, 4) left/right sole x, y, z, yaw.
         sole_velocity: (2, 4) their rates.
+        sole_tilt: (2, 2) left/right sole roll, pitch [rad] of the ground the foot stands
+            on, where it is measured tilted (0: the plan's level ground).
         in_contact: (2,) left/right foot on the ground for the controller: by the
             schedule, or from an early touchdown on.
         scheduled_contact: (2,) left/right foot on the ground by the schedule alone.
@@ -56,6 +58,7 @@ class WalkReference:
     waist_yaw: float = 0.0
     sole_pose: np.ndarray = field(default_factory=lambda: np.zeros((2, 4)))
     sole_velocity: np.ndarray = field(default_factory=lambda: np.zeros((2, 4)))
+    sole_tilt: np.ndarray = field(default_factory=lambda: np.zeros((2, 2)))
     in_contact: np.ndarray = field(default_factory=lambda: np.ones(2, dtype=bool))
     scheduled_contact: np.ndarray = field(default_factory=lambda: np.ones(2, dtype=bool))
 
@@ -73,6 +76,15 @@ class ReferenceInterpolator:
             foot (0.25 m/s² over 0.2 s) is small beside a step's.
         glide_rad_s: the same for its yaw [rad/s] (0.5 rad/s: 5 cm/s at the sole's 10 cm
             half length).
+        ground_tilt_rad: a loaded stance sole measured tilted more than this (roll or
+            pitch) stands on tilted ground: its reference tilt follows the measured one
+            for the rest of the stance [rad]. The nominal walks' loaded soles stay within
+            1.0°; 2° is well above that. With a level reference on a 5° slope the sole lay
+            on the slope and the body tilted 5° with it: the CoM went 10 cm outward of its
+            plan, and the sidewalk down a slope fell.
+        ground_tilt_rate_rad_s: how fast that reference tilt follows [rad/s]; a swing
+            foot's tilt goes back to level over its swing.
+        ground_tilt_max_rad: bound on that tilt [rad].
     """
 
     def __init__(
@@ -81,6 +93,9 @@ class ReferenceInterpolator:
         swing: SwingConfig | None = None,
         glide_m_s: float = 0.05,
         glide_rad_s: float = 0.5,
+        ground_tilt_rad: float = 0.035,
+        ground_tilt_rate_rad_s: float = 0.2,
+        ground_tilt_max_rad: float = 0.15,
     ):
         self.walker = walker
         self.schedule = walker.schedule
@@ -95,6 +110,15 @@ class ReferenceInterpolator:
         self._swing_side = -1
         # each foot's stance height [m]: where its last swing stopped (0: planned ground)
         self._stance_height_m = [0.0, 0.0]
+        # each stance foot's height follows its measured sole (see _follow_ground)
+        self._on_ground = [False, False]
+        # each foot's reference tilt (roll, pitch) [rad], and whether it follows the sole's
+        self.ground_tilt_rad = ground_tilt_rad
+        self.ground_tilt_rate_rad_s = ground_tilt_rate_rad_s
+        self.ground_tilt_max_rad = ground_tilt_max_rad
+        self._tilt = self.reference.sole_tilt  # a view: the reference's
+        self._tilt_on = [False, False]
+        self._lift_tilt = np.zeros(2)  # the swing foot's tilt at lift-off
         # each side's footholds in landing order, and which of them the foot is on
         self.on_new_walk()
         self._stance = {0: 0, 1: 0}
@@ -127,7 +151,11 @@ class ReferenceInterpolator:
             self._swing.retime(t, land_s)
 
     def at(
-        self, t: float, touching: np.ndarray | None = None, soles: np.ndarray | None = None
+        self,
+        t: float,
+        touching: np.ndarray | None = None,
+        soles: np.ndarray | None = None,
+        tilts: np.ndarray | None = None,
     ) -> WalkReference:
         """The references at time t (the returned object is reused: copy what you keep).
 
@@ -138,12 +166,14 @@ class ReferenceInterpolator:
             soles: (2, 4) left/right sole x, y, z, yaw measured, in the references' frame:
                 before its planned land time a contact is a touchdown only with the sole
                 near its target (``SwingConfig.arm_distance_m``). None: no such check.
+            tilts: (2, 2) left/right sole roll, pitch measured [rad]: a loaded stance sole
+                tilted beyond ``ground_tilt_rad`` is followed. None: soles level.
         """
         ref = self.reference
         com = self.walker.com_at(t, self._com_xy)
         ref.zmp[:] = com[0] - self._zmp_per_acceleration_s2 * com[2]
         ref.waist_yaw = self.walker.yaw_at(t)
-        self._update_feet(t, touching, soles)
+        self._update_feet(t, touching, soles, tilts)
         return ref
 
     @property
@@ -151,7 +181,13 @@ class ReferenceInterpolator:
         """The foot in the air (or landed early, before its planned land time), or None."""
         return self._swing
 
-    def _update_feet(self, t: float, touching: np.ndarray | None, soles: np.ndarray | None) -> None:
+    def _update_feet(
+        self,
+        t: float,
+        touching: np.ndarray | None,
+        soles: np.ndarray | None,
+        tilts: np.ndarray | None,
+    ) -> None:
         ref = self.reference
         dt = 0.0 if self._last_t is None else max(0.0, t - self._last_t)
         self._last_t = t
@@ -172,6 +208,8 @@ class ReferenceInterpolator:
             )
             self._swing.retarget(t, self.footholds[swinging])
             self._swing_foothold, self._swing_side = swinging, side
+            self._lift_tilt[:] = self._tilt[side]
+            self._tilt_on[side] = False
         swing = self._swing
         if swing is not None and touching is not None:
             side = self._swing_side
@@ -194,10 +232,17 @@ class ReferenceInterpolator:
                 ref.sole_velocity[side] = (velocity[0], velocity[1], dz, velocity[2])
                 ref.in_contact[side] = self._swing.touchdown_s is not None
                 ref.scheduled_contact[side] = swinging < 0
+                if self._lift_tilt.any():  # back to level over the swing
+                    phase = self._swing.phase(t) if self._swing.touchdown_s is None else 1.0
+                    self._tilt[side] = self._lift_tilt * (1.0 - smoothstep(phase)[0])
             else:
                 foothold = self._stance_foothold(t, side)
                 alone = self._swing is not None and self._swing.touchdown_s is None
                 x, y, yaw = self._stance_reference(side, foothold, alone, dt)
+                if touching is not None and soles is not None and touching[side]:
+                    self._follow_ground(side, float(soles[side, 2]), dt)
+                    if tilts is not None:
+                        self._follow_tilt(side, tilts[side], dt)
                 ref.sole_pose[side] = (x, y, self._stance_height_m[side], yaw)
                 ref.sole_velocity[side] = 0.0
                 if alone and dt > 0.0:
@@ -231,6 +276,41 @@ class ReferenceInterpolator:
                 pose += move
             self._glide[side] = move
         return pose
+
+    def _follow_ground(self, side: int, sole_height_m: float, dt: float) -> None:
+        """A stance foot's height reference glides to its measured sole height.
+
+        Only once the two differ by more than ``SwingConfig.higher_ground_m`` in this
+        stance (ground higher or lower than planned: a foot that met a slope down with its
+        heel stood 2 cm below its reference once it had rolled flat, and the IK held the
+        leg 2 cm short); below that, the few mm of the foot's own compliance, the
+        reference stays. At ``glide_m_s``: the stance foot's reference does not jump
+        under a loaded foot.
+        """
+        error = sole_height_m - self._stance_height_m[side]
+        if not self._on_ground[side]:
+            if abs(error) <= self.swing_config.higher_ground_m:
+                return
+            self._on_ground[side] = True
+        step = self.glide_m_s * dt
+        self._stance_height_m[side] += min(step, max(-step, error))
+
+    def _follow_tilt(self, side: int, measured: np.ndarray, dt: float) -> None:
+        """A stance foot's reference tilt follows its measured sole's (roll, pitch).
+
+        From the first tick in this stance its sole is measured tilted beyond
+        ``ground_tilt_rad``, at ``ground_tilt_rate_rad_s``, within ``ground_tilt_max_rad``:
+        the IK then holds the body upright over a foot lying on tilted ground.
+        """
+        tilt, band = self._tilt[side], self.ground_tilt_rad
+        if not self._tilt_on[side]:
+            if abs(measured[0]) <= band and abs(measured[1]) <= band:
+                return
+            self._tilt_on[side] = True
+        step, bound = self.ground_tilt_rate_rad_s * dt, self.ground_tilt_max_rad
+        for axis in (0, 1):
+            value = tilt[axis] + min(step, max(-step, float(measured[axis]) - tilt[axis]))
+            tilt[axis] = min(bound, max(-bound, value))
 
     def _touch_down(self, t: float, swing: SwingFoot, sole_height_m: float | None) -> None:
         """Stop the swing foot at t where its reference is; its foothold in the plan goes there.
@@ -286,6 +366,7 @@ class ReferenceInterpolator:
             if not self._swing.on_higher_ground:
                 height_m = min(0.0, height_m)
             self._stance_height_m[self._swing_side] = height_m
+            self._on_ground[self._swing_side] = False
             self._swing = None
 
     def _stance_foothold(self, t: float, side: int) -> int:

@@ -211,7 +211,8 @@ class WalkingController:
         if phase == 0:
             self.plan(int(k))
         touching = self.contact.update(wrenches[:, 2])
-        ref = self.interpolator.at(t + self.dt_s, touching, self.estimator.soles)
+        estimator = self.estimator
+        ref = self.interpolator.at(t + self.dt_s, touching, estimator.soles, estimator.sole_tilts)
         correction = self.stabiliser.update(ref, estimate, wrenches)
         self._set_targets(ref, correction)
         start = time.perf_counter()
@@ -259,6 +260,8 @@ class WalkingController:
             twist[:3] = ref.sole_velocity[side, :3]
             twist[5] = ref.sole_velocity[side, 3]
             roll, pitch = correction.foot_tilt[side]
+            if ref.sole_tilt[side].any():  # on ground tilted from the plan's level
+                roll, pitch = roll + ref.sole_tilt[side, 0], pitch + ref.sole_tilt[side, 1]
             sole_rotation(ref.sole_pose[side, 3], roll, pitch, self._sole_rotations[side])
         targets.left_sole_rotation = self._sole_rotations[LEFT]
         targets.right_sole_rotation = self._sole_rotations[RIGHT]
