@@ -100,3 +100,15 @@ def test_a_sideways_step_down_a_slope_and_a_soft_patch_are_built_where_they_are_
     assert model.geom(name).priority > model.geom("floor").priority
     perturb_model(model, ModelErrors(friction=0.5))
     assert model.geom(name).friction[0] == 0.5  # less friction reaches the terrain too
+
+
+def test_the_no_slip_solver_is_a_model_key_bounded_and_set_in_the_simulated_world():
+    errors = scenarios.parse(
+        {**WALK, "model": {"noslip_iterations": 10}}, name="t", source="t.toml"
+    ).model_errors
+    model = Physics().model
+    assert model.opt.noslip_iterations == 0  # MuJoCo's soft contacts as they are
+    perturb_model(model, errors)
+    assert model.opt.noslip_iterations == 10
+    with pytest.raises(ScenarioError, match="noslip_iterations = 101 must be in 0..100"):
+        scenarios.parse({**WALK, "model": {"noslip_iterations": 101}}, name="t", source="t.toml")

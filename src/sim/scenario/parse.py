@@ -60,6 +60,9 @@ MAX_DURATION_S = 600.0
 #: Largest sensing delay [ms]: the delay line holds this many readings, and a controller
 #: a second behind its sensors (more than a step of 0.8 s) no longer walks.
 MAX_SENSING_DELAY_MS = 1000
+#: Most no-slip solver iterations: MuJoCo's documentation suggests a few; 10 remove the
+#: soles' creep on a 5° slope, and each costs about a main-solver iteration.
+MAX_NOSLIP_ITERATIONS = 100
 
 
 def parse(data: dict, name: str, source: str = "<scenario>") -> Scenario:
@@ -241,6 +244,11 @@ def _check_feasible(scenario: Scenario, source: str) -> None:
         raise ScenarioError(f"{source}: [model] torso_mass_scale and friction must be positive")
     if min(errors.imu_noise_rad, errors.force_noise_n, errors.encoder_noise_rad) < 0:
         raise ScenarioError(f"{source}: [model] noise levels must not be negative")
+    if not 0 <= errors.noslip_iterations <= MAX_NOSLIP_ITERATIONS:
+        raise ScenarioError(
+            f"{source}: [model] noslip_iterations = {errors.noslip_iterations} must be in "
+            f"0..{MAX_NOSLIP_ITERATIONS}"
+        )
     control = scenario.control
     if not 0 < control.min_single_support_s <= control.max_single_support_s:
         raise ScenarioError(

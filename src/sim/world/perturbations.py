@@ -49,6 +49,10 @@ class ModelErrors:
             (torques get the same noise times 0.05 m).
         encoder_noise_rad: standard deviation of the joint encoder noise [rad].
         sensing_delay_ms: the controller sees the sensors this many ticks late [ms].
+        noslip_iterations: iterations of MuJoCo's no-slip solver after the main one (0:
+            off, the default). MuJoCo's contacts are soft: under a sustained tangential
+            load a sole creeps, a few mm/s standing on a 5° slope (friction 1, where a
+            real sole would hold); the no-slip solver removes that creep.
     """
 
     torso_mass_scale: float = 1.0
@@ -57,6 +61,7 @@ class ModelErrors:
     force_noise_n: float = 0.0
     encoder_noise_rad: float = 0.0
     sensing_delay_ms: int = 0
+    noslip_iterations: int = 0
 
     @property
     def nominal(self) -> bool:
@@ -70,7 +75,7 @@ FRICTION_GEOMS = ("floor", "left_sole_box", "right_sole_box")
 
 
 def perturb_model(model, errors: ModelErrors) -> None:
-    """Apply the model errors to a MuJoCo model in place (mass, friction)."""
+    """Apply the model errors to a MuJoCo model in place (mass, friction, no-slip solver)."""
     if errors.torso_mass_scale != 1.0:
         body = model.body(TORSO_BODY).id
         model.body_mass[body] *= errors.torso_mass_scale
@@ -81,6 +86,8 @@ def perturb_model(model, errors: ModelErrors) -> None:
         ]
         for geom in [*(model.geom(name).id for name in FRICTION_GEOMS), *terrain]:
             model.geom_friction[geom, 0] = errors.friction
+    if errors.noslip_iterations:
+        model.opt.noslip_iterations = errors.noslip_iterations
 
 
 class SensorChannel:
