@@ -48,6 +48,7 @@ class WalkReference:
         sole_velocity: (2, 4) their rates.
         sole_tilt: (2, 2) left/right sole roll, pitch [rad] of the ground the foot stands
             on, where it is measured tilted (0: the plan's level ground).
+        level: ``sole_tilt`` is all 0 (a flag, so the 1 kHz loop need not look).
         in_contact: (2,) left/right foot on the ground for the controller: by the
             schedule, or from an early touchdown on.
         scheduled_contact: (2,) left/right foot on the ground by the schedule alone.
@@ -59,6 +60,7 @@ class WalkReference:
     sole_pose: np.ndarray = field(default_factory=lambda: np.zeros((2, 4)))
     sole_velocity: np.ndarray = field(default_factory=lambda: np.zeros((2, 4)))
     sole_tilt: np.ndarray = field(default_factory=lambda: np.zeros((2, 2)))
+    level: bool = True
     in_contact: np.ndarray = field(default_factory=lambda: np.ones(2, dtype=bool))
     scheduled_contact: np.ndarray = field(default_factory=lambda: np.ones(2, dtype=bool))
 
@@ -119,6 +121,7 @@ class ReferenceInterpolator:
         self._tilt = self.reference.sole_tilt  # a view: the reference's
         self._tilt_on = [False, False]
         self._lift_tilt = np.zeros(2)  # the swing foot's tilt at lift-off
+        self._lift_tilted = False  # ... and it is not level
         # each side's footholds in landing order, and which of them the foot is on
         self.on_new_walk()
         self._stance = {0: 0, 1: 0}
@@ -209,6 +212,7 @@ class ReferenceInterpolator:
             self._swing.retarget(t, self.footholds[swinging])
             self._swing_foothold, self._swing_side = swinging, side
             self._lift_tilt[:] = self._tilt[side]
+            self._lift_tilted = not self.reference.level and bool(self._lift_tilt.any())
             self._tilt_on[side] = False
         swing = self._swing
         if swing is not None and touching is not None:
@@ -232,9 +236,10 @@ class ReferenceInterpolator:
                 ref.sole_velocity[side] = (velocity[0], velocity[1], dz, velocity[2])
                 ref.in_contact[side] = self._swing.touchdown_s is not None
                 ref.scheduled_contact[side] = swinging < 0
-                if self._lift_tilt.any():  # back to level over the swing
+                if self._lift_tilted:  # back to level over the swing
                     phase = self._swing.phase(t) if self._swing.touchdown_s is None else 1.0
                     self._tilt[side] = self._lift_tilt * (1.0 - smoothstep(phase)[0])
+                    ref.level = not self._tilt.any()
             else:
                 foothold = self._stance_foothold(t, side)
                 alone = self._swing is not None and self._swing.touchdown_s is None
@@ -242,7 +247,7 @@ class ReferenceInterpolator:
                 if touching is not None and soles is not None and touching[side]:
                     self._follow_ground(side, float(soles[side, 2]), dt)
                     if tilts is not None:
-                        self._follow_tilt(side, tilts[side], dt)
+                        self._follow_tilt(side, tilts, dt)
                 ref.sole_pose[side] = (x, y, self._stance_height_m[side], yaw)
                 ref.sole_velocity[side] = 0.0
                 if alone and dt > 0.0:
@@ -295,18 +300,21 @@ class ReferenceInterpolator:
         step = self.glide_m_s * dt
         self._stance_height_m[side] += min(step, max(-step, error))
 
-    def _follow_tilt(self, side: int, measured: np.ndarray, dt: float) -> None:
+    def _follow_tilt(self, side: int, tilts: np.ndarray, dt: float) -> None:
         """A stance foot's reference tilt follows its measured sole's (roll, pitch).
 
-        From the first tick in this stance its sole is measured tilted beyond
-        ``ground_tilt_rad``, at ``ground_tilt_rate_rad_s``, within ``ground_tilt_max_rad``:
-        the IK then holds the body upright over a foot lying on tilted ground.
+        From the first tick in this stance its sole (``tilts[side]``) is measured tilted
+        beyond ``ground_tilt_rad``, at ``ground_tilt_rate_rad_s``, within
+        ``ground_tilt_max_rad``: the IK then holds the body upright over a foot lying on
+        tilted ground.
         """
-        tilt, band = self._tilt[side], self.ground_tilt_rad
         if not self._tilt_on[side]:
-            if abs(measured[0]) <= band and abs(measured[1]) <= band:
+            band = self.ground_tilt_rad
+            if abs(tilts[side, 0]) <= band and abs(tilts[side, 1]) <= band:
                 return
             self._tilt_on[side] = True
+        self.reference.level = False
+        tilt, measured = self._tilt[side], tilts[side]
         step, bound = self.ground_tilt_rate_rad_s * dt, self.ground_tilt_max_rad
         for axis in (0, 1):
             value = tilt[axis] + min(step, max(-step, float(measured[axis]) - tilt[axis]))

@@ -260,7 +260,7 @@ class WalkingController:
             twist[:3] = ref.sole_velocity[side, :3]
             twist[5] = ref.sole_velocity[side, 3]
             roll, pitch = correction.foot_tilt[side]
-            if ref.sole_tilt[side].any():  # on ground tilted from the plan's level
+            if not ref.level and ref.sole_tilt[side].any():  # on ground tilted from the plan's
                 roll, pitch = roll + ref.sole_tilt[side, 0], pitch + ref.sole_tilt[side, 1]
             sole_rotation(ref.sole_pose[side, 3], roll, pitch, self._sole_rotations[side])
         targets.left_sole_rotation = self._sole_rotations[LEFT]
