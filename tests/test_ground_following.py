@@ -28,23 +28,35 @@ def walk(started, measure, seconds=3.0):
             yield t, references.at(t, touching, soles, tilts)
 
 
-def test_a_sole_measured_on_a_5_degree_slope_gets_its_reference_tilted_to_it():
-    slope = np.radians(5.0)
-    left = 0  # the stance foot of the first step (the right foot swings first)
+def test_a_foot_landed_on_a_5_degree_slope_gets_its_reference_tilted_to_it():
+    slope, right = np.radians(5.0), 1  # the right foot swings first, lands at 1.5 s
+
+    def measure(t, ref):
+        soles, tilts = ref.sole_pose.copy(), np.zeros((2, 2))
+        if t > 1.2:  # past the apex: over the slope, 2 cm up, pitched with it
+            soles[right, 2] = max(soles[right, 2], 0.02)
+            tilts[right, 1] = slope
+        return soles, tilts
+
     seen = []
     started = start()
     refs = started[0]
-    for t, ref in walk(
-        started,
-        lambda t, ref: (ref.sole_pose.copy(), np.array([[0.0, slope if t > 1.0 else 0.0], [0, 0]])),
-    ):
-        if 0.9 < t < 1.6:
-            seen.append((t, ref.sole_tilt[left, 1]))
+    for t, ref in walk(started, measure, seconds=2.3):
+        seen.append((t, ref.sole_tilt[right, 1]))
     times, pitch = np.array(seen).T
-    assert np.all(pitch[times <= 1.0] == 0.0)
+    assert np.all(pitch[times <= 1.2] == 0.0)
     rate = np.diff(pitch) / np.diff(times)
     assert rate.max() <= refs.ground_tilt_rate_rad_s + 1e-9  # bounded rate
     assert pitch[-1] == pytest.approx(slope)  # there in 0.44 s at 0.2 rad/s
+
+
+def test_a_tilted_sole_on_the_planned_ground_is_a_foot_on_its_edge_and_is_not_followed():
+    # the stance foot tilted 5°, its centre at the planned ground: rolling on an edge
+    def measure(t, ref):
+        return ref.sole_pose.copy(), np.array([[0.0, np.radians(5.0)], [0.0, 0.0]])
+
+    for _, ref in walk(start(), measure, seconds=1.5):
+        assert not ref.sole_tilt.any() and ref.level
 
 
 def test_a_sole_within_the_band_leaves_the_reference_level_and_at_the_planned_ground():

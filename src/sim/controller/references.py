@@ -26,6 +26,7 @@ moves the body over the foot, not the foot on the ground; in double support it w
 change the distance between two feet held by friction, and the lighter one would slide.
 """
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -120,6 +121,9 @@ class ReferenceInterpolator:
         self.ground_tilt_max_rad = ground_tilt_max_rad
         self._tilt = self.reference.sole_tilt  # a view: the reference's
         self._tilt_on = [False, False]
+        self._off_plan = [False, False]  # the foot touched down off the planned ground
+        polygon = walker.config.polygon
+        self._sole_half_m = (0.5 * polygon.sole_length_m, 0.5 * polygon.sole_width_m)
         self._lift_tilt = np.zeros(2)  # the swing foot's tilt at lift-off
         self._lift_tilted = False  # ... and it is not level
         # each side's footholds in landing order, and which of them the foot is on
@@ -212,6 +216,7 @@ class ReferenceInterpolator:
             self._swing.retarget(t, self.footholds[swinging])
             self._swing_foothold, self._swing_side = swinging, side
             self._lift_tilt[:] = self._tilt[side]
+            self._off_plan[side] = False
             self._lift_tilted = not self.reference.level and bool(self._lift_tilt.any())
             self._tilt_on[side] = False
         swing = self._swing
@@ -222,9 +227,18 @@ class ReferenceInterpolator:
                 swing.touchdown_s is None
                 and touching[side]
                 and swing.phase(t) >= self.swing_config.arm_phase
-                and (swinging < 0 or self._near_target(swing, sole) or self._above_plan(sole))
+                and (
+                    swinging < 0
+                    or self._near_target(swing, sole)
+                    or self._lowest_m(side, soles, tilts) > self.swing_config.higher_ground_m
+                )
             ):
                 self._touch_down(t, swing, None if sole is None else float(sole[2]))
+                # off the planned ground: even its lowest corner up, or even its centre down
+                band = self.swing_config.higher_ground_m
+                self._off_plan[side] = self._lowest_m(side, soles, tilts) > band or (
+                    sole is not None and float(sole[2]) < -band
+                )
         landed = touching is None or (swing is not None and swing.touchdown_s is not None)
         if swing is not None and swinging < 0 and landed:
             self._end_swing(t, touching is None)  # planned land time passed, foot down
@@ -304,13 +318,21 @@ class ReferenceInterpolator:
         """A stance foot's reference tilt follows its measured sole's (roll, pitch).
 
         From the first tick in this stance its sole (``tilts[side]``) is measured tilted
-        beyond ``ground_tilt_rad``, at ``ground_tilt_rate_rad_s``, within
+        beyond ``ground_tilt_rad`` and more than ``SwingConfig.higher_ground_m`` above or
+        below the planned ground, at ``ground_tilt_rate_rad_s``, within
         ``ground_tilt_max_rad``: the IK then holds the body upright over a foot lying on
-        tilted ground.
+        tilted ground. Only a foot that touched down off the planned ground (its sole's
+        lowest corner measured more than ``higher_ground_m`` above it, or its centre as
+        much below it):
+        one that landed on it and is tilted is rolling on its edge (after a push), and
+        following it rolled the foot on (a 33.75 N·s push to the right, survived
+        without, fell).
         """
         if not self._tilt_on[side]:
             band = self.ground_tilt_rad
             if abs(tilts[side, 0]) <= band and abs(tilts[side, 1]) <= band:
+                return
+            if not self._off_plan[side]:
                 return
             self._tilt_on[side] = True
         self.reference.level = False
@@ -338,14 +360,24 @@ class ReferenceInterpolator:
         dx, dy = sole[0] - swing.target[0], sole[1] - swing.target[1]
         return dx * dx + dy * dy <= self.swing_config.arm_distance_m**2
 
-    def _above_plan(self, sole: np.ndarray | None) -> bool:
-        """The measured sole is more than ``higher_ground_m`` above the planned ground.
+    def _lowest_m(self, side: int, soles: np.ndarray | None, tilts: np.ndarray | None) -> float:
+        """Height of the measured sole's lowest corner [m] (0: no soles measured).
 
-        A foot that feels the ground there has met higher ground (a floor step, a slope)
-        wherever it is horizontally: it cannot go on down, and driving it on to its
-        target's planned height pressed it into the ground and lifted the stance foot.
+        More than ``higher_ground_m`` up where the foot feels the ground, it has met higher
+        ground (a floor step, a slope) wherever it is horizontally: it cannot go on down,
+        and driving it on to its target's planned height pressed it into the ground and
+        lifted the stance foot. The lowest corner, not the sole's centre: a foot tilted
+        after a push touches the planned ground with its edge, its centre 1-2 cm up.
         """
-        return sole is not None and float(sole[2]) > self.swing_config.higher_ground_m
+        if soles is None:
+            return 0.0
+        z = float(soles[side, 2])
+        if tilts is not None:
+            half_length, half_width = self._sole_half_m
+            z -= half_length * abs(math.sin(tilts[side, 1])) + half_width * abs(
+                math.sin(tilts[side, 0])
+            )
+        return z
 
     def landed_early(self) -> tuple[int, np.ndarray] | None:
         """(foothold, (x, y, yaw)) of a swing foot down before its planned land time, or None.
