@@ -16,12 +16,13 @@ The IMU's orientation enters the odometry as it is read: a real IMU's attitude f
 """
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
 
-from sim.maths import GRAVITY_M_S2, zmp_on_ground
+from sim.maths import GRAVITY_M_S2, zmp_of_wrenches
 from sim.robot.model import Robot
 
 
@@ -106,14 +107,25 @@ class LipmKalmanFilter:
         self.position[:] = position
         self.velocity[:] = 0.0 if velocity is None else velocity
 
-    def update(self, measured_position: np.ndarray, zmp: np.ndarray | None) -> None:
-        """One tick: predict with the ZMP (None or NaN: unmeasured), correct with c."""
+    def update(
+        self, measured_position: Sequence[float], zmp: Sequence[float] | None
+    ) -> tuple[list[float], list[float]]:
+        """One tick: predict with the ZMP (None or NaN: unmeasured), correct with c.
+
+        Args:
+            measured_position: (2,) the odometry CoM x, y [m], an array or floats.
+            zmp: (2,) the measured ZMP x, y [m], an array or floats; None: unmeasured.
+
+        Returns:
+            The new position [m] and velocity [m/s] (x, y) as floats (also in
+            :attr:`position` and :attr:`velocity`).
+        """
         (a11, a12), (a21, a22) = self._a_scalars
         b1, b2 = self._b_scalars
         k1, k2 = self._gain_scalars
         c, v = self.position.tolist(), self.velocity.tolist()  # floats: scalar maths is faster
-        measured = measured_position.tolist()
-        ps = c if zmp is None else zmp.tolist()
+        measured = _floats(measured_position)
+        ps = c if zmp is None else _floats(zmp)
         for axis in (0, 1):
             p = ps[axis] if math.isfinite(ps[axis]) else c[axis]
             c_pred = a11 * c[axis] + a12 * v[axis] + b1 * p
@@ -123,6 +135,12 @@ class LipmKalmanFilter:
             v[axis] = v_pred + k2 * innovation
         self.position[:] = c
         self.velocity[:] = v
+        return c, v
+
+
+def _floats(values: Sequence[float]) -> list[float]:
+    """An array's entries as Python floats (a sequence of floats as it is)."""
+    return values.tolist() if isinstance(values, np.ndarray) else values
 
 
 def _steady_state_gain(a: np.ndarray, process: np.ndarray, measurement_var: float) -> np.ndarray:
@@ -206,8 +224,10 @@ class ComEstimator:
         q[6] = quat_wxyz[0]
         q[7:] = joints
         pin.forwardKinematics(model, data, q)
-        feet = [pin.updateFramePlacement(model, data, f).translation for f in self._frames]
-        force_left, force_right = wrenches[0, 2], wrenches[1, 2]
+        placements = [pin.updateFramePlacement(model, data, f) for f in self._frames]
+        feet = [placement.translation for placement in placements]
+        forces = wrenches.tolist()  # floats: the ZMP below is a dozen numbers
+        force_left, force_right = forces[0][2], forces[1][2]
         stance = 1 if force_right > force_left else 0  # the more loaded foot (left on a tie)
         anchor_force = force_left if self.anchor_side == 0 else force_right
         if stance != self.anchor_side and max(force_left, force_right) > 1.2 * anchor_force:
@@ -215,33 +235,39 @@ class ComEstimator:
             self._anchor_world = self._anchor_world - feet[self.anchor_side] + feet[stance]
             self.anchor_side = stance
         base = self._anchor_world - feet[self.anchor_side]
-        for side, frame in enumerate(self._frames):
-            rotation = data.oMf[frame].rotation
-            self.soles[side, :3] = feet[side] + base
-            self.soles[side, 3] = math.atan2(rotation[1, 0], rotation[0, 0])  # the yaw
-            self.sole_tilts[side] = (
-                math.atan2(rotation[2, 1], rotation[2, 2]),
-                -math.asin(max(-1.0, min(1.0, rotation[2, 0]))),
-            )
-        # the CoM of the kinematics above (the q overload would run them again)
-        com = pin.centerOfMass(model, data, pin.KinematicLevel.POSITION, False) + base
-        zmp_on_ground(self.soles[:, :3], wrenches, self.config.zmp_min_force_n, self.zmp)
-        (x, y, z), (x0, y0, z0) = com.tolist(), self.odometry_com.tolist()
+        bx, by, bz = base.tolist()
+        soles, tilts = [], []
+        for foot, placement in zip(feet, placements, strict=True):
+            (fx, fy, fz), rotation = foot.tolist(), placement.rotation
+            yaw = math.atan2(rotation[1, 0], rotation[0, 0])
+            soles.append((fx + bx, fy + by, fz + bz, yaw))
+            roll = math.atan2(rotation[2, 1], rotation[2, 2])
+            tilts.append((roll, -math.asin(max(-1.0, min(1.0, rotation[2, 0])))))
+        self.soles[:] = soles
+        self.sole_tilts[:] = tilts
+        # the CoM of the kinematics above (the q overload would run them again), in floats
+        cx, cy, cz = pin.centerOfMass(model, data, pin.KinematicLevel.POSITION, False).tolist()
+        x, y, z = cx + bx, cy + by, cz + bz
+        zmp = zmp_of_wrenches([sole[:3] for sole in soles], forces, self.config.zmp_min_force_n)
+        self.zmp[:] = zmp
         if not self._started:
-            self.com_velocity[:] = 0.0
-            self.lipm.reset(com[:2])
-        else:  # the finite difference, low-passed (scalar maths: faster on 3 entries)
-            alpha, dt, velocity = self._alpha, self.dt_s, self.com_velocity.tolist()
-            self.com_velocity[:] = [
+            velocity = [0.0, 0.0, 0.0]
+            self.lipm.reset((x, y))
+        else:  # the finite difference, low-passed
+            alpha, dt = self._alpha, self.dt_s
+            velocity = [
                 v + alpha * ((p - p0) / dt - v)
-                for v, p, p0 in zip(velocity, (x, y, z), (x0, y0, z0), strict=True)
+                for v, p, p0 in zip(
+                    self.com_velocity.tolist(), (x, y, z), self.odometry_com.tolist(), strict=True
+                )
             ]
-        self.odometry_com[:] = com
-        self.com[:] = com
+        self.odometry_com[:] = (x, y, z)
         if self.config.velocity == "lipm_kalman":
             if self._started:
-                self.lipm.update(com[:2], self.zmp)
-            self.com[:2] = self.lipm.position
-            self.com_velocity[:2] = self.lipm.velocity
+                (x, y), velocity[:2] = self.lipm.update((x, y), zmp)
+            else:
+                velocity[:2] = self.lipm.velocity.tolist()
+        self.com[:] = (x, y, z)
+        self.com_velocity[:] = velocity
         self._started = True
         return self.com

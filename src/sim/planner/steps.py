@@ -235,20 +235,31 @@ class SupportSchedule:
 
     def swing_foothold(self, t: float) -> int:
         """The foothold the swing foot is travelling to at time t, or -1 in double support."""
-        # the last step lifted by t (lifts are ascending)
-        j = int(np.searchsorted(self.lift_times_s, t + _EPS_S, side="right"))
+        # the last step lifted by t (lifts are ascending); the method, not np.searchsorted's
+        # wrapper: this runs at 1 kHz
+        j = int(self.lift_times_s.searchsorted(t + _EPS_S, side="right"))
         if j >= 1 and t < self.lift_times_s[j - 1] + self.single_supports_s[j - 1] - _EPS_S:
             return j + 1
         return -1
 
-    def append_walk(self, start_s: float, n_steps: int, double_support_s: float) -> None:
+    def append_walk(
+        self,
+        start_s: float,
+        n_steps: int,
+        double_support_s: float,
+        single_support_s: float | None = None,
+        first_side: int | None = None,
+    ) -> bool:
         """Add a walk of ``n_steps`` (its closing step included) from ``start_s`` on.
 
         Recovery steps from standing: the robot stands after the schedule's last walk (or
         has never walked) and is pushed beyond what its ankles can hold. The walk's initial
         double support, which shifts the CoP onto the first stance foot, lasts
-        ``double_support_s`` instead of the gait's. Its first step swings the foot that
-        stood during the last closing step (the feet keep alternating).
+        ``double_support_s`` instead of the gait's, and its steps' single supports
+        ``single_support_s`` (the gait's if None). Its first step swings the foot that
+        stood during the last closing step (the feet keep alternating), or ``first_side``:
+        then the two standing footholds swap sides when needed (both are down, and the
+        robot stands between them), and True is returned: the caller swaps their poses.
 
         Raises:
             ValueError: a walk that begins before the last one has come to rest.
@@ -256,8 +267,13 @@ class SupportSchedule:
         timing = self.timing
         if self.n_steps and start_s < self.walk_ends_s[-1] + timing.final_transfer_s - _EPS_S:
             raise ValueError("a walk begins before the previous one has come to rest")
+        single_s = timing.single_support_s if single_support_s is None else single_support_s
+        swapped = first_side is not None and int(self.sides[-2]) != first_side
+        if swapped:
+            self.sides = self.sides.copy()
+            self.sides[-2:] = self.sides[-1], self.sides[-2]
         lift_s = start_s + double_support_s
-        lifts = lift_s + np.arange(n_steps) * timing.step_s
+        lifts = lift_s + np.arange(n_steps) * (single_s + timing.double_support_s)
         if self.n_steps == 0:  # the schedule stood throughout: the walk replaces it
             self.walk_steps = np.array([n_steps])
             self.walk_starts_s = np.array([start_s])
@@ -276,9 +292,57 @@ class SupportSchedule:
         self.sides = np.array(sides)
         self.lift_times_s = np.concatenate([self.lift_times_s, lifts])
         self.single_supports_s = np.concatenate(
-            [self.single_supports_s, np.full(n_steps, timing.single_support_s)]
+            [self.single_supports_s, np.full(n_steps, single_s)]
         )
-        self.land_times_s = np.concatenate([self.land_times_s, lifts + timing.single_support_s])
+        self.land_times_s = np.concatenate([self.land_times_s, lifts + single_s])
+        self.walk_ends_s = self.land_times_s[self.walk_first_step + self.walk_steps]
+        self._layouts.clear()
+        return swapped
+
+    def resize_last_walk(self, n_steps: int, now_s: float) -> None:
+        """Give the last walk ``n_steps`` (its closing step included), longer or shorter.
+
+        A command not known ahead (a keyboard): the walk grows a step at a time while the
+        command lasts and is cut short when it ends, so its closing step is the first to
+        lift after the stop. Added steps follow the last one at the gait's timing (after
+        its own single support, which a retimed step changed); cut steps are dropped with
+        their footholds. Cached layouts are dropped.
+
+        Args:
+            n_steps: the walk's steps from now on.
+            now_s: the time now: a step lifted by then cannot be cut [s].
+
+        Raises:
+            ValueError: no walk, a walk of no steps, or a cut that drops a step already
+                lifted.
+        """
+        if self.n_steps == 0 or n_steps < 1:
+            raise ValueError("only a walk under way can be resized, to one step or more")
+        timing = self.timing
+        first = int(self.walk_first_step[-1])  # the walk's first step (1-based)
+        total = first - 1 + n_steps  # steps in the schedule after the resize
+        if total < self.n_steps:
+            if self.lift_times_s[total] <= now_s + _EPS_S:
+                raise ValueError("a step already lifted cannot be cut")
+            self.lift_times_s = self.lift_times_s[:total]
+            self.single_supports_s = self.single_supports_s[:total]
+            self.land_times_s = self.land_times_s[: total + 2]
+            self.sides = self.sides[: total + 2]
+        elif total > self.n_steps:
+            added = total - self.n_steps
+            next_lift_s = self.land_times_s[-1] + timing.double_support_s
+            lifts = next_lift_s + np.arange(added) * timing.step_s
+            self.lift_times_s = np.concatenate([self.lift_times_s, lifts])
+            self.single_supports_s = np.concatenate(
+                [self.single_supports_s, np.full(added, timing.single_support_s)]
+            )
+            self.land_times_s = np.concatenate([self.land_times_s, lifts + timing.single_support_s])
+            self.sides = np.concatenate(
+                [self.sides, [self.sides[-2 + (i % 2)] for i in range(added)]]
+            )
+        self.n_steps = total
+        self.walk_steps = self.walk_steps.copy()
+        self.walk_steps[-1] = n_steps
         self.walk_ends_s = self.land_times_s[self.walk_first_step + self.walk_steps]
         self._layouts.clear()
 
@@ -340,82 +404,3 @@ class SupportSchedule:
             land_sample=land_sample,
             predecessor=np.array([self.predecessor(i) for i in footholds]),
         )
-
-
-def count_steps(timing: GaitTiming, walking_until_s: float) -> int:
-    """Steps taken to walk until ``walking_until_s``, plus one closing step.
-
-    Steps start while the command is non-zero; a last step then brings the feet side by
-    side. No command, no steps.
-    """
-    if walking_until_s <= _EPS_S:
-        return 0
-    walking = max(0.0, walking_until_s - timing.initial_double_support_s)
-    return int(np.ceil(walking / timing.step_s - 1e-9)) + 1
-
-
-def walking_schedule(
-    timing: GaitTiming,
-    walking_from_s: float,
-    walking_until_s: float,
-    period_s: float,
-    horizon: int,
-) -> SupportSchedule:
-    """The support sequence of a run commanded to walk over [walking_from_s, walking_until_s).
-
-    The robot stands, its CoP reference between the feet, until the command comes; the
-    initial double support then shifts it onto the first stance foot, so a robot told to
-    walk later does not step in place until then.
-    """
-    walks = [(walking_from_s, walking_until_s)] if walking_until_s > _EPS_S else []
-    return walks_schedule(timing, walks, period_s, horizon)
-
-
-def walks_schedule(
-    timing: GaitTiming,
-    walks_s: Sequence[tuple[float, float]],
-    period_s: float,
-    horizon: int,
-) -> SupportSchedule:
-    """The support sequence of a run commanded to walk over each of ``walks_s``, standing between.
-
-    Each walk [start, end) is stepped as :func:`walking_schedule` steps one: an initial
-    double support from the command's start, steps while it lasts, a closing step; then
-    the final transfer, and double support until the next walk's command. A walk whose
-    command comes before the previous walk has come to rest (its final transfer done)
-    is joined to it: the robot steps in place through the short pause, as it cannot stop
-    and start again sooner.
-
-    Args:
-        timing: the gait durations.
-        walks_s: (start, end) of each walk, in time order, not overlapping [s].
-        period_s: MPC sampling period T [s].
-        horizon: N_p.
-    """
-    starts: list[float] = []
-    ends: list[float] = []
-    steps: list[int] = []
-    for start_s, end_s in walks_s:
-        if end_s <= _EPS_S:
-            continue
-        start_s = max(0.0, start_s)
-        if starts:
-            rest_s = (
-                starts[-1]
-                + timing.initial_double_support_s
-                + (steps[-1] - 1) * timing.step_s
-                + timing.single_support_s
-                + timing.final_transfer_s
-            )
-            if start_s < rest_s - _EPS_S:  # too soon to stop: one walk
-                ends[-1] = end_s
-                steps[-1] = count_steps(timing, end_s - starts[-1])
-                continue
-        starts.append(start_s)
-        ends.append(end_s)
-        steps.append(count_steps(timing, end_s - start_s))
-    if not starts:
-        return SupportSchedule(timing, 0, period_s, horizon, 0.0)
-    if len(starts) == 1:
-        return SupportSchedule(timing, steps[0], period_s, horizon, starts[0])
-    return SupportSchedule(timing, steps, period_s, horizon, starts)

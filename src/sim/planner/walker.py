@@ -11,12 +11,15 @@ Nothing else integrates the reference: the LIPM loop and the robot controller bo
 it from here.
 """
 
+import dataclasses
+
 import numpy as np
 
 from sim.planner.command import held_over_horizon
 from sim.planner.config import GeneratorConfig
+from sim.planner.constraints import FootHull
 from sim.planner.generator import PatternGenerator
-from sim.planner.lipm import integrate, state_at
+from sim.planner.lipm import axis_state_at, integrate
 from sim.planner.plan import Bases, Plan
 from sim.planner.steps import SupportSchedule
 
@@ -53,6 +56,8 @@ class Walker:
         self.config = config
         self.schedule = schedule
         self.generator = PatternGenerator(config, bases, schedule)
+        #: the generator of each foot hull planned with, the configuration's first
+        self._generators = {config.hull: self.generator}
         self.period_s = config.period_s
         self.k = 0
         self.com_state = np.array(com_state, dtype=float)
@@ -65,7 +70,7 @@ class Walker:
         self._plan_yaw = self.yaw_state.copy()
         self._com_jerk = np.zeros(2)
         self._yaw_jerk = 0.0
-        self._yaw_buffer = np.zeros(3)
+        self._commit_axes()
 
     @property
     def omega(self) -> float:
@@ -98,6 +103,7 @@ class Walker:
         self._plan_yaw = plan.start_yaw
         self._com_jerk = plan.com_jerk[0].copy()
         self._yaw_jerk = float(plan.yaw.jerk[0])
+        self._commit_axes()
         self.com_state = integrate(self.com_state, plan.com_jerk[0], [period])[0]
         self.yaw_state = integrate(self.yaw_state, plan.yaw.jerk[0], [period])[0]
         self.k += 1
@@ -120,36 +126,94 @@ class Walker:
         """
         delta = self.schedule.retime_landing(foothold, land_s)
         if delta:
-            self.generator.rescheduled(self.k)
+            self._rescheduled()
         return delta
 
-    def append_walk(self, start_s: float, n_steps: int, double_support_s: float) -> None:
+    def append_walk(
+        self,
+        start_s: float,
+        n_steps: int,
+        double_support_s: float,
+        single_support_s: float | None = None,
+        first_side: int | None = None,
+    ) -> None:
         """Add a walk to the schedule (recovery steps from standing).
 
-        Its footholds are first guessed where each foot stands; the solves from the next
-        one on plan it.
+        See :meth:`SupportSchedule.append_walk`; when the standing footholds swap sides
+        (``first_side``), their poses swap too. Its footholds are first guessed where each
+        foot stands; the solves from the next one on plan it.
         """
         schedule = self.schedule
         old = schedule.n_footholds
-        schedule.append_walk(start_s, n_steps, double_support_s)
+        if schedule.append_walk(start_s, n_steps, double_support_s, single_support_s, first_side):
+            self.footholds[old - 2 : old] = self.footholds[[old - 1, old - 2]]
         guesses = [self.footholds[i - 2] for i in range(old, old + 2)]
         extra = np.array([guesses[(i - old) % 2] for i in range(old, schedule.n_footholds)])
         self.footholds = np.vstack([self.footholds, extra])
-        self.generator.rescheduled(self.k)
+        self._rescheduled()
+
+    def use_hull(self, hull: FootHull) -> None:
+        """Plan from the next solve on with the foot hull ``hull`` (eq. 11).
+
+        Recovery steps may reach further than the gait's; each hull's generator is made
+        once (its horizons condensed as first solved) and kept, so going back to the
+        configuration's hull costs nothing.
+        """
+        generator = self._generators.get(hull)
+        if generator is None:
+            config = dataclasses.replace(self.config, hull=hull)
+            generator = PatternGenerator(config, self.generator.bases, self.schedule)
+            self._generators[hull] = generator
+        self.generator = generator
+
+    def _rescheduled(self) -> None:
+        """The schedule changed from sample k on: every generator re-condenses from there."""
+        for generator in self._generators.values():
+            generator.rescheduled(self.k)
+
+    def resize_last_walk(self, n_steps: int) -> None:
+        """Give the schedule's last walk ``n_steps`` (:meth:`SupportSchedule.resize_last_walk`).
+
+        Added footholds are first guessed where each foot last stood; cut ones are dropped.
+        The solves from the next one on plan the new walk.
+        """
+        schedule = self.schedule
+        old = schedule.n_footholds
+        schedule.resize_last_walk(n_steps, self.k * self.period_s)
+        new = schedule.n_footholds
+        if new < old:
+            self.footholds = self.footholds[:new].copy()
+        elif new > old:
+            extra = np.array([self.footholds[old - 2 + (i % 2)] for i in range(new - old)])
+            self.footholds = np.vstack([self.footholds, extra])
+        self._rescheduled()
 
     def restart_com(self, position_m: np.ndarray, velocity_m_s: np.ndarray) -> None:
         """Re-plan from a measured CoM position and velocity (x, y), keeping its acceleration."""
         self.com_state[0] = position_m
         self.com_state[1] = velocity_m_s
 
+    def _commit_axes(self) -> None:
+        """The committed start state and jerk of each axis as floats, for the 1 kHz reads."""
+        (cx, cy), (vx, vy), (ax, ay) = self._plan_com.tolist()
+        jx, jy = self._com_jerk.tolist()
+        self._com_axes = ((cx, vx, ax, jx), (cy, vy, ay, jy))
+        self._yaw_axis = (*self._plan_yaw.tolist(), self._yaw_jerk)
+
     def com_at(self, t_s: float, out: np.ndarray) -> np.ndarray:
-        """(3, 2) reference CoM state at ``t_s`` under the committed plan, into ``out``."""
-        return state_at(self._plan_com, self._com_jerk, t_s - self._plan_t_s, out)
+        """(3, 2) reference CoM state at ``t_s`` under the committed plan, into ``out``.
+
+        :func:`~sim.planner.lipm.state_at`'s cubic, in floats (it runs at 1 kHz).
+        """
+        tau_s = t_s - self._plan_t_s
+        x_axis, y_axis = self._com_axes
+        (x, vx, ax), (y, vy, ay) = axis_state_at(*x_axis, tau_s), axis_state_at(*y_axis, tau_s)
+        out[:] = ((x, y), (vx, vy), (ax, ay))
+        return out
 
     def yaw_at(self, t_s: float) -> float:
         """The reference waist yaw at ``t_s`` under the committed plan [rad]."""
-        state_at(self._plan_yaw, self._yaw_jerk, t_s - self._plan_t_s, self._yaw_buffer)
-        return float(self._yaw_buffer[0])
+        return axis_state_at(*self._yaw_axis, t_s - self._plan_t_s)[0]
 
     def committed_states(self, taus_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """CoM (n, 3, 2) and yaw (n, 3) states at ``taus_s`` after the committed plan's sample."""

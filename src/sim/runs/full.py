@@ -19,7 +19,8 @@ from sim.controller.stabiliser import StabiliserConfig
 from sim.controller.walking import WalkingController
 from sim.planner.command import CommandSource
 from sim.planner.plan import Bases
-from sim.planner.steps import LEFT, RIGHT, SupportSchedule, walks_schedule
+from sim.planner.steps import LEFT, RIGHT, SupportSchedule
+from sim.planner.walks import walks_schedule
 from sim.robot.model import Robot, load_robot
 from sim.runs.observers import RunObserver
 from sim.runs.results import RunResult
@@ -68,6 +69,7 @@ def simulate_full(
     ik_us = np.zeros(n_ticks)
     bodies = np.arange(1, physics.model.nbody)
     link_poses = np.zeros((n_ticks, len(bodies), 7))  # x y z qw qx qy qz, for the 3D view
+    body_poses = (physics.data.xpos[1:], physics.data.xquat[1:])  # the bodies but the world
     push_force = np.zeros(3)
     use_truth = scenario.control.estimation == "ground_truth"
     polygons = _SupportPolygons(physics)
@@ -99,8 +101,7 @@ def simulate_full(
                 physics.step(q[7:])
                 logged.update(t + dt, physics, controller, polygons, n)
                 log.record(n)
-                link_poses[n, :, :3] = physics.data.xpos[1:]  # the bodies but the world
-                link_poses[n, :, 3:] = physics.data.xquat[1:]
+                np.concatenate(body_poses, axis=1, out=link_poses[n])
                 n_logged = n + 1
                 for observer in observers:
                     observer.after_step(n, physics, controller, log.arrays)
@@ -178,13 +179,17 @@ def walking_controller(
 
 
 def stepping_walks_s(scenario: Scenario) -> tuple[tuple[float, float], ...]:
-    """The walks the support schedule steps: the scenario's, or one throughout the run.
+    """The walks the support schedule steps: the scenario's, one throughout the run, or none.
 
     With ``[control] stepping = "throughout"`` the one walk ends past anything a horizon
     sees from within the run (the duration, the horizon and two steps later), so the
     plans of a run do not depend on its duration: a teleoperated session and its
-    re-run as a scenario (which ends when the session ended) plan the same steps.
+    re-run as a scenario (which ends when the session ended) plan the same steps. With
+    ``"online"`` the schedule starts standing and grows from the command as it comes
+    (:class:`sim.controller.online_steps.OnlineStepping`).
     """
+    if scenario.control.stepping == "online":
+        return ()
     if scenario.control.stepping != "throughout":
         return scenario.walks_s
     config = scenario.config

@@ -257,6 +257,16 @@ def _check_feasible(scenario: Scenario, source: str) -> None:
         )
     if control.recovery_steps < 1:
         raise ScenarioError(f"{source}: [control] recovery_steps must be at least 1")
+    for name in ("recovery_transfer_s", "recovery_single_support_s"):
+        if getattr(control, name) <= 0:
+            raise ScenarioError(
+                f"{source}: [control] {name} = {getattr(control, name):g} must be positive"
+            )
+    if control.recovery_reach_scale < 1:
+        raise ScenarioError(
+            f"{source}: [control] recovery_reach_scale = {control.recovery_reach_scale:g} "
+            "must be at least 1 (recovery steps reach no less than the gait's)"
+        )
     if control.swing_speed_m_s <= 0:
         raise ScenarioError(f"{source}: [control] swing_speed_m_s must be positive")
     for name in ("step_dcm_gain", "step_dcm_deadband_m", "step_reach_m_s", "timing_cost_m_s"):
@@ -273,9 +283,9 @@ def _check_feasible(scenario: Scenario, source: str) -> None:
             f"{source}: [control] estimation must be 'odometry' or 'ground_truth', "
             f"got {scenario.control.estimation!r}"
         )
-    if scenario.control.stepping not in ("commanded", "throughout"):
+    if scenario.control.stepping not in ("commanded", "throughout", "online"):
         raise ScenarioError(
-            f"{source}: [control] stepping must be 'commanded' or 'throughout', "
+            f"{source}: [control] stepping must be 'commanded', 'throughout' or 'online', "
             f"got {scenario.control.stepping!r}"
         )
     if scenario.config.timing.first_swing not in ("left", "right"):

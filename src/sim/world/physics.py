@@ -26,10 +26,10 @@ import numpy as np
 from sim import maths
 from sim.errors import BadInput, SimError
 from sim.robot.model import SCENE_PATH, Robot, load_robot
-from sim.world import sensors
 from sim.world.terrain import TerrainPiece, compile_scene
 
 SIDES = ("left", "right")
+_NO_COP = (math.nan, math.nan, math.nan)  # an unloaded foot's CoP
 
 
 @dataclass(frozen=True)
@@ -131,6 +131,34 @@ class Physics:
         self._zmp = np.zeros(2)
         self._contact = np.zeros(2, dtype=bool)
         self._corners_world = np.zeros((2, 4, 3))
+        # per sole, views of MuJoCo's buffers (fixed for the life of self.data) that the
+        # contact readers read at every tick: its rotation, F/T readings, position
+        data = self.data
+        self._rotated = np.zeros((2, 6))  # the F/T readings in world axes
+        self._sole_readings = [
+            (
+                data.site_xmat[site].reshape(3, 3),
+                data.sensordata[self._force[i]],
+                data.sensordata[self._torque[i]],
+                self._rotated[i, :3],
+                self._rotated[i, 3:],
+                data.site_xpos[site],
+            )
+            for i, site in enumerate(self._sole_sites)
+        ]
+        self._sole_weights_n = self._sole_weight_n.tolist()
+        self._sole_xmat = {
+            side: data.site_xmat[site] for side, site in zip(SIDES, self._sole_sites, strict=True)
+        }
+        self._sole_xpos = {
+            side: data.site_xpos[site] for side, site in zip(SIDES, self._sole_sites, strict=True)
+        }
+        # the readers' views of the state, made once (each call would make a new one)
+        self._base_position = data.qpos[:3]
+        self._base_quaternion = data.sensordata[self._imu_quat]
+        self._base_force = data.xfrc_applied[self._base_body, :3]
+        self._com = data.subtree_com[self._base_body]
+        self._com_velocity = data.subtree_linvel[self._base_body]
         self._tick = 0  # control ticks since reset; the contact readers cache per tick
         self._contact_tick = -1
         self.reset()
@@ -174,7 +202,7 @@ class Physics:
 
     def apply_base_force(self, force_n: np.ndarray) -> None:
         """Push the base at its CoM with a world-frame force (N) until changed (zero stops)."""
-        self.data.xfrc_applied[self._base_body, :3] = force_n
+        self._base_force[:] = force_n
 
     def step(self, q_joints: np.ndarray | None = None) -> None:
         """Advance one control tick, optionally setting new joint targets first."""
@@ -204,11 +232,11 @@ class Physics:
 
     def base_position(self) -> np.ndarray:
         """Base (``base_link``) origin in the world frame (m)."""
-        return self.data.qpos[:3]
+        return self._base_position
 
     def base_quaternion(self) -> np.ndarray:
         """Base orientation from the IMU, world from base, w x y z."""
-        return self.data.sensordata[self._imu_quat]
+        return self._base_quaternion
 
     def base_linear_velocity(self) -> np.ndarray:
         """Base origin velocity in the world frame (m/s)."""
@@ -236,21 +264,21 @@ class Physics:
 
     def com_position(self) -> np.ndarray:
         """Whole-body centre of mass in the world frame (m)."""
-        return self.data.subtree_com[self._base_body]
+        return self._com
 
     def com_velocity(self) -> np.ndarray:
         """Whole-body CoM velocity in the world frame (m/s), as of the tick's last substep."""
         mujoco.mj_comVel(self.model, self.data)
         mujoco.mj_subtreeVel(self.model, self.data)
-        return self.data.subtree_linvel[self._base_body]
+        return self._com_velocity
 
     def sole_position(self, side: str) -> np.ndarray:
         """World position of a sole frame (``left`` or ``right``), as Pinocchio's (m)."""
-        return self.data.site_xpos[self._sole_sites[SIDES.index(side)]]
+        return self._sole_xpos[side]
 
     def sole_quaternion(self, side: str, out: np.ndarray) -> np.ndarray:
         """World orientation of a sole frame, w x y z, written into ``out`` (4,)."""
-        mujoco.mju_mat2Quat(out, self.data.site_xmat[self._sole_sites[SIDES.index(side)]])
+        mujoco.mju_mat2Quat(out, self._sole_xmat[side])
         return out
 
     # --- contact -------------------------------------------------------------------------
@@ -259,20 +287,25 @@ class Physics:
         """Compute the feet's wrenches, CoPs, the ZMP and contacts once per tick."""
         if self._contact_tick == self._tick:
             return
-        data, threshold = self.data, self.config.contact_force_threshold_n
-        for i, site in enumerate(self._sole_sites):
-            sensors.ground_wrench_world(
-                data.site_xmat[site].reshape(3, 3),
-                data.sensordata[self._force[i]],
-                data.sensordata[self._torque[i]],
-                self._sole_weight_n[i],
-                self._wrenches[i],
-            )
-            sensors.cop_world(data.site_xpos[site], self._wrenches[i], threshold, self._cops[i])
-        sensors.zmp_on_ground(
-            data.site_xpos[self._sole_sites], self._wrenches, threshold, self._zmp
-        )
-        np.greater(self._wrenches[:, 2], threshold, out=self._contact)
+        threshold = self.config.contact_force_threshold_n
+        soles = []
+        for rotation, force, torque, rotated_force, rotated_torque, position in self._sole_readings:
+            # sensors.ground_wrench_world's arithmetic: rotated here, negated and the sole's
+            # weight added in floats below
+            rotation.dot(force, out=rotated_force)
+            rotation.dot(torque, out=rotated_torque)
+            soles.append(position.tolist())
+        wrenches = [[-entry for entry in row] for row in self._rotated.tolist()]
+        for wrench, weight in zip(wrenches, self._sole_weights_n, strict=True):
+            wrench[2] += weight
+        self._wrenches[:] = wrenches
+        # the CoPs (sensors.cop_world), the ZMP and the contacts in floats: a dozen numbers
+        cops = []
+        for (sx, sy, sz), (_, _, fz, tx, ty, _) in zip(soles, wrenches, strict=True):
+            cops.append((sx - ty / fz, sy + tx / fz, sz) if fz >= threshold else _NO_COP)
+        self._cops[:] = cops
+        self._zmp[:] = maths.zmp_of_wrenches(soles, wrenches, threshold)
+        self._contact[:] = (wrenches[0][2] > threshold, wrenches[1][2] > threshold)
         self._contact_tick = self._tick
 
     def foot_wrenches(self) -> np.ndarray:
@@ -324,6 +357,6 @@ class Physics:
     def has_fallen(self) -> bool:
         """Whether the base is lower or more tilted than the config's fall thresholds."""
         return bool(
-            self.data.qpos[2] < self.config.fall_base_height_m
+            self._base_position[2] < self.config.fall_base_height_m
             or math.degrees(self.base_tilt_rad()) > self.config.fall_tilt_deg
         )
