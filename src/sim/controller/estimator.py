@@ -195,6 +195,8 @@ class ComEstimator:
         self.com_velocity = np.zeros(3)
         self.zmp = np.zeros(2)  # measured, in the odometry's world frame (NaN: unloaded)
         self.soles = np.zeros((2, 4))  # left/right sole x, y, z, yaw in the world
+        # left/right sole roll, pitch in the world [rad] (R = Rz(yaw) Ry(pitch) Rx(roll))
+        self.sole_tilts = np.zeros((2, 2))
         self._started = False
 
     def reset(
@@ -234,12 +236,15 @@ class ComEstimator:
             self.anchor_side = stance
         base = self._anchor_world - feet[self.anchor_side]
         bx, by, bz = base.tolist()
-        soles = []
+        soles, tilts = [], []
         for foot, placement in zip(feet, placements, strict=True):
             (fx, fy, fz), rotation = foot.tolist(), placement.rotation
             yaw = math.atan2(rotation[1, 0], rotation[0, 0])
             soles.append((fx + bx, fy + by, fz + bz, yaw))
+            roll = math.atan2(rotation[2, 1], rotation[2, 2])
+            tilts.append((roll, -math.asin(max(-1.0, min(1.0, rotation[2, 0])))))
         self.soles[:] = soles
+        self.sole_tilts[:] = tilts
         # the CoM of the kinematics above (the q overload would run them again), in floats
         cx, cy, cz = pin.centerOfMass(model, data, pin.KinematicLevel.POSITION, False).tolist()
         x, y, z = cx + bx, cy + by, cz + bz

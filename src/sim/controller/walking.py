@@ -252,7 +252,8 @@ class WalkingController:
         if phase == 0:
             self.plan(int(k))
         touching = self.contact.update(wrenches[:, 2])
-        ref = self.interpolator.at(t + self.dt_s, touching, self.estimator.soles)
+        estimator = self.estimator
+        ref = self.interpolator.at(t + self.dt_s, touching, estimator.soles, estimator.sole_tilts)
         correction = self.stabiliser.update(ref, estimate, wrenches)
         self._set_targets(ref, correction)
         start = time.perf_counter()
@@ -304,6 +305,8 @@ class WalkingController:
             vx, vy, vz, v_yaw = rates[side]
             twist[:] = (vx, vy, vz, 0.0, 0.0, v_yaw)  # no roll or pitch rate
             roll, pitch = tilts[side]
+            if not ref.level and ref.sole_tilt[side].any():  # on ground tilted from the plan's
+                roll, pitch = roll + ref.sole_tilt[side, 0], pitch + ref.sole_tilt[side, 1]
             sole_rotation(yaw, roll, pitch, self._sole_rotations[side])
         targets.left_sole_rotation = self._sole_rotations[LEFT]
         targets.right_sole_rotation = self._sole_rotations[RIGHT]
