@@ -24,11 +24,11 @@ def drive(segments, duration_s):
         velocity = np.array([v_x, 0.0, 0.0])
         online.update(t, velocity)
         walker.step(velocity)
-    return walker
+    return walker, online
 
 
 def test_a_command_starts_a_walk_that_stays_ahead_then_a_stop_closes_it():
-    walker = drive([(0.0, 0.0), (0.5, 0.2), (3.0, 0.0)], 6.5)
+    walker, _ = drive([(0.0, 0.0), (0.5, 0.2), (3.0, 0.0)], 6.5)
     schedule = walker.schedule
     assert schedule.walk_starts_s.tolist() == pytest.approx([0.5])
     assert schedule.walk_lifts_s[0] == pytest.approx(1.3)  # the gait's initial DS
@@ -45,13 +45,13 @@ def test_a_command_starts_a_walk_that_stays_ahead_then_a_stop_closes_it():
 
 
 def test_a_command_after_the_closing_step_lifted_waits_until_the_robot_rests():
-    walker = drive([(0.0, 0.2), (2.0, 0.0), (2.6, 0.15)], 6.0)
+    walker, _ = drive([(0.0, 0.2), (2.0, 0.0), (2.6, 0.15)], 6.0)
     schedule = walker.schedule
     assert len(schedule.walk_starts_s) == 2
     first_rest_s = schedule.walk_ends_s[0] + schedule.timing.final_transfer_s
     assert schedule.walk_starts_s[1] == pytest.approx(np.ceil(first_rest_s * 10 - 1e-9) / 10)
     # a command before the closing step lifts takes the walk on instead
-    joined = drive([(0.0, 0.2), (2.0, 0.0), (2.1, 0.15)], 4.0)
+    joined, _ = drive([(0.0, 0.2), (2.0, 0.0), (2.1, 0.15)], 4.0)
     assert len(joined.schedule.walk_starts_s) == 1
     assert joined.schedule.walk_ends_s[-1] > 4.0 + 1.6
 
@@ -69,3 +69,13 @@ def test_a_walk_it_did_not_start_is_left_as_planned():
     assert not online.update(rest_s - 0.1, np.array([0.1, 0.0, 0.0]))  # nor extends it
     assert online.update(rest_s, np.array([0.1, 0.0, 0.0]))  # at rest: the command's walk
     assert len(schedule.walk_starts_s) == 2
+
+
+def test_a_reversal_through_a_zero_command_is_not_a_stop():
+    walker, online = drive([(0.0, 0.1)], 2.3)
+    steps = walker.schedule.walk_steps.tolist()
+    # the ramp passes the command through zero on its way from +0.1 to -0.1
+    assert not online.update(2.3, np.zeros(3), np.array([-0.1, 0.0, 0.0]))
+    assert walker.schedule.walk_steps.tolist() == steps
+    assert online.update(2.3, np.zeros(3), np.zeros(3))  # a zero target: a stop
+    assert walker.schedule.walk_steps.tolist() != steps

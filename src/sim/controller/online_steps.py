@@ -2,17 +2,20 @@
 
 A scenario's support schedule is built before the run from its command
 (:mod:`sim.planner.walks`). A keyboard's command comes one MPC sample at a time, so here
-the schedule grows and shrinks while the run goes, by the same rules a scenario's walk
-follows:
+the schedule grows and shrinks while the run goes, by rules close to those a scenario's
+walk follows:
 
 - standing, a non-zero command starts a walk: the gait's initial double support, then steps;
 - while the command lasts, the walk is kept a horizon and two steps ahead of the sample (a
   step is added as its end comes nearer), so no horizon sees it close;
-- a zero command cuts the walk: its closing step is the first step to lift at or after the
-  stop, as a scenario's walk closes when its command ends. The robot finishes the step in
-  progress, takes the closing step and stands;
-- a command before the closing step lifts takes the walk on; once it has lifted, the robot
+- a stop (a zero command whose target, if the source gives one, is zero too: a reversal
+  ramps the command through zero for one sample) cuts the walk: its closing step is the
+  first step to lift at or after the stop, as a scenario's walk closes when its command
+  ends. The robot finishes the step in progress, takes the closing step and stands;
+- a command by the sample the closing step lifts at takes the walk on; after that the robot
   first comes to rest (closing step landed, final transfer done), then a new walk starts.
+  A scenario planned ahead joins such a walk to the next one instead, stepping in place
+  through the pause (:func:`sim.planner.walks.walks_schedule`).
 
 A walk added by something else (the recovery steps of a push while standing) is left as
 it was planned: the command takes over once the robot has come to rest after it.
@@ -45,15 +48,23 @@ class OnlineStepping:
         self.ahead_s = config.horizon * config.period_s + 2.0 * config.timing.step_s
         self._walks_started: set[int] = set()  # indices of the walks this object started
 
-    def update(self, t_s: float, velocity: np.ndarray) -> bool:
+    def update(self, t_s: float, velocity: np.ndarray, target: np.ndarray | None = None) -> bool:
         """Start, extend or cut the walk for the command ``velocity`` at ``t_s``.
+
+        Args:
+            t_s: the MPC sample's time [s].
+            velocity: (3,) the (ramped) command there.
+            target: (3,) what the command ramps towards, if the source says; a zero
+                command with a non-zero target is a reversal passing through zero, not a stop.
 
         Returns:
             Whether the schedule changed (its footholds are then to be learnt again).
         """
         schedule = self.walker.schedule
         timing = self.timing
-        moving = bool(np.any(velocity != 0.0))
+        moving = bool(np.any(velocity != 0.0)) or (
+            target is not None and bool(np.any(np.asarray(target) != 0.0))
+        )
         if schedule.n_steps == 0 or t_s >= self._rest_s() - _EPS_S:
             if not moving:
                 return False
@@ -66,7 +77,7 @@ class OnlineStepping:
         if len(schedule.walk_starts_s) - 1 not in self._walks_started:
             return False  # not this command's walk: it ends as it was planned
         closing_lift_s = float(schedule.lift_times_s[-1])
-        if closing_lift_s <= t_s + _EPS_S:
+        if closing_lift_s < t_s - _EPS_S:
             return False  # closing: the robot comes to rest before it walks again
         steps = int(schedule.walk_steps[-1])
         first = int(schedule.walk_first_step[-1])

@@ -159,8 +159,11 @@ class WalkingController:
         self._correct_landed_footholds(k * period)
         velocity = self.command.velocity_at(k * period)
         self.velocity_command[:] = velocity  # in place: the log reads this buffer
-        if self.online is not None and self.online.update(k * period, velocity):
-            self.interpolator.on_new_walk()
+        if self.online is not None:
+            target_at = getattr(self.command, "target_at", None)
+            target = None if target_at is None else target_at(k * period)
+            if self.online.update(k * period, velocity, target):
+                self.interpolator.on_new_walk()
         landed = self.interpolator.landed_early()
         if landed is not None:
             # a foot down before its planned land time: its foothold is where it is

@@ -151,6 +151,10 @@ class Teleop(NoObserver):
             self._command = ramped(self._command, self._target_at(self._sample), self._step)
         return self._command.copy()
 
+    def target_at(self, t_s: float) -> np.ndarray:
+        """(3,) the target at MPC sample round(t / T), the keys applied by ``velocity_at``."""
+        return self._target_at(int(round(t_s / self.period_s)))
+
     def _target_at(self, sample: int) -> np.ndarray:
         for start, target in reversed(self._targets):
             if start <= sample:

@@ -11,7 +11,12 @@ import numpy as np
 
 
 class CommandSource(Protocol):
-    """A velocity command over time."""
+    """A velocity command over time.
+
+    A source may also give ``target_at(t_s)``, the (3,) command it ramps towards (a
+    scenario's segment, a keyboard's target): online stepping then stands only when the
+    target is zero too, as a reversal ramps the command through zero.
+    """
 
     def velocity_at(self, t_s: float) -> np.ndarray:
         """The command at time ``t_s``: (3,) v_x [m/s], v_y [m/s], ω_z [rad/s], heading frame."""

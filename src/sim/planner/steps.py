@@ -313,8 +313,9 @@ class SupportSchedule:
             now_s: the time now: a step lifted by then cannot be cut [s].
 
         Raises:
-            ValueError: no walk, a walk of no steps, or a cut that drops a step already
-                lifted.
+            ValueError: no walk, a walk of no steps, a cut that drops a step already
+                lifted or leaves a closing step that has landed, or a walk that has closed
+                grown.
         """
         if self.n_steps == 0 or n_steps < 1:
             raise ValueError("only a walk under way can be resized, to one step or more")
@@ -324,6 +325,8 @@ class SupportSchedule:
         if total < self.n_steps:
             if self.lift_times_s[total] <= now_s + _EPS_S:
                 raise ValueError("a step already lifted cannot be cut")
+            if self.land_times_s[total + 1] <= now_s + _EPS_S:
+                raise ValueError("the new closing step has already landed")
             self.lift_times_s = self.lift_times_s[:total]
             self.single_supports_s = self.single_supports_s[:total]
             self.land_times_s = self.land_times_s[: total + 2]
@@ -331,6 +334,8 @@ class SupportSchedule:
         elif total > self.n_steps:
             added = total - self.n_steps
             next_lift_s = self.land_times_s[-1] + timing.double_support_s
+            if next_lift_s <= now_s + _EPS_S:
+                raise ValueError("a walk that has closed cannot grow")
             lifts = next_lift_s + np.arange(added) * timing.step_s
             self.lift_times_s = np.concatenate([self.lift_times_s, lifts])
             self.single_supports_s = np.concatenate(

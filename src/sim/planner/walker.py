@@ -180,7 +180,8 @@ class Walker:
     def resize_last_walk(self, n_steps: int) -> None:
         """Give the schedule's last walk ``n_steps`` (:meth:`SupportSchedule.resize_last_walk`).
 
-        Added footholds are first guessed where each foot last stood; cut ones are dropped.
+        Added footholds are first guessed at the schedule's last two footholds (planned or
+        landed), alternating; cut ones are dropped.
         The solves from the next one on plan the new walk.
         """
         schedule = self.schedule

@@ -216,7 +216,12 @@ class _PausedTimePanel(rrb.TimePanel):
 
     def _log_to_stream(self, stream) -> None:
         panel = TimePanelBlueprint(
-            state=self.state, timeline=self.timeline, loop_mode=self.loop_mode
+            state=self.state,
+            timeline=self.timeline,
+            playback_speed=self.playback_speed,
+            fps=self.fps,
+            loop_mode=self.loop_mode,
+            time_selection=self.time_selection,
         )
         paused = rrb.components.PlayStateBatch(rrb.components.PlayState.Paused).described(
             rr.ComponentDescriptor(

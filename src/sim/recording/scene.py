@@ -77,7 +77,9 @@ def log_scene(rec: rr.RecordingStream, result: RunResult) -> None:
     log_link_meshes(rec, traj, result.link_meshes)
     key = "base_pos" if "base_pos" in traj else "com"
     if key in traj and len(traj[key]):
-        follow.send(rec, sim, follow.centred_average(traj[key], SCENE_PERIOD_S))
+        times = np.asarray(traj["t"], dtype=float)
+        dt_s = float(np.median(np.diff(times))) if len(times) > 1 else SCENE_PERIOD_S
+        follow.send(rec, sim, follow.centred_average(traj[key], dt_s))
 
 
 def decimated(traj: dict, period_s: float) -> dict:

@@ -120,6 +120,11 @@ class Scenario:
         """
         return self.limited_command(int(round(t_s / self.config.period_s)))
 
+    def target_at(self, t_s: float) -> np.ndarray:
+        """(3,) the segment's command at the nearest MPC sample, before the ramp."""
+        period = self.config.period_s
+        return self.command_at([period * int(round(t_s / period))])[0]
+
     def horizon_command(self, sample: int, horizon: int) -> np.ndarray:
         """(horizon, 3) the command the generator sees at sample k: today's, held."""
         return held_over_horizon(self.limited_command(sample), horizon)
