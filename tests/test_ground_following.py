@@ -46,7 +46,7 @@ def test_a_foot_landed_on_a_5_degree_slope_gets_its_reference_tilted_to_it():
     times, pitch = np.array(seen).T
     assert np.all(pitch[times <= 1.2] == 0.0)
     rate = np.diff(pitch) / np.diff(times)
-    assert rate.max() <= refs.ground_tilt_rate_rad_s + 1e-9  # bounded rate
+    assert rate.max() <= refs.ground.tilt_rate_rad_s + 1e-9  # bounded rate
     assert pitch[-1] == pytest.approx(slope)  # there in 0.44 s at 0.2 rad/s
 
 

@@ -26,12 +26,12 @@ moves the body over the foot, not the foot on the ground; in double support it w
 change the distance between two feet held by friction, and the lighter one would slide.
 """
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from sim.controller.swing import SwingConfig, SwingFoot, smoothstep
+from sim.controller.ground import GroundFollower
+from sim.controller.swing import SwingConfig, SwingFoot
 from sim.maths import GRAVITY_M_S2
 from sim.planner.steps import LEFT
 from sim.planner.walker import Walker
@@ -111,21 +111,16 @@ class ReferenceInterpolator:
         self._swing: SwingFoot | None = None
         self._swing_foothold = -1
         self._swing_side = -1
-        # each foot's stance height [m]: where its last swing stopped (0: planned ground)
-        self._stance_height_m = [0.0, 0.0]
-        # each stance foot's height follows its measured sole (see _follow_ground)
-        self._on_ground = [False, False]
-        # each foot's reference tilt (roll, pitch) [rad], and whether it follows the sole's
-        self.ground_tilt_rad = ground_tilt_rad
-        self.ground_tilt_rate_rad_s = ground_tilt_rate_rad_s
-        self.ground_tilt_max_rad = ground_tilt_max_rad
-        self._tilt = self.reference.sole_tilt  # a view: the reference's
-        self._tilt_on = [False, False]
-        self._off_plan = [False, False]  # the foot touched down off the planned ground
-        polygon = walker.config.polygon
-        self._sole_half_m = (0.5 * polygon.sole_length_m, 0.5 * polygon.sole_width_m)
-        self._lift_tilt = np.zeros(2)  # the swing foot's tilt at lift-off
-        self._lift_tilted = False  # ... and it is not level
+        #: each foot's ground as its sole measures it: the stance height and tilt
+        self.ground = GroundFollower(
+            self.reference,
+            self.swing_config.higher_ground_m,
+            glide_m_s,
+            walker.config.polygon,
+            ground_tilt_rad,
+            ground_tilt_rate_rad_s,
+            ground_tilt_max_rad,
+        )
         # each side's footholds in landing order, and which of them the foot is on
         self.on_new_walk()
         self._stance = {0: 0, 1: 0}
@@ -213,14 +208,11 @@ class ReferenceInterpolator:
                 float(self.schedule.lift_times_s[j - 1]),
                 float(self.schedule.land_times_s[swinging]),
                 self.footholds[lifted] if start is None else start,
-                self._stance_height_m[side],
+                self.ground.stance_height_m[side],
             )
             self._swing.retarget(t, self.footholds[swinging])
             self._swing_foothold, self._swing_side = swinging, side
-            self._lift_tilt[:] = self._tilt[side]
-            self._off_plan[side] = False
-            self._lift_tilted = not self.reference.level and bool(self._lift_tilt.any())
-            self._tilt_on[side] = False
+            self.ground.on_lift(side)
         swing = self._swing
         if swing is not None and touching is not None:
             side = self._swing_side
@@ -232,15 +224,11 @@ class ReferenceInterpolator:
                 and (
                     swinging < 0
                     or self._near_target(swing, sole)
-                    or self._lowest_m(side, soles, tilts) > self.swing_config.higher_ground_m
+                    or self.ground.lowest_m(side, soles, tilts) > self.swing_config.higher_ground_m
                 )
             ):
                 self._touch_down(t, swing, None if sole is None else float(sole[2]))
-                # off the planned ground: even its lowest corner up, or even its centre down
-                band = self.swing_config.higher_ground_m
-                self._off_plan[side] = self._lowest_m(side, soles, tilts) > band or (
-                    sole is not None and float(sole[2]) < -band
-                )
+                self.ground.on_touchdown(side, soles, tilts)
         landed = touching is None or (swing is not None and swing.touchdown_s is not None)
         if swing is not None and swinging < 0 and landed:
             self._end_swing(t, touching is None)  # planned land time passed, foot down
@@ -255,19 +243,18 @@ class ReferenceInterpolator:
                 velocities.append((vx, vy, dz, v_yaw))
                 in_contact.append(swing.touchdown_s is not None)
                 scheduled.append(swinging < 0)
-                if self._lift_tilted:  # back to level over the swing
+                if self.ground.lift_tilted:  # back to level over the swing
                     phase = swing.phase(t) if swing.touchdown_s is None else 1.0
-                    self._tilt[side] = self._lift_tilt * (1.0 - smoothstep(phase)[0])
-                    ref.level = not self._tilt.any()
+                    self.ground.level_swing(side, phase)
             else:
                 foothold = self._stance_foothold(t, side)
                 alone = swing is not None and swing.touchdown_s is None
                 x, y, yaw = self._stance_reference(side, foothold, alone, dt)
                 if touching is not None and soles is not None and touching[side]:
-                    self._follow_ground(side, float(soles[side, 2]), dt)
+                    self.ground.follow_height(side, float(soles[side, 2]), dt)
                     if tilts is not None:
-                        self._follow_tilt(side, tilts, dt)
-                poses.append((x, y, self._stance_height_m[side], yaw))
+                        self.ground.follow_tilt(side, tilts, dt)
+                poses.append((x, y, self.ground.stance_height_m[side], yaw))
                 if alone and dt > 0.0:
                     gx, gy, g_yaw = self._glide[side]
                     velocities.append((gx / dt, gy / dt, 0.0, g_yaw / dt))
@@ -309,52 +296,6 @@ class ReferenceInterpolator:
             self._glide[side] = move
         return pose
 
-    def _follow_ground(self, side: int, sole_height_m: float, dt: float) -> None:
-        """A stance foot's height reference glides to its measured sole height.
-
-        Only once the two differ by more than ``SwingConfig.higher_ground_m`` in this
-        stance (ground higher or lower than planned: a foot that met a slope down with its
-        heel stood 2 cm below its reference once it had rolled flat, and the IK held the
-        leg 2 cm short); below that, the few mm of the foot's own compliance, the
-        reference stays. At ``glide_m_s``: the stance foot's reference does not jump
-        under a loaded foot.
-        """
-        error = sole_height_m - self._stance_height_m[side]
-        if not self._on_ground[side]:
-            if abs(error) <= self.swing_config.higher_ground_m:
-                return
-            self._on_ground[side] = True
-        step = self.glide_m_s * dt
-        self._stance_height_m[side] += min(step, max(-step, error))
-
-    def _follow_tilt(self, side: int, tilts: np.ndarray, dt: float) -> None:
-        """A stance foot's reference tilt follows its measured sole's (roll, pitch).
-
-        From the first tick in this stance its sole (``tilts[side]``) is measured tilted
-        beyond ``ground_tilt_rad`` and more than ``SwingConfig.higher_ground_m`` above or
-        below the planned ground, at ``ground_tilt_rate_rad_s``, within
-        ``ground_tilt_max_rad``: the IK then holds the body upright over a foot lying on
-        tilted ground. Only a foot that touched down off the planned ground (its sole's
-        lowest corner measured more than ``higher_ground_m`` above it, or its centre as
-        much below it):
-        one that landed on it and is tilted is rolling on its edge (after a push), and
-        following it rolled the foot on (a 33.75 N·s push to the right, survived
-        without, fell).
-        """
-        if not self._tilt_on[side]:
-            band = self.ground_tilt_rad
-            if abs(tilts[side, 0]) <= band and abs(tilts[side, 1]) <= band:
-                return
-            if not self._off_plan[side]:
-                return
-            self._tilt_on[side] = True
-        self.reference.level = False
-        tilt, measured = self._tilt[side], tilts[side]
-        step, bound = self.ground_tilt_rate_rad_s * dt, self.ground_tilt_max_rad
-        for axis in (0, 1):
-            value = tilt[axis] + min(step, max(-step, float(measured[axis]) - tilt[axis]))
-            tilt[axis] = min(bound, max(-bound, value))
-
     def _touch_down(self, t: float, swing: SwingFoot, sole_height_m: float | None) -> None:
         """Stop the swing foot at t where its reference is; its foothold in the plan goes there.
 
@@ -372,25 +313,6 @@ class ReferenceInterpolator:
             return True
         dx, dy = sole[0] - swing.target[0], sole[1] - swing.target[1]
         return dx * dx + dy * dy <= self.swing_config.arm_distance_m**2
-
-    def _lowest_m(self, side: int, soles: np.ndarray | None, tilts: np.ndarray | None) -> float:
-        """Height of the measured sole's lowest corner [m] (0: no soles measured).
-
-        More than ``higher_ground_m`` up where the foot feels the ground, it has met higher
-        ground (a floor step, a slope) wherever it is horizontally: it cannot go on down,
-        and driving it on to its target's planned height pressed it into the ground and
-        lifted the stance foot. The lowest corner, not the sole's centre: a foot tilted
-        after a push touches the planned ground with its edge, its centre 1-2 cm up.
-        """
-        if soles is None:
-            return 0.0
-        z = float(soles[side, 2])
-        if tilts is not None:
-            half_length, half_width = self._sole_half_m
-            z -= half_length * abs(math.sin(tilts[side, 1])) + half_width * abs(
-                math.sin(tilts[side, 0])
-            )
-        return z
 
     def landed_early(self) -> tuple[int, np.ndarray] | None:
         """(foothold, (x, y, yaw)) of a swing foot down before its planned land time, or None.
@@ -418,8 +340,7 @@ class ReferenceInterpolator:
             height_m = 0.0 if by_clock else self._swing.height(t)[0]
             if not self._swing.on_higher_ground:
                 height_m = min(0.0, height_m)
-            self._stance_height_m[self._swing_side] = height_m
-            self._on_ground[self._swing_side] = False
+            self.ground.on_stance(self._swing_side, height_m)
             self._swing = None
 
     def _stance_foothold(self, t: float, side: int) -> int:
