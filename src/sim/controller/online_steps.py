@@ -65,7 +65,7 @@ class OnlineStepping:
         moving = bool(np.any(velocity != 0.0)) or (
             target is not None and bool(np.any(np.asarray(target) != 0.0))
         )
-        if schedule.n_steps == 0 or t_s >= self._rest_s() - _EPS_S:
+        if schedule.n_steps == 0 or t_s >= schedule.rest_s - _EPS_S:
             if not moving:
                 return False
             # a new walk whose closing step lands at least ``ahead_s`` from now
@@ -95,8 +95,3 @@ class OnlineStepping:
             return False
         self.walker.resize_last_walk(closing + 1)
         return True
-
-    def _rest_s(self) -> float:
-        """When the last walk has come to rest: its closing step landed, its transfer done."""
-        schedule = self.walker.schedule
-        return float(schedule.walk_ends_s[-1]) + self.timing.final_transfer_s

@@ -20,7 +20,7 @@ import numpy as np
 
 from sim.controller.config import ControlConfig
 from sim.controller.estimator import ComEstimate
-from sim.controller.recovery import choose_swing_side
+from sim.controller.recovery import choose_swing_side, feet_frame
 from sim.controller.references import ReferenceInterpolator
 from sim.controller.step_timing import TimingLimits, decide_landing
 from sim.planner.config import GeneratorConfig
@@ -255,16 +255,11 @@ class PushSteps:
         """
         schedule = self.schedule
         if schedule.n_steps:
-            rest_s = schedule.walk_ends_s[-1] + self.config.timing.final_transfer_s
-            if t < rest_s - 1e-9 or schedule.walk_starts_s[-1] > t:
+            if t < schedule.rest_s - 1e-9 or schedule.walk_starts_s[-1] > t:
                 return False
         feet = self.walker.footholds[-2:]
-        yaw = 0.5 * (feet[0, 2] + feet[1, 2])
-        c, s = np.cos(yaw), np.sin(yaw)
-        rotation = np.array([[c, -s], [s, c]])
-        estimate = self.estimate
-        xi = estimate.position_m[:2] + estimate.velocity_m_s[:2] / self.walker.omega
-        local = (np.vstack([feet[:, :2], xi]) - feet[:, :2].mean(axis=0)) @ rotation
+        origin, rotation = feet_frame(feet)
+        local = (np.vstack([feet[:, :2], self._measured_dcm()]) - origin) @ rotation
         polygon = self.config.polygon
         margin = self.control.standing_step_margin_m
         half = np.array([polygon.sole_length_m, polygon.sole_width_m]) / 2.0 - margin

@@ -171,6 +171,11 @@ class SupportSchedule:
         return frozenset(int(i) for i in self.walk_first_step + self.walk_steps)
 
     @property
+    def rest_s(self) -> float:
+        """When the last walk has come to rest: its closing step landed, its transfer done [s]."""
+        return float(self.walk_ends_s[-1]) + self.timing.final_transfer_s
+
+    @property
     def n_footholds(self) -> int:
         """Number of footholds, the two initial feet included."""
         return self.n_steps + 2
@@ -265,7 +270,7 @@ class SupportSchedule:
             ValueError: a walk that begins before the last one has come to rest.
         """
         timing = self.timing
-        if self.n_steps and start_s < self.walk_ends_s[-1] + timing.final_transfer_s - _EPS_S:
+        if self.n_steps and start_s < self.rest_s - _EPS_S:
             raise ValueError("a walk begins before the previous one has come to rest")
         single_s = timing.single_support_s if single_support_s is None else single_support_s
         swapped = first_side is not None and int(self.sides[-2]) != first_side

@@ -153,9 +153,7 @@ class Walker:
         old = schedule.n_footholds
         if schedule.append_walk(start_s, n_steps, double_support_s, single_support_s, first_side):
             self.footholds[old - 2 : old] = self.footholds[[old - 1, old - 2]]
-        guesses = [self.footholds[i - 2] for i in range(old, old + 2)]
-        extra = np.array([guesses[(i - old) % 2] for i in range(old, schedule.n_footholds)])
-        self.footholds = np.vstack([self.footholds, extra])
+        self._guess_footholds(schedule.n_footholds)
         self._rescheduled()
 
     def use_hull(self, hull: FootHull) -> None:
@@ -185,15 +183,23 @@ class Walker:
         The solves from the next one on plan the new walk.
         """
         schedule = self.schedule
-        old = schedule.n_footholds
         schedule.resize_last_walk(n_steps, self.k * self.period_s)
-        new = schedule.n_footholds
-        if new < old:
-            self.footholds = self.footholds[:new].copy()
-        elif new > old:
-            extra = np.array([self.footholds[old - 2 + (i % 2)] for i in range(new - old)])
-            self.footholds = np.vstack([self.footholds, extra])
+        if schedule.n_footholds < len(self.footholds):
+            self.footholds = self.footholds[: schedule.n_footholds].copy()
+        else:
+            self._guess_footholds(schedule.n_footholds)
         self._rescheduled()
+
+    def _guess_footholds(self, n_footholds: int) -> None:
+        """Grow the footholds to ``n_footholds``, each new one guessed at the last of its side.
+
+        Feet alternate, so a new foothold's side is that of the one two before it: the
+        guesses repeat the last two footholds. The solves from the next one on plan them.
+        """
+        old = len(self.footholds)
+        if n_footholds > old:
+            extra = self.footholds[[old - 2 + (i % 2) for i in range(n_footholds - old)]]
+            self.footholds = np.vstack([self.footholds, extra])
 
     def restart_com(self, position_m: np.ndarray, velocity_m_s: np.ndarray) -> None:
         """Re-plan from a measured CoM position and velocity (x, y), keeping its acceleration."""
