@@ -174,6 +174,13 @@ class WholeBodyIk:
         self._box_hi[:] = _UNBOUNDED
         self.limits_active = False
         self.reset(robot.q_half_sitting)
+        self._native = None
+        if c.backend == "cpp":
+            from sim.controller.ik.native import NativeTick
+
+            self._native = NativeTick(self)
+        elif c.backend != "python":
+            raise BadInput(f"the IK's backend is 'python' or 'cpp', not {c.backend!r}")
 
     # --- state ---------------------------------------------------------------------------
 
@@ -292,6 +299,8 @@ class WholeBodyIk:
             The new configuration (full Pinocchio order; the joint targets are ``q[7:]``).
             It is an internal buffer, overwritten by the next tick: copy what you keep.
         """
+        if self._native is not None:
+            return self._solve_native(targets)
         model, data, q = self.model, self.data, self._q
         # kinematics once (joint placements and Jacobians); then each task's rows
         pin.computeJointJacobians(model, data, q)
@@ -320,6 +329,17 @@ class WholeBodyIk:
         self._q_full[self._full_index] = q
         return self._q_full
 
+    def _solve_native(self, targets: IkTargets) -> np.ndarray:
+        """:meth:`solve` in C++ (:mod:`sim.controller.ik.native`); the box QP stays here."""
+        native = self._native
+        if native.tick(targets):
+            self.limits_active = True
+            self._solve_box_qp()
+            native.integrate()
+        else:
+            self.limits_active = False
+        return self._q_full
+
     def _solve_velocity(self) -> None:
         """The minimiser of the tick's QP: the normal equations' solution if it is in bounds.
 
@@ -334,6 +354,11 @@ class WholeBodyIk:
             self.limits_active = False
             return
         self.limits_active = True
+        self._solve_box_qp()
+
+    def _solve_box_qp(self) -> None:
+        """The velocity from the box-constrained QP (proxsuite), clipped into the bounds."""
+        v, v_joints, bounds = self._v, self._v_joints, self.bounds
         qp = self._qp
         self._box_lo[6:] = bounds.lower
         self._box_hi[6:] = bounds.upper

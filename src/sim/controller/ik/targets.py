@@ -34,6 +34,8 @@ class IkConfig:
             from the targets); ``base_link`` is the waist, where the IMU is.
         joint_prefixes: joints whose names start with one of these are optimised; the
             others are locked at half-sitting.
+        backend: ``"python"`` (NumPy and Pinocchio's Python bindings) or ``"cpp"`` (the
+            same tick in C++, :mod:`sim.controller.ik.native`; default tasks only).
     """
 
     dt_s: float = 0.001
@@ -52,6 +54,7 @@ class IkConfig:
     qp_eps_abs: float = 1e-9
     torso_frame: str = "base_link"
     joint_prefixes: tuple[str, ...] = ("leg_", "torso_")
+    backend: str = "python"
 
 
 def _zeros3() -> np.ndarray:

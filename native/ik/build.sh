@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Build libsim_ik.so beside this script against the pin wheel's Pinocchio and cmeel-eigen's
+# Eigen headers. Usage: native/ik/build.sh [PYTHON_WITH_PIN] [PYTHON_WITH_CMEEL_EIGEN]
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+python="${1:-python}"
+eigen_python="${2:-$python}"
+prefix="$("$python" -c 'import cmeel, sys; print(cmeel.__path__[0] + "/../cmeel.prefix")' 2>/dev/null \
+  || "$python" -c 'import pinocchio, pathlib; print(pathlib.Path(pinocchio.__file__).parents[4])')"
+prefix="$(cd "$prefix" && pwd)"
+eigen_prefix="$("$eigen_python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"] + "/cmeel.prefix")')"
+g++ -std=c++17 -O3 -DNDEBUG -fPIC -shared -fvisibility=hidden \
+  -DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION -DBOOST_MPL_LIMIT_LIST_SIZE=30 \
+  -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS \
+  -DBOOST_FUSION_INVOKE_MAX_ARITY=12 \
+  -I"$eigen_prefix/include/eigen3" -I"$prefix/include" \
+  "$here/ik_tick.cpp" -o "$here/libsim_ik.so" \
+  -L"$prefix/lib" -Wl,-rpath,"$prefix/lib" -lpinocchio_default -lboost_serialization

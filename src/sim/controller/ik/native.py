@@ -1,0 +1,207 @@
+"""The IK's tick in C++ (``IkConfig.backend = "cpp"``): the library and its ctypes seam.
+
+``native/ik/ik_tick.cpp`` does what :meth:`WholeBodyIk.solve` does with the default tasks
+(CoM, both soles, torso, posture): kinematics, the stacked rows, the normal equations, the
+bounds and, when the bounds hold, the integration. It reads and writes the solver's own
+NumPy buffers, so the solver's properties read the same with either backend; the ticks
+where a joint bound is active still go through the Python solver's box QP (proxsuite).
+
+The library is a plain shared object with a C interface (no Python or boost.python ABI
+between it and us), built against the installed ``pin`` wheel's Pinocchio by
+``native/ik/build.sh``. It is looked for at ``$SIM_IK_LIBRARY``, else beside this module
+(an install that built it), else in the checkout's ``native/ik/``.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from sim.controller.ik.tasks import ComTask, PostureTask, SoleTask, TorsoOrientationTask
+from sim.errors import BadInput
+
+if TYPE_CHECKING:
+    from sim.controller.ik.solver import WholeBodyIk
+    from sim.controller.ik.targets import IkTargets
+
+LIBRARY_NAME = "libsim_ik.so"
+_TARGET_SIZE = 42  # native/ik/ik_tick.cpp: TargetOffset
+_ERROR_SIZE = 1024
+
+
+def library_path() -> Path | None:
+    """Where the compiled tick is, or None when it is not built."""
+    candidates = []
+    if os.environ.get("SIM_IK_LIBRARY"):
+        candidates.append(Path(os.environ["SIM_IK_LIBRARY"]))
+    here = Path(__file__).resolve().parent
+    candidates += [here / LIBRARY_NAME, here.parents[3] / "native" / "ik" / LIBRARY_NAME]
+    return next((path for path in candidates if path.is_file()), None)
+
+
+def _load() -> ctypes.CDLL:
+    path = library_path()
+    if path is None:
+        raise BadInput(
+            f"the IK's C++ backend is not built ({LIBRARY_NAME}): run native/ik/build.sh, "
+            'or set [ik] backend = "python"'
+        )
+    lib = ctypes.CDLL(str(path))
+    pointer, i64p = ctypes.c_void_p, ctypes.POINTER(ctypes.c_int64)
+    lib.sim_ik_create.argtypes = [
+        ctypes.c_char_p, i64p, ctypes.POINTER(ctypes.c_double),
+        ctypes.POINTER(ctypes.c_void_p), i64p, ctypes.c_int64, ctypes.c_char_p, ctypes.c_int64,
+    ]  # fmt: skip
+    lib.sim_ik_create.restype = pointer
+    lib.sim_ik_destroy.argtypes = [pointer]
+    lib.sim_ik_sizes.argtypes = [pointer, i64p]
+    lib.sim_ik_tick.argtypes = [pointer, *[ctypes.c_double] * 4, ctypes.c_int]
+    lib.sim_ik_tick.restype = ctypes.c_int
+    lib.sim_ik_integrate.argtypes = [pointer]
+    return lib
+
+
+def _check_default_tasks(ik: WholeBodyIk) -> PostureTask:
+    """The posture task, once the task list is the default one the C++ tick implements.
+
+    Raises:
+        BadInput: if the list is not CoM, left sole, right sole, torso, posture with the
+            configuration's gains and weights.
+    """
+    c = ik.config
+    kinds = (ComTask, SoleTask, SoleTask, TorsoOrientationTask, PostureTask)
+    tasks = ik.tasks
+    same = len(tasks) == len(kinds) and all(
+        type(task) is kind for task, kind in zip(tasks, kinds, strict=False)
+    )
+    if same:
+        com, left, right, torso, posture = tasks
+        same = (
+            (com.gain, com.max_error_m, *com.weight())
+            == (c.com_gain, c.com_max_error_m, *[c.com_weight] * 3)
+            and [left.name, right.name] == ["left_sole", "right_sole"]
+            and all(
+                (sole.frame, sole.gain, *sole.weight())
+                == (name, c.sole_gain, *[c.sole_position_weight] * 3,
+                    *[c.sole_orientation_weight] * 3)
+                for sole, name in ((left, ik.robot.left_sole_frame),
+                                   (right, ik.robot.right_sole_frame))
+            )
+            and (torso.frame, torso.gain, *torso.weight())
+            == (c.torso_frame, c.torso_gain, *[c.torso_weight] * 3)
+            and posture.gain == c.posture_gain
+            and bool(np.all(posture.weight() == c.posture_weight))
+        )  # fmt: skip
+    if not same:
+        raise BadInput(
+            "the IK's C++ backend implements the default tasks only (CoM, soles, torso, "
+            'posture from IkConfig); use backend = "python" for other tasks'
+        )
+    return tasks[4]
+
+
+class NativeTick:
+    """The C++ tick bound to one :class:`WholeBodyIk`'s model and buffers.
+
+    Args:
+        ik: the solver (its buffers must live as long as this object; it owns both).
+
+    Raises:
+        BadInput: if the library is not built, the tasks are not the default ones, or the
+            library's model differs from the solver's.
+    """
+
+    def __init__(self, ik: WholeBodyIk):
+        posture = _check_default_tasks(ik)
+        self._lib = lib = _load()
+        c, model = ik.config, ik.model
+        self._config = np.array(
+            [c.dt_s, c.com_gain, c.sole_gain, c.torso_gain, c.posture_gain, c.com_weight,
+             c.sole_position_weight, c.sole_orientation_weight, c.torso_weight,
+             c.posture_weight, c.damping, c.com_max_error_m],
+            dtype=float,
+        )  # fmt: skip
+        self._targets = np.zeros(_TARGET_SIZE)
+        self._head = self._targets[:24]
+        self._left_rotation = self._targets[24:33].reshape(3, 3)
+        self._right_rotation = self._targets[33:42].reshape(3, 3)
+        self._full_index = np.ascontiguousarray(ik.full_q_index, dtype=np.int64)
+        self._frames = np.array(ik._frames, dtype=np.int64)
+        bounds = ik.bounds
+        self._position_limits = np.ascontiguousarray(bounds._position_limits)
+        self._velocity_limit = np.ascontiguousarray(bounds.v_max)
+        self._posture_reference = np.ascontiguousarray(posture.q_reference, dtype=float)
+        buffers = [
+            ik._q, ik._q_full, ik._jacobian, ik._error, ik._task_velocity, ik._hessian,
+            ik._gradient, ik._v, bounds._bounds, self._position_limits, self._velocity_limit,
+            self._posture_reference, self._targets,
+        ]  # fmt: skip
+        for buffer in buffers:
+            if not (buffer.dtype == np.float64 and buffer.flags.c_contiguous):
+                raise BadInput("the IK's buffers must be contiguous float64 arrays")
+        self._buffers = buffers  # kept alive with the pointers below
+        pointers = (ctypes.c_void_p * len(buffers))(*[b.ctypes.data for b in buffers])
+        error = ctypes.create_string_buffer(_ERROR_SIZE)
+        handle = lib.sim_ik_create(
+            model.saveToString().encode(),
+            self._frames.ctypes.data_as(ctypes.POINTER(ctypes.c_int64)),
+            self._config.ctypes.data_as(ctypes.POINTER(ctypes.c_double)),
+            pointers,
+            self._full_index.ctypes.data_as(ctypes.POINTER(ctypes.c_int64)),
+            ik.robot.model.nq,
+            error,
+            _ERROR_SIZE,
+        )
+        if not handle:
+            raise BadInput(f"the IK's C++ backend cannot load the model: {error.value.decode()}")
+        self._handle = ctypes.c_void_p(handle)
+        sizes = np.zeros(3, dtype=np.int64)
+        lib.sim_ik_sizes(self._handle, sizes.ctypes.data_as(ctypes.POINTER(ctypes.c_int64)))
+        if tuple(sizes) != (model.nq, model.nv, model.nframes):
+            raise BadInput(f"the C++ IK's model has sizes {tuple(sizes)}, not the solver's")
+        self._tick = lib.sim_ik_tick
+        self._integrate = lib.sim_ik_integrate
+
+    def __del__(self):
+        handle = getattr(self, "_handle", None)
+        if handle is not None:
+            self._lib.sim_ik_destroy(handle)
+
+    def tick(self, targets: IkTargets) -> bool:
+        """One tick in C++; True when a joint bound is active and the QP must be solved.
+
+        When False, the solver's q (reduced and full) is the new configuration; when True,
+        its Hessian, gradient and bounds are this tick's, its q is untouched, and the caller
+        solves the box QP into its v and calls :meth:`integrate`.
+        """
+        t = targets
+        np.concatenate(
+            (t.com_m, t.com_vel_m_s, t.left_sole_m, t.left_sole_twist, t.right_sole_m,
+             t.right_sole_twist),
+            out=self._head,
+        )  # fmt: skip
+        flags = 0
+        if t.left_sole_rotation is not None:
+            self._left_rotation[:] = t.left_sole_rotation
+            flags = 1
+        if t.right_sole_rotation is not None:
+            self._right_rotation[:] = t.right_sole_rotation
+            flags |= 2
+        return bool(
+            self._tick(
+                self._handle,
+                t.left_sole_yaw_rad,
+                t.right_sole_yaw_rad,
+                t.torso_yaw_rad,
+                t.torso_yaw_rate_rad_s,
+                flags,
+            )
+        )
+
+    def integrate(self) -> None:
+        """Integrate the solver's v over one tick: q ← q ⊕ v dt, reduced and full."""
+        self._integrate(self._handle)
