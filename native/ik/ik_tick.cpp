@@ -220,6 +220,10 @@ SIM_IK_API void *sim_ik_create(
   }
 }
 
+// The Pinocchio version this library was compiled against: its C++ ABI must be the one
+// loaded at run time (libpinocchio_default.so carries no version in its name).
+SIM_IK_API const char *sim_ik_pinocchio_version() { return PINOCCHIO_VERSION; }
+
 SIM_IK_API void sim_ik_destroy(void *handle) { delete static_cast<Ik *>(handle); }
 
 // nq, nv and the number of frames of the loaded model (for the caller's checks).

@@ -86,6 +86,8 @@ class ControlConfig:
             plans 0.22 / 0.15. 0: the hull's.
         recovery_outward_m: the same outward, beyond ``FootHull.width_max_m`` [m]
             (Talos side-steps 0.5 m); the inner bound, the feet's gap, is never widened.
+        ik_backend: the whole-body IK's tick: ``python`` or ``cpp`` (the same maths in
+            C++, ``IkConfig.backend``; it needs the compiled library).
     """
 
     replan_dcm_threshold_m: float = math.inf
@@ -108,3 +110,4 @@ class ControlConfig:
     timing_cost_m_s: float = 0.2
     recovery_forward_m: float = 0.0
     recovery_outward_m: float = 0.0
+    ik_backend: str = "python"

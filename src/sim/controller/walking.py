@@ -20,7 +20,7 @@ import numpy as np
 from sim.controller.config import ControlConfig
 from sim.controller.contact import ContactDetector
 from sim.controller.estimator import ComEstimate, ComEstimator
-from sim.controller.ik import IkTargets, WholeBodyIk
+from sim.controller.ik import IkConfig, IkTargets, WholeBodyIk
 from sim.controller.online_steps import OnlineStepping
 from sim.controller.push_steps import PushSteps
 from sim.controller.references import ReferenceInterpolator, WalkReference
@@ -99,7 +99,7 @@ class WalkingController:
         )
         self.estimator = ComEstimator(robot, dt_s)
         self.contact = ContactDetector()
-        self.ik = WholeBodyIk(robot)
+        self.ik = WholeBodyIk(robot, IkConfig(backend=self.control.ik_backend))
         self.ik.reset(robot.q_half_sitting)
         self.targets = IkTargets()
         self._sole_rotations = np.zeros((2, 3, 3))

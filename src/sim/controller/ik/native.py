@@ -7,19 +7,25 @@ NumPy buffers, so the solver's properties read the same with either backend; the
 where a joint bound is active still go through the Python solver's box QP (proxsuite).
 
 The library is a plain shared object with a C interface (no Python or boost.python ABI
-between it and us), built against the installed ``pin`` wheel's Pinocchio by
-``native/ik/build.sh``. It is looked for at ``$SIM_IK_LIBRARY``, else beside this module
-(an install that built it), else in the checkout's ``native/ik/``.
+between it and us), compiled against the ``libpinocchio`` wheel's Pinocchio: by
+``pip install`` (``setup.py``: the optional extension ``sim.controller.ik._ik_tick``) or by
+``native/ik/build.sh`` in a checkout. It is looked for at ``$SIM_IK_LIBRARY``, else beside
+this module, else in the checkout's ``native/ik/``. It is loaded after ``pinocchio``, whose
+Python module has already loaded the ``libpinocchio_default`` and ``libboost_serialization``
+it links to, so it uses the process's copies; it refuses to run against another
+Pinocchio version than it was compiled for.
 """
 
 from __future__ import annotations
 
 import ctypes
 import os
+from importlib.machinery import EXTENSION_SUFFIXES
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
+import pinocchio as pin
 
 from sim.controller.ik.tasks import ComTask, PostureTask, SoleTask, TorsoOrientationTask
 from sim.errors import BadInput
@@ -28,7 +34,8 @@ if TYPE_CHECKING:
     from sim.controller.ik.solver import WholeBodyIk
     from sim.controller.ik.targets import IkTargets
 
-LIBRARY_NAME = "libsim_ik.so"
+LIBRARY_NAME = "libsim_ik.so"  # native/ik/build.sh's
+EXTENSION_NAME = "_ik_tick"  # setup.py's, with an extension suffix
 _TARGET_SIZE = 42  # native/ik/ik_tick.cpp: TargetOffset
 _ERROR_SIZE = 1024
 
@@ -39,16 +46,22 @@ def library_path() -> Path | None:
     if os.environ.get("SIM_IK_LIBRARY"):
         candidates.append(Path(os.environ["SIM_IK_LIBRARY"]))
     here = Path(__file__).resolve().parent
-    candidates += [here / LIBRARY_NAME, here.parents[3] / "native" / "ik" / LIBRARY_NAME]
+    candidates += [here / f"{EXTENSION_NAME}{suffix}" for suffix in EXTENSION_SUFFIXES]
+    candidates.append(here.parents[3] / "native" / "ik" / LIBRARY_NAME)
     return next((path for path in candidates if path.is_file()), None)
 
 
 def _load() -> ctypes.CDLL:
+    """The library, its functions typed.
+
+    Raises:
+        BadInput: if it is not built, or was built for another Pinocchio.
+    """
     path = library_path()
     if path is None:
         raise BadInput(
-            f"the IK's C++ backend is not built ({LIBRARY_NAME}): run native/ik/build.sh, "
-            'or set [ik] backend = "python"'
+            "the IK's C++ backend is not built: reinstall sim where a C++ compiler is, run "
+            'native/ik/build.sh, or use the Python one ([control] ik_backend = "python")'
         )
     lib = ctypes.CDLL(str(path))
     pointer, i64p = ctypes.c_void_p, ctypes.POINTER(ctypes.c_int64)
@@ -62,6 +75,13 @@ def _load() -> ctypes.CDLL:
     lib.sim_ik_tick.argtypes = [pointer, *[ctypes.c_double] * 4, ctypes.c_int]
     lib.sim_ik_tick.restype = ctypes.c_int
     lib.sim_ik_integrate.argtypes = [pointer]
+    lib.sim_ik_pinocchio_version.restype = ctypes.c_char_p
+    built_for = lib.sim_ik_pinocchio_version().decode()
+    if built_for != pin.__version__:
+        raise BadInput(
+            f"the IK's C++ backend ({path}) was compiled for Pinocchio {built_for}, "
+            f"this is {pin.__version__}: rebuild it"
+        )
     return lib
 
 
