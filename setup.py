@@ -38,7 +38,13 @@ def _extensions() -> list[Extension]:
                 ("BOOST_FUSION_INVOKE_MAX_ARITY", "12"),
                 ("NDEBUG", None),
             ],
-            extra_compile_args=["-std=c++17", "-O3", "-g0", "-fvisibility=hidden"],
+            extra_compile_args=[
+                "-std=c++17",
+                "-O3",
+                "-g0",
+                "-fvisibility=hidden",
+                "-Wno-deprecated-declarations",
+            ],
             library_dirs=[f"{pinocchio}/lib"],
             libraries=["pinocchio_default", "boost_serialization"],
             # site-packages/sim/controller/ik -> site-packages/cmeel.prefix/lib

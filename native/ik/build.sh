@@ -9,7 +9,7 @@ prefix="$("$python" -c 'import cmeel, sys; print(cmeel.__path__[0] + "/../cmeel.
   || "$python" -c 'import pinocchio, pathlib; print(pathlib.Path(pinocchio.__file__).parents[4])')"
 prefix="$(cd "$prefix" && pwd)"
 eigen_prefix="$("$eigen_python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"] + "/cmeel.prefix")')"
-g++ -std=c++17 -O3 -DNDEBUG -fPIC -shared -fvisibility=hidden \
+g++ -std=c++17 -O3 -DNDEBUG -fPIC -shared -fvisibility=hidden -Wno-deprecated-declarations \
   -DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION -DBOOST_MPL_LIMIT_LIST_SIZE=30 \
   -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS \
   -DBOOST_FUSION_INVOKE_MAX_ARITY=12 \

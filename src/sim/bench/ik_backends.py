@@ -1,4 +1,4 @@
-"""The IK's two backends side by side: ``python -m sim.bench.ik_backends``.
+"""The IK's two backends side by side: ``python -m sim bench-ik-backends``.
 
 The Python tick and the C++ tick (:mod:`sim.controller.ik.native`) alternate on
 ``bench-ik``'s stride in one process, one stride each, first one then the other first, so
@@ -109,7 +109,7 @@ def main(argv: list[str] | None = None) -> int:
     """Print the measurement as JSON."""
     return timing_main(
         argv,
-        "python -m sim.bench.ik_backends",
+        "python -m sim bench-ik-backends",
         "Time the IK's Python and C++ ticks interleaved on bench-ik's stride and compare "
         "their configurations; prints JSON.",
         measure_backends_us,

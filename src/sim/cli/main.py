@@ -163,6 +163,7 @@ _DELEGATED = {
     "sweep": ("sim.sweep.cli", 'many runs as Ray tasks, resumable (pip install -e ".[sweep]")'),
     "figure": ("sim.recording.figure", "the README's picture of a run (PNG)"),
     "bench-ik": ("sim.bench.ik", "time the whole-body IK alone"),
+    "bench-ik-backends": ("sim.bench.ik_backends", "the IK's Python and C++ ticks side by side"),
     "bench-physics": ("sim.bench.physics", "time one MuJoCo control tick alone"),
     "bench-tick": ("sim.bench.tick", "time each stage of the 1 kHz tick of a walk"),
     "bench-peers": ("sim.bench.peers", "our MPC cycle beside qpmpc's and placo's"),
