@@ -186,6 +186,10 @@ class NativeTick:
         self._tick = lib.sim_ik_tick
         self._integrate = lib.sim_ik_integrate
 
+    def __reduce__(self):
+        # a copy would hold the C++ solver bound to the original's buffers
+        raise TypeError("the C++ IK tick is bound to its solver's buffers: build a new solver")
+
     def __del__(self):
         handle = getattr(self, "_handle", None)
         if handle is not None:
