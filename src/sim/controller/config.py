@@ -86,6 +86,18 @@ class ControlConfig:
             plans 0.22 / 0.15. 0: the hull's.
         recovery_outward_m: the same outward, beyond ``FootHull.width_max_m`` [m]
             (Talos side-steps 0.5 m); the inner bound, the feet's gap, is never widened.
+        recovery_width_scale: with ``recovery_capture``, the foot hull's widest stance
+            (``FootHull.width_max_m``) is scaled by this while the walk lasts (1: the
+            gait's hull).
+        recovery_swing_flat_s: with ``recovery_capture``, the time each recovery swing
+            holds still horizontally after lift-off and before touchdown
+            (``SwingConfig.flat_s``) [s]; negative: the gait's (0.05 s). With the gait's
+            holds a 0.3 s single support leaves 0.2 s to move the foot 0.3 m: the
+            position-servoed leg (kp 1e4, kv 1e2, damping towards zero joint velocity)
+            falls 5.5 cm behind that reference at mid-swing and ends 8 cm past its
+            foothold (a stand pushed forward at 0.45 m/s), so the robot stands on a
+            support its plan does not have. At 0.01 (0.28 s of travel, about half the
+            acceleration) the foot lands within 1 cm of its foothold.
     """
 
     replan_dcm_threshold_m: float = math.inf
@@ -108,3 +120,5 @@ class ControlConfig:
     timing_cost_m_s: float = 0.2
     recovery_forward_m: float = 0.0
     recovery_outward_m: float = 0.0
+    recovery_width_scale: float = 1.0
+    recovery_swing_flat_s: float = -1.0

@@ -97,6 +97,7 @@ class PushSteps:
         )
         #: where an adjusted step may land (None: the planner's hull)
         self.recovery_hull = recovery_hull(config.hull, control)
+        self._gait_swing = interpolator.swing_config
 
     def before_solve(self, t: float) -> None:
         """Standing and pushed beyond the ankles: add recovery steps; end a capture walk."""
@@ -110,6 +111,7 @@ class PushSteps:
             self.recovery_walks += 1
         if self._capture_walk_end_s >= 0.0 and not self._capture_walk_under_way(t):
             self.walker.use_hull(self.config.hull)  # the capture walk has closed
+            self.interpolator.swing_config = self._gait_swing
             self._capture_walk_end_s = -1.0
 
     def adjusted(self, k: int, plan: Plan) -> tuple[int, np.ndarray] | None:
@@ -223,12 +225,17 @@ class PushSteps:
         )
         self.interpolator.on_new_walk()
         self._capture_walk_end_s = float(schedule.walk_ends_s[-1])
+        if control.recovery_swing_flat_s >= 0.0:
+            self.interpolator.swing_config = replace(
+                self._gait_swing, flat_s=control.recovery_swing_flat_s
+            )
         hull, scale = self.config.hull, control.recovery_reach_scale
         walker.use_hull(
             dataclasses.replace(
                 hull,
                 forward_max_m=scale * hull.forward_max_m,
                 forward_min_m=scale * hull.forward_min_m,
+                width_max_m=control.recovery_width_scale * hull.width_max_m,
             )
         )
 
