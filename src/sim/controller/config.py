@@ -86,6 +86,8 @@ class ControlConfig:
             plans 0.22 / 0.15. 0: the hull's.
         recovery_outward_m: the same outward, beyond ``FootHull.width_max_m`` [m]
             (Talos side-steps 0.5 m); the inner bound, the feet's gap, is never widened.
+        recovery_backward_scale: with ``recovery_capture``, the backward bound
+            (``forward_min_m``) is scaled by this instead (0: ``recovery_reach_scale``).
         recovery_width_scale: with ``recovery_capture``, the foot hull's widest stance
             (``FootHull.width_max_m``) is scaled by this while the walk lasts (1: the
             gait's hull).
@@ -120,5 +122,6 @@ class ControlConfig:
     timing_cost_m_s: float = 0.2
     recovery_forward_m: float = 0.0
     recovery_outward_m: float = 0.0
+    recovery_backward_scale: float = 0.0
     recovery_width_scale: float = 1.0
     recovery_swing_flat_s: float = -1.0

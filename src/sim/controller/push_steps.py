@@ -230,11 +230,12 @@ class PushSteps:
                 self._gait_swing, flat_s=control.recovery_swing_flat_s
             )
         hull, scale = self.config.hull, control.recovery_reach_scale
+        backward = control.recovery_backward_scale or scale
         walker.use_hull(
             dataclasses.replace(
                 hull,
                 forward_max_m=scale * hull.forward_max_m,
-                forward_min_m=scale * hull.forward_min_m,
+                forward_min_m=backward * hull.forward_min_m,
                 width_max_m=control.recovery_width_scale * hull.width_max_m,
             )
         )
