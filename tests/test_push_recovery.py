@@ -89,3 +89,25 @@ def test_a_mid_swing_push_the_foothold_adjustment_falls_under_is_caught_by_step_
     d = 0.5**0.5  # forward-outward, 0.45 m/s
     assert mid_swing_push(0.45, d, d).fell
     assert not mid_swing_push(0.45, d, d, TIMING).fell
+
+
+def test_a_fast_recovery_swing_lands_on_its_foothold():
+    # 0.525 m/s forward: the capture step reaches 0.37 m in a 0.3 s single support, the
+    # foot moving in 0.28 s instead of the gait's 0.2 s (holds of 0.01 s, not 0.05): it
+    # lands where the plan put it and the robot comes to rest. With the gait's holds the
+    # same push leaves it moving at 0.16 m/s after 3 s (and at 0.45 m/s its foot ends
+    # 8 cm past its foothold: docs/benchmarks.md)
+    control = dataclasses.replace(CAPTURE, recovery_reach_scale=1.6, recovery_swing_flat_s=0.01)
+    push = Push(1.0, 0.05, (0.525 * MASS_KG / 0.05, 0.0, 0.0))
+    stand = dataclasses.replace(standing(3.2, [push]), control=control)
+    result = simulate_full(stand, BasisChoice("pulse").build(16))
+    assert not result.fell and result.extra["recovery_walks"] == 1
+    trajectory = result.trajectory
+    footsteps, t = trajectory["footsteps"], trajectory["t"]
+    assert len(footsteps) == 4 and footsteps[2, 1] > 0.3  # a long step, and the closing one
+    sole = trajectory["left_sole" if trajectory["footstep_side"][2] == 0 else "right_sole"]
+    landed = sole[np.searchsorted(t, footsteps[2, 0] + 0.05), :2]
+    assert np.hypot(*(landed - footsteps[2, 1:3])) < 0.02
+    last_s = t > 2.9  # at rest, both feet down
+    assert np.abs(trajectory["com_vel"][last_s, :2]).max() < 0.06
+    assert trajectory["contact"][last_s].all()
