@@ -61,6 +61,8 @@ GOOD = "duration_s = 2.0\n[[command]]\nstart_s = 0.0\nend_s = 1.0\nvelocity = [0
         (GOOD + "[control]\nrecovery_transfer_s = 0.0\n", "recovery_transfer_s = 0 must be"),
         (GOOD + "[control]\nrecovery_capture = 'yes'\n", "must be true or false"),
         (GOOD + "[control]\nrecovery_reach_scale = 0.5\n", "must be at least 1"),
+        (GOOD + "[control]\nrecovery_backward_scale = 0.5\n", "must be 0"),
+        (GOOD + "[control]\nrecovery_swing_flat_s = 0.15\n", "below half of"),
         ("duration_s = 6.05\n", "multiple of the 0.1 s MPC period"),
         (GOOD + "[[command]]\nstart_s = 0.5\nend_s = 1.5\nvelocity = [0.0, 0.1, 0.0]\n", "overlap"),
         (GOOD + "[polygon]\nmargin_m = 0.07\n", "leaves no room"),

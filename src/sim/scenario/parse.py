@@ -267,6 +267,21 @@ def _check_feasible(scenario: Scenario, source: str) -> None:
             f"{source}: [control] recovery_reach_scale = {control.recovery_reach_scale:g} "
             "must be at least 1 (recovery steps reach no less than the gait's)"
         )
+    if control.recovery_width_scale < 1:
+        raise ScenarioError(
+            f"{source}: [control] recovery_width_scale = {control.recovery_width_scale:g} "
+            "must be at least 1 (recovery steps reach no less than the gait's)"
+        )
+    if control.recovery_backward_scale != 0 and control.recovery_backward_scale < 1:
+        raise ScenarioError(
+            f"{source}: [control] recovery_backward_scale = "
+            f"{control.recovery_backward_scale:g} must be 0 (recovery_reach_scale) or at least 1"
+        )
+    if control.recovery_swing_flat_s >= control.recovery_single_support_s / 2:
+        raise ScenarioError(
+            f"{source}: [control] recovery_swing_flat_s = {control.recovery_swing_flat_s:g} "
+            "must be below half of recovery_single_support_s (negative: the gait's)"
+        )
     if control.swing_speed_m_s <= 0:
         raise ScenarioError(f"{source}: [control] swing_speed_m_s must be positive")
     for name in (
