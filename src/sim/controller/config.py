@@ -62,7 +62,8 @@ class ControlConfig:
             (1: the gait's hull). At 1.6 (0.35 m forward, 0.24 m back) a stand pushed
             forward at 0.525 m/s or backward at 0.45 m/s is caught (at 1 it is not), but
             one pushed forward at 0.45 m/s falls: the plan steps further than it must and
-            the feet overshoot their footholds by several cm.
+            the feet overshoot their footholds by several cm (the swing's fault, gone with
+            ``recovery_swing_flat_s`` = 0.01).
         standing_step_margin_m: how far inside the soles' outer edges the standing DCM
             may go before the robot steps [m]; the polygon's CoP margin by default.
         min_single_support_s: shortest single support a retimed step may have [s].
