@@ -62,7 +62,8 @@ class ControlConfig:
             (1: the gait's hull). At 1.6 (0.35 m forward, 0.24 m back) a stand pushed
             forward at 0.525 m/s or backward at 0.45 m/s is caught (at 1 it is not), but
             one pushed forward at 0.45 m/s falls: the plan steps further than it must and
-            the feet overshoot their footholds by several cm.
+            the feet overshoot their footholds by several cm (the swing's fault, gone with
+            ``recovery_swing_flat_s`` = 0.01).
         standing_step_margin_m: how far inside the soles' outer edges the standing DCM
             may go before the robot steps [m]; the polygon's CoP margin by default.
         min_single_support_s: shortest single support a retimed step may have [s].
@@ -86,6 +87,20 @@ class ControlConfig:
             plans 0.22 / 0.15. 0: the hull's.
         recovery_outward_m: the same outward, beyond ``FootHull.width_max_m`` [m]
             (Talos side-steps 0.5 m); the inner bound, the feet's gap, is never widened.
+        recovery_backward_scale: with ``recovery_capture``, the backward bound
+            (``forward_min_m``) is scaled by this instead (0: ``recovery_reach_scale``).
+        recovery_width_scale: with ``recovery_capture``, the foot hull's widest stance
+            (``FootHull.width_max_m``) is scaled by this while the walk lasts (1: the
+            gait's hull).
+        recovery_swing_flat_s: with ``recovery_capture``, the time each recovery swing
+            holds still horizontally after lift-off and before touchdown
+            (``SwingConfig.flat_s``) [s]; negative: the gait's (0.05 s). With the gait's
+            holds a 0.3 s single support leaves 0.2 s to move the foot 0.3 m: the
+            position-servoed leg (kp 1e4, kv 1e2, damping towards zero joint velocity)
+            falls 5.5 cm behind that reference at mid-swing and ends 8 cm past its
+            foothold (a stand pushed forward at 0.45 m/s), so the robot stands on a
+            support its plan does not have. At 0.01 (0.28 s of travel, about half the
+            acceleration) the foot lands within 1 cm of its foothold.
         ik_backend: the whole-body IK's tick: ``python`` or ``cpp`` (the same maths in
             C++, ``IkConfig.backend``; it needs the compiled library).
     """
@@ -110,4 +125,7 @@ class ControlConfig:
     timing_cost_m_s: float = 0.2
     recovery_forward_m: float = 0.0
     recovery_outward_m: float = 0.0
+    recovery_backward_scale: float = 0.0
+    recovery_width_scale: float = 1.0
+    recovery_swing_flat_s: float = -1.0
     ik_backend: str = "python"
