@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sim.planner.active_set import ActiveSetQp
 from sim.planner.config import MpcWeights
 from sim.planner.constraints import RotatedRows
 from sim.planner.orientation import YawLimits
@@ -31,9 +32,11 @@ class HorizonQp:
     layout: HorizonLayout
     n_variables: int  # n_x + n_y + 2 free footholds
     hessian: dict[float, np.ndarray]  # per CoP weight β
+    active_sets: dict[float, ActiveSetQp]  # per β: H and H⁻¹ for the active-set guess
     affine: dict[float, np.ndarray]  # [K; offset map] per β
     known: np.ndarray
     rows: RotatedRows  # CoP rows, then two foot rows per free foothold
+    no_active: np.ndarray  # the active-set guess with no row active (the first solve's)
     n_cop_rows: int
     yaw_limits: YawLimits
     land: np.ndarray  # per involved foothold, its landing sample clipped at 0

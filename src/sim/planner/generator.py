@@ -29,6 +29,7 @@ import time
 import numpy as np
 
 from sim.errors import BadInput
+from sim.planner.active_set import ActiveSetQp
 from sim.planner.basis import shift_operator
 from sim.planner.condensed import (
     HorizonQp,
@@ -126,7 +127,9 @@ class PatternGenerator:
         self._command_map = self._command_gradient()
         self._previous: Plan | None = None
         self._previous_x: np.ndarray | None = None
-        self._replaced: tuple[Plan | None, np.ndarray | None] = (None, None)
+        # the signed active rows of the last position QP (the next one's guess)
+        self._previous_active: np.ndarray | None = None
+        self._replaced: tuple = (None, None, None)
         # from this sample on every horizon sample is in the final double support
         end_s = schedule.end_of_walking_s + config.timing.final_transfer_s
         self._last_layout_k = max(0, math.ceil(end_s / config.period_s - 1e-9))
@@ -188,8 +191,8 @@ class PatternGenerator:
         if footholds.ndim != 2 or footholds.shape[1] != 3:
             raise BadInput(f"footholds must be (n_footholds, 3) x, y, yaw; got {footholds.shape}")
         if self._previous is not None and self._previous.k == k:
-            self._previous, self._previous_x = self._replaced
-        self._replaced = (self._previous, self._previous_x)
+            self._previous, self._previous_x, self._previous_active = self._replaced
+        self._replaced = (self._previous, self._previous_x, self._previous_active)
         qp = self._horizon(k)
         layout = qp.layout
         velocity_ref = followed_command(velocity_ref, qp.stand_from)
@@ -203,14 +206,19 @@ class PatternGenerator:
         )
         # a free foothold takes the waist yaw at its landing
         yaw_involved = np.where(layout.free, yaw.yaw[qp.land], footholds.take(qp.involved_yaw))
-        h, g = self._position_qp(
+        h_key, h, g = self._position_qp(
             qp, com, yaw, yaw_involved, footholds, velocity_ref, hold, hold_hull
         )
         x0 = None
         if warm is not None:  # primal only: shifted multipliers cost more than they saved
             x0 = np.concatenate((warm[1], footholds.take(qp.free_xy)))
         rows = qp.rows
-        result = self.solver.solve(h, g, rows.c, rows.lower, rows.upper, x0)
+        active = self._previous_active
+        if active is None or active.shape[0] != rows.n_rows:
+            active = qp.no_active
+        result = self.solver.solve(
+            h, g, rows.c, rows.lower, rows.upper, x0, None, qp.active_sets[h_key], active
+        )
         feasible = result.solved and yaw.result.solved
         if not feasible and self._previous_x is not None and x0 is not None:
             result.x = x0  # keep the previous plan, shifted by one sample
@@ -219,6 +227,8 @@ class PatternGenerator:
         )
         self._previous = plan
         self._previous_x = result.x
+        z = result.z
+        self._previous_active = np.sign(z) * (np.abs(z) > self.config.solver.eps_abs)
         return plan
 
     def _condense(self, k: int) -> HorizonQp:
@@ -248,9 +258,11 @@ class PatternGenerator:
             layout=layout,
             n_variables=self._n_c + 2 * len(layout.free_positions),
             hessian=hessian,
+            active_sets={beta: ActiveSetQp(h) for beta, h in hessian.items()},
             affine=affine,
             known=np.zeros(columns.n),
             rows=rows,
+            no_active=np.zeros(rows.n_rows),
             n_cop_rows=cop.x.shape[0],
             yaw_limits=self.orientation.limits(layout),
             land=np.clip(layout.land_sample, 0, None),
@@ -328,7 +340,7 @@ class PatternGenerator:
         hold,
         hold_hull=None,
     ):
-        """Fill the gradient and the constraint rows of this solve; (H, g)."""
+        """Fill the gradient and the constraint rows of this solve; (β, H, g)."""
         wts = self.config.weights
         beta = wts.cop if np.count_nonzero(velocity_ref) else wts.cop_at_rest
         known = qp.known
@@ -354,7 +366,7 @@ class PatternGenerator:
                 if hold_hull is not None:
                     wider = hold_hull.bounds(int(self.schedule.sides[foothold]), closing=False)
                 qp.rows.hold(qp.n_cop_rows + 2 * j, footholds[stance, :2], xy, wider)
-        return qp.hessian[beta], g_and_offsets[:n]
+        return beta, qp.hessian[beta], g_and_offsets[:n]
 
     def _warm_start(self, k: int):
         """The previous coefficients shifted by one sample, if the last solve was k - 1."""

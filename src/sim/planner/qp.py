@@ -13,9 +13,13 @@ from dataclasses import dataclass
 import numpy as np
 import proxsuite
 
+from sim.planner.active_set import ActiveSetQp
+
 _SOLVED = proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
 _STATUS_NAMES = {s: s.name for s in proxsuite.proxqp.QPSolverOutput.__members__.values()}
 _SOLVED_NAME = _SOLVED.name
+#: the status of a solve that the guessed active set settled, without proxsuite
+ACTIVE_SET = "ACTIVE_SET"
 
 
 @dataclass(frozen=True)
@@ -58,8 +62,9 @@ class QpResult:
         x: primal solution (or the warm start if the solve failed).
         z: inequality multipliers.
         solved: proxsuite reported PROXQP_SOLVED.
-        status: proxsuite's status name.
-        iterations: solver iterations.
+        status: proxsuite's status name, or ``ACTIVE_SET`` when the guessed active set
+            gave the optimum without proxsuite.
+        iterations: proxsuite's iterations, or the active-set passes.
         solve_ms: wall time of the solver call alone [ms].
     """
 
@@ -108,6 +113,8 @@ class DenseQpSolver:
         upper: np.ndarray,
         x0: np.ndarray | None = None,
         z0: np.ndarray | None = None,
+        active_set: ActiveSetQp | None = None,
+        active: np.ndarray | None = None,
     ) -> QpResult:
         """Solve one QP; never raises on an infeasible or failed problem.
 
@@ -124,8 +131,18 @@ class DenseQpSolver:
             upper: u (n_in,).
             x0: primal warm start (used if ``settings.warm_start``).
             z0: inequality multipliers to start from; zeros if None.
+            active_set: H's active-set solver; with ``active``, the guessed active set is
+                tried first (status ``ACTIVE_SET``, iterations its passes), and proxsuite
+                solves only when the guess does not converge.
+            active: the guess, per row -1 (lower bound), 0 or +1 (upper bound).
         """
         start = time.perf_counter()
+        if active_set is not None and active is not None:
+            guessed = active_set.solve(g, c, lower, upper, active, self.settings.eps_abs)
+            if guessed is not None:
+                x, z, passes = guessed
+                solve_ms = (time.perf_counter() - start) * 1e3
+                return QpResult(x, z, True, ACTIVE_SET, passes, solve_ms)
         n_in = c.shape[0]
         key = (h.shape[0], n_in)
         qp = self._solvers.get(key)

@@ -1,0 +1,103 @@
+"""A guessed active set, checked against proxsuite's own stopping test, before proxsuite.
+
+The walking QPs ``min ½ zᵀ H z + gᵀ z  s.t.  l <= C z <= u`` of consecutive solves have
+nearly the same active rows (mostly the terminal DCM and a closing step's hull, rarely a
+CoP sample), and H is fixed per horizon layout. With a guess of the active rows A and
+their sides (+1: C_i z = u_i, -1: C_i z = l_i), the KKT conditions restricted to A are
+one linear system (the Schur complement of H):
+
+    (C_A H⁻¹ C_Aᵀ) λ_A = C_A z_u - b_A,   z = z_u - H⁻¹ C_Aᵀ λ_A,   z_u = -H⁻¹ g,
+
+with H⁻¹ computed once; λ are the multipliers in proxsuite's sign convention (λ > 0 on an
+upper bound). A row violated by more than ``eps_abs`` joins A, a multiplier of the wrong
+sign leaves it, a few times (a primal-dual active-set iteration). The point is accepted
+only when it passes the test proxsuite stops on at ``eps_rel = 0``: every row within
+``eps_abs`` of its bounds and ``||H z + g + Cᵀ λ||∞ <= eps_abs``; with the multipliers of
+the right sign, zero off A and the rows of A exactly at their bounds it is the QP's
+optimum (H is positive definite, so the optimum is unique), closer to it than proxsuite's
+own stopping point, which leaves some complementarity slack. Otherwise the caller solves
+with proxsuite.
+"""
+
+import numpy as np
+
+#: active-set changes tried before giving up (most solves need none or one)
+MAX_PASSES = 4
+
+
+class ActiveSetQp:
+    """The QPs of one Hessian H: H and its inverse, computed once (per horizon layout).
+
+    Args:
+        h: H (n x n), positive definite.
+    """
+
+    def __init__(self, h: np.ndarray):
+        self.h = h
+        self.h_inverse = np.linalg.inv(h)
+
+    def solve(
+        self,
+        g: np.ndarray,
+        c: np.ndarray,
+        lower: np.ndarray,
+        upper: np.ndarray,
+        active: np.ndarray,
+        eps_abs: float,
+    ) -> tuple[np.ndarray, np.ndarray, int] | None:
+        """The optimum from a guessed active set, or None if the guess did not converge.
+
+        Args:
+            g: gradient (n,).
+            c: rows C (n_in x n).
+            lower: l (n_in,).
+            upper: u (n_in,).
+            active: the guess, per row -1 (at its lower bound), 0 or +1 (at its upper
+                bound); not modified.
+            eps_abs: proxsuite's absolute tolerance on the primal and dual residuals.
+
+        Returns:
+            (z, λ (n_in,), passes), λ zero off the active rows; None when the guess
+            needed more than ``MAX_PASSES`` changes or its system was singular.
+        """
+        h_inverse = self.h_inverse
+        z_free = -h_inverse.dot(g)
+        for passes in range(1, MAX_PASSES + 2):
+            rows = np.flatnonzero(active)
+            if rows.size:
+                sides = active.take(rows)
+                c_a = c.take(rows, axis=0)
+                c_a_t = c_a.T
+                g_a = h_inverse.dot(c_a_t)  # H⁻¹ C_Aᵀ
+                bound = np.where(sides > 0, upper.take(rows), lower.take(rows))
+                schur = c_a.dot(g_a)
+                gap = c_a.dot(z_free) - bound
+                if rows.size == 1:
+                    lam = gap / schur[0]
+                else:
+                    try:
+                        lam = np.linalg.solve(schur, gap)
+                    except np.linalg.LinAlgError:
+                        return None
+                z = z_free - g_a.dot(lam)
+                wrong = lam * sides < 0.0
+            else:
+                z, wrong = z_free, None
+            cz = c.dot(z)
+            above = cz > upper + eps_abs
+            below = cz < lower - eps_abs
+            if not (above.any() or below.any() or (wrong is not None and wrong.any())):
+                residual = self.h.dot(z) + g
+                multipliers = np.zeros(c.shape[0])
+                if rows.size:
+                    residual += c_a_t.dot(lam)
+                    multipliers[rows] = lam
+                if not np.abs(residual).max() <= eps_abs:  # NaN fails too
+                    return None
+                return z, multipliers, passes
+            active = active.copy()
+            if wrong is not None:
+                active[rows[wrong]] = 0
+            active[above] = 1
+            active[below] = -1
+        return None
