@@ -355,7 +355,7 @@ class RotatedRows:
         """
         if self._inner_rows.size:
             self._widen_inner(yaw_involved)
-        angle = self._angle_map @ yaw_involved
+        angle = self._angle_map.dot(yaw_involved)
         key = angle.tobytes()  # comparing bytes costs a tenth of np.array_equal here
         if key != self._angle_key:
             self._angle_key = key
@@ -375,7 +375,7 @@ class RotatedRows:
         if key == self._yaw_key:
             return
         self._yaw_key = key
-        width = self._inner_width(self._inner_turn @ yaw_involved)
+        width = self._inner_width(self._inner_turn.dot(yaw_involved))
         rows, left = self._inner_rows, self._inner_left
         lo, hi = self._lo_given[rows], self._hi_given[rows]
         self._lo[rows[left]] = np.minimum(np.maximum(lo[left], width[left]), hi[left])

@@ -346,13 +346,13 @@ class PatternGenerator:
         known = qp.known
         known[:6] = com.ravel()
         footholds.take(qp.fixed_xy, out=known[6:])
-        g_and_offsets = qp.affine[beta] @ known
+        g_and_offsets = qp.affine[beta].dot(known)
         n = qp.n_variables
         # the heading-frame command, to be rotated into the world by the planned waist yaw
         command = velocity_ref[:, :2]
         np.multiply(np.cos(yaw.yaw)[:, None], command, out=self._command[0])
         np.multiply(np.sin(yaw.yaw)[:, None], command, out=self._command[1])
-        g_and_offsets[: self._n_c] += self._command_map @ self._command.ravel()
+        g_and_offsets[: self._n_c] += self._command_map.dot(self._command.ravel())
         qp.rows.update(yaw_involved, g_and_offsets[n:])
         if hold is not None:
             foothold, xy = hold
@@ -374,8 +374,8 @@ class PatternGenerator:
         if prev is None or prev.k != k - 1 or not self.config.solver.warm_start:
             return None
         return (
-            self.bases.yaw.shift @ prev.yaw.coefficients,
-            self._shift @ self._previous_x[: self._n_c],
+            self.bases.yaw.shift.dot(prev.yaw.coefficients),
+            self._shift.dot(self._previous_x[: self._n_c]),
         )
 
     def _plan(
@@ -392,9 +392,9 @@ class PatternGenerator:
         ok,
     ):
         x, n_x, n_c, n_p = result.x, self._n_x, self._n_c, self.config.horizon
-        trajectory = self._traj_state @ com
-        trajectory[:, 0] += self._traj_coefficients[0] @ x[:n_x]
-        trajectory[:, 1] += self._traj_coefficients[1] @ x[n_x:n_c]
+        trajectory = self._traj_state.dot(com)
+        trajectory[:, 0] += self._traj_coefficients[0].dot(x[:n_x])
+        trajectory[:, 1] += self._traj_coefficients[1].dot(x[n_x:n_c])
         jerk = trajectory[:n_p]
         states = trajectory[n_p : 4 * n_p].reshape(n_p, 3, 2)
         zmp = trajectory[4 * n_p :]

@@ -155,7 +155,7 @@ class OrientationQp:
             warm_start: previous coefficients shifted, or None.
         """
         start = time.perf_counter()
-        plan = self._response @ np.concatenate((state, rate_ref))
+        plan = self._response.dot(np.concatenate((state, rate_ref)))
         n, n_p = self._n, self._n_p
         build_ms = (time.perf_counter() - start) * 1e3
         result = None
@@ -166,7 +166,7 @@ class OrientationQp:
                 result = self.solver.solve(
                     *self.problem(state, rate_ref, limits, foothold_yaw), warm_start
                 )
-                plan = plan + self._per_coefficient @ (result.x - plan[:n])
+                plan = plan + self._per_coefficient.dot(result.x - plan[:n])
         if result is None:
             n_rows = limits.rows.shape[0]
             no_multipliers = self._no_multipliers.get(n_rows)
