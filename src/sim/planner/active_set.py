@@ -62,42 +62,73 @@ class ActiveSetQp:
         """
         h_inverse = self.h_inverse
         z_free = -h_inverse.dot(g)
+        hi, lo = upper + eps_abs, lower - eps_abs
         for passes in range(1, MAX_PASSES + 2):
-            rows = np.flatnonzero(active)
-            if rows.size:
+            rows = active.nonzero()[0]
+            if rows.shape[0]:
                 sides = active.take(rows)
                 c_a = c.take(rows, axis=0)
                 c_a_t = c_a.T
                 g_a = h_inverse.dot(c_a_t)  # H⁻¹ C_Aᵀ
-                bound = np.where(sides > 0, upper.take(rows), lower.take(rows))
-                schur = c_a.dot(g_a)
-                gap = c_a.dot(z_free) - bound
-                if rows.size == 1:
-                    lam = gap / schur[0]
-                else:
-                    try:
-                        lam = np.linalg.solve(schur, gap)
-                    except np.linalg.LinAlgError:
-                        return None
+                gap = c_a.dot(z_free)
+                gap -= np.where(sides > 0, upper.take(rows), lower.take(rows))
+                lam = solve_positive_definite(c_a.dot(g_a), gap)
+                if lam is None:
+                    return None
                 z = z_free - g_a.dot(lam)
                 wrong = lam * sides < 0.0
+                n_wrong = np.count_nonzero(wrong)
             else:
-                z, wrong = z_free, None
+                z, n_wrong = z_free, 0
             cz = c.dot(z)
-            above = cz > upper + eps_abs
-            below = cz < lower - eps_abs
-            if not (above.any() or below.any() or (wrong is not None and wrong.any())):
-                residual = self.h.dot(z) + g
+            above, below = cz > hi, cz < lo
+            if not (n_wrong or np.count_nonzero(above) or np.count_nonzero(below)):
+                residual = self.h.dot(z)
+                residual += g
                 multipliers = np.zeros(c.shape[0])
-                if rows.size:
+                if rows.shape[0]:
                     residual += c_a_t.dot(lam)
                     multipliers[rows] = lam
                 if not np.abs(residual).max() <= eps_abs:  # NaN fails too
                     return None
                 return z, multipliers, passes
             active = active.copy()
-            if wrong is not None:
+            if n_wrong:
                 active[rows[wrong]] = 0
             active[above] = 1
             active[below] = -1
         return None
+
+
+def solve_positive_definite(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
+    """The solution of a x = b, a small symmetric positive definite; None if a is singular.
+
+    Gaussian elimination without pivoting (a positive definite matrix needs none) on
+    Python floats: up to 3 x 3 (most walking QPs have 1-3 active rows) it is cheaper than
+    ``np.linalg.solve``'s call; larger systems go to it.
+    """
+    m = b.shape[0]
+    if m > 3:
+        try:
+            return np.linalg.solve(a, b)
+        except np.linalg.LinAlgError:
+            return None
+    rows, rhs = a.tolist(), b.tolist()
+    tiny = 1e-13 * max(rows[i][i] for i in range(m))
+    for i in range(m):
+        row_i, pivot = rows[i], rows[i][i]
+        if not pivot > tiny:  # NaN fails too
+            return None
+        for j in range(i + 1, m):
+            row_j = rows[j]
+            f = row_j[i] / pivot
+            for q in range(i + 1, m):
+                row_j[q] -= f * row_i[q]
+            rhs[j] -= f * rhs[i]
+    x = [0.0] * m
+    for i in range(m - 1, -1, -1):
+        row_i, total = rows[i], rhs[i]
+        for q in range(i + 1, m):
+            total -= row_i[q] * x[q]
+        x[i] = total / row_i[i]
+    return np.array(x)

@@ -37,6 +37,9 @@ class HorizonQp:
     known: np.ndarray
     rows: RotatedRows  # CoP rows, then two foot rows per free foothold
     no_active: np.ndarray  # the active-set guess with no row active (the first solve's)
+    # what each row holds, ascending: a CoP row its index, a foot row n_cop_rows + 2 f + axis
+    # (f its foothold, axis 0 along, 1 across); the next solve's guess is matched on it
+    row_ids: np.ndarray
     n_cop_rows: int
     yaw_limits: YawLimits
     land: np.ndarray  # per involved foothold, its landing sample clipped at 0

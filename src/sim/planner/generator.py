@@ -42,7 +42,7 @@ from sim.planner.constraints import FootHull, RotatedRows, StateColumns, cop_row
 from sim.planner.lipm import Lipm
 from sim.planner.orientation import OrientationQp, YawPlan
 from sim.planner.plan import Bases, Plan, SolveStats
-from sim.planner.qp import DenseQpSolver, QpResult
+from sim.planner.qp import ACTIVE_SET, DenseQpSolver, QpResult
 from sim.planner.steps import HorizonLayout, SupportSchedule
 
 
@@ -129,7 +129,8 @@ class PatternGenerator:
         self._previous_x: np.ndarray | None = None
         # the signed active rows of the last position QP (the next one's guess)
         self._previous_active: np.ndarray | None = None
-        self._replaced: tuple = (None, None, None)
+        self._previous_rows: np.ndarray | None = None  # the HorizonQp.row_ids they are of
+        self._replaced: tuple = (None, None, None, None)
         # from this sample on every horizon sample is in the final double support
         end_s = schedule.end_of_walking_s + config.timing.final_transfer_s
         self._last_layout_k = max(0, math.ceil(end_s / config.period_s - 1e-9))
@@ -191,8 +192,15 @@ class PatternGenerator:
         if footholds.ndim != 2 or footholds.shape[1] != 3:
             raise BadInput(f"footholds must be (n_footholds, 3) x, y, yaw; got {footholds.shape}")
         if self._previous is not None and self._previous.k == k:
-            self._previous, self._previous_x, self._previous_active = self._replaced
-        self._replaced = (self._previous, self._previous_x, self._previous_active)
+            (self._previous, self._previous_x, self._previous_active, self._previous_rows) = (
+                self._replaced
+            )
+        self._replaced = (
+            self._previous,
+            self._previous_x,
+            self._previous_active,
+            self._previous_rows,
+        )
         qp = self._horizon(k)
         layout = qp.layout
         velocity_ref = followed_command(velocity_ref, qp.stand_from)
@@ -213,11 +221,8 @@ class PatternGenerator:
         if warm is not None:  # primal only: shifted multipliers cost more than they saved
             x0 = np.concatenate((warm[1], footholds.take(qp.free_xy)))
         rows = qp.rows
-        active = self._previous_active
-        if active is None or active.shape[0] != rows.n_rows:
-            active = qp.no_active
         result = self.solver.solve(
-            h, g, rows.c, rows.lower, rows.upper, x0, None, qp.active_sets[h_key], active
+            h, g, rows.c, rows.lower, rows.upper, x0, None, qp.active_sets[h_key], self._guess(qp)
         )
         feasible = result.solved and yaw.result.solved
         if not feasible and self._previous_x is not None and x0 is not None:
@@ -227,9 +232,26 @@ class PatternGenerator:
         )
         self._previous = plan
         self._previous_x = result.x
-        z = result.z
-        self._previous_active = np.sign(z) * (np.abs(z) > self.config.solver.eps_abs)
+        active = np.sign(result.z)  # the active-set solver's z is 0 off its rows
+        if result.status != ACTIVE_SET:
+            active[np.abs(result.z) <= self.config.solver.eps_abs] = 0.0
+        self._previous_active = active
+        self._previous_rows = qp.row_ids
         return plan
+
+    def _guess(self, qp: HorizonQp) -> np.ndarray:
+        """The last solve's active rows as a guess for this QP's: each row by what it holds.
+
+        A CoP row keeps its horizon sample, a foot row its foothold; a row the last QP did
+        not have starts inactive.
+        """
+        active, ids = self._previous_active, self._previous_rows
+        if active is None:
+            return qp.no_active
+        if ids is qp.row_ids or np.array_equal(ids, qp.row_ids):
+            return active
+        at = np.minimum(np.searchsorted(ids, qp.row_ids), ids.shape[0] - 1)
+        return np.where(ids.take(at) == qp.row_ids, active.take(at), 0.0)
 
     def _condense(self, k: int) -> HorizonQp:
         """Everything of the position QP at sample k that the state does not change."""
@@ -254,6 +276,7 @@ class PatternGenerator:
 
         free = layout.footholds[layout.free]
         fixed = layout.footholds[~layout.free]
+        n_cop = cop.x.shape[0]
         return HorizonQp(
             layout=layout,
             n_variables=self._n_c + 2 * len(layout.free_positions),
@@ -263,7 +286,10 @@ class PatternGenerator:
             known=np.zeros(columns.n),
             rows=rows,
             no_active=np.zeros(rows.n_rows),
-            n_cop_rows=cop.x.shape[0],
+            row_ids=np.concatenate(
+                (np.arange(n_cop), n_cop + np.column_stack((2 * free, 2 * free + 1)).ravel())
+            ),
+            n_cop_rows=n_cop,
             yaw_limits=self.orientation.limits(layout),
             land=np.clip(layout.land_sample, 0, None),
             free=free,
