@@ -43,6 +43,8 @@ class SolverSettings:
             cold start; from a shifted previous solution 1e-4 needs about half the
             iterations.
         reuse_preconditioner: keep the equilibration of the first problem of a size.
+        guess_active_set: try the caller's guess of the active rows first
+            (``active_set.ActiveSetQp``), proxsuite only when it does not converge.
     """
 
     eps_abs: float = 1e-8
@@ -52,6 +54,7 @@ class SolverSettings:
     warm_start: bool = True
     mu_in: float = 1e-4
     reuse_preconditioner: bool = True
+    guess_active_set: bool = True
 
 
 @dataclass
@@ -137,7 +140,7 @@ class DenseQpSolver:
             active: the guess, per row -1 (lower bound), 0 or +1 (upper bound).
         """
         start = time.perf_counter()
-        if active_set is not None and active is not None:
+        if active is not None and active_set is not None and self.settings.guess_active_set:
             guessed = active_set.solve(g, c, lower, upper, active, self.settings.eps_abs)
             if guessed is not None:
                 x, z, passes = guessed
