@@ -210,23 +210,40 @@ class PatternGenerator:
             velocity_ref[:, 2],
             qp.yaw_limits,
             footholds[:, 2],
-            None if warm is None else warm[0],
+            None if warm is None else self.bases.yaw.shift.dot(self._previous.yaw.coefficients),
         )
         # a free foothold takes the waist yaw at its landing
         yaw_involved = np.where(layout.free, yaw.yaw[qp.land], footholds.take(qp.involved_yaw))
         h_key, h, g = self._position_qp(
             qp, com, yaw, yaw_involved, footholds, velocity_ref, hold, hold_hull
         )
-        x0 = None
-        if warm is not None:  # primal only: shifted multipliers cost more than they saved
-            x0 = np.concatenate((warm[1], footholds.take(qp.free_xy)))
         rows = qp.rows
+
+        def shifted() -> np.ndarray | None:
+            """The previous plan shifted by one sample, made only when proxsuite needs it.
+
+            Primal only: shifted multipliers cost more than they saved.
+            """
+            if warm is None:
+                return None
+            return np.concatenate((self._shift.dot(warm), footholds.take(qp.free_xy)))
+
         result = self.solver.solve(
-            h, g, rows.c, rows.lower, rows.upper, x0, None, qp.active_sets[h_key], self._guess(qp)
+            h,
+            g,
+            rows.c,
+            rows.lower,
+            rows.upper,
+            shifted,
+            None,
+            qp.active_sets[h_key],
+            self._guess(qp),
         )
         feasible = result.solved and yaw.result.solved
-        if not feasible and self._previous_x is not None and x0 is not None:
-            result.x = x0  # keep the previous plan, shifted by one sample
+        if not feasible and self._previous_x is not None:
+            x0 = shifted()
+            if x0 is not None:
+                result.x = x0  # keep the previous plan, shifted by one sample
         plan = self._plan(
             k, com, yaw_state, yaw, qp, yaw_involved, footholds, result, start, feasible
         )
@@ -394,15 +411,12 @@ class PatternGenerator:
                 qp.rows.hold(qp.n_cop_rows + 2 * j, footholds[stance, :2], xy, wider)
         return beta, qp.hessian[beta], g_and_offsets[:n]
 
-    def _warm_start(self, k: int):
-        """The previous coefficients shifted by one sample, if the last solve was k - 1."""
+    def _warm_start(self, k: int) -> np.ndarray | None:
+        """The previous position coefficients, if the last solve was k - 1 (to be shifted)."""
         prev = self._previous
         if prev is None or prev.k != k - 1 or not self.config.solver.warm_start:
             return None
-        return (
-            self.bases.yaw.shift.dot(prev.yaw.coefficients),
-            self._shift.dot(self._previous_x[: self._n_c]),
-        )
+        return self._previous_x[: self._n_c]
 
     def _plan(
         self,

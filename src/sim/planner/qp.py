@@ -8,6 +8,7 @@ gives the same optimum, and recomputing it is a large share of the solver's time
 """
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -114,7 +115,7 @@ class DenseQpSolver:
         c: np.ndarray,
         lower: np.ndarray,
         upper: np.ndarray,
-        x0: np.ndarray | None = None,
+        x0: np.ndarray | Callable[[], np.ndarray | None] | None = None,
         z0: np.ndarray | None = None,
         active_set: ActiveSetQp | None = None,
         active: np.ndarray | None = None,
@@ -132,7 +133,8 @@ class DenseQpSolver:
             c: inequality rows C (n_in x n).
             lower: l (n_in,).
             upper: u (n_in,).
-            x0: primal warm start (used if ``settings.warm_start``).
+            x0: primal warm start (used if ``settings.warm_start``), or a function that
+                gives it (or None), called only when proxsuite solves.
             z0: inequality multipliers to start from; zeros if None.
             active_set: H's active-set solver; with ``active``, the guessed active set is
                 tried first (status ``ACTIVE_SET``, iterations its passes), and proxsuite
@@ -146,6 +148,8 @@ class DenseQpSolver:
                 x, z, passes = guessed
                 solve_ms = (time.perf_counter() - start) * 1e3
                 return QpResult(x, z, True, ACTIVE_SET, passes, solve_ms)
+        if callable(x0):
+            x0 = x0()
         n_in = c.shape[0]
         key = (h.shape[0], n_in)
         qp = self._solvers.get(key)
