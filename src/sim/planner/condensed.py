@@ -40,6 +40,7 @@ class HorizonQp:
     # what each row holds, ascending: a CoP row its index, a foot row n_cop_rows + 2 f + axis
     # (f its foothold, axis 0 along, 1 across); the next solve's guess is matched on it
     row_ids: np.ndarray
+    row_key: bytes  # row_ids.tobytes(): equal keys, the same rows
     n_cop_rows: int
     yaw_limits: YawLimits
     land: np.ndarray  # per involved foothold, its landing sample clipped at 0

@@ -129,7 +129,7 @@ class PatternGenerator:
         self._previous_x: np.ndarray | None = None
         # the signed active rows of the last position QP (the next one's guess)
         self._previous_active: np.ndarray | None = None
-        self._previous_rows: np.ndarray | None = None  # the HorizonQp.row_ids they are of
+        self._previous_qp: HorizonQp | None = None  # the QP they are of
         self._replaced: tuple = (None, None, None, None)
         # from this sample on every horizon sample is in the final double support
         end_s = schedule.end_of_walking_s + config.timing.final_transfer_s
@@ -192,14 +192,14 @@ class PatternGenerator:
         if footholds.ndim != 2 or footholds.shape[1] != 3:
             raise BadInput(f"footholds must be (n_footholds, 3) x, y, yaw; got {footholds.shape}")
         if self._previous is not None and self._previous.k == k:
-            (self._previous, self._previous_x, self._previous_active, self._previous_rows) = (
+            (self._previous, self._previous_x, self._previous_active, self._previous_qp) = (
                 self._replaced
             )
         self._replaced = (
             self._previous,
             self._previous_x,
             self._previous_active,
-            self._previous_rows,
+            self._previous_qp,
         )
         qp = self._horizon(k)
         layout = qp.layout
@@ -253,7 +253,7 @@ class PatternGenerator:
         if result.status != ACTIVE_SET:
             active[np.abs(result.z) <= self.config.solver.eps_abs] = 0.0
         self._previous_active = active
-        self._previous_rows = qp.row_ids
+        self._previous_qp = qp
         return plan
 
     def _guess(self, qp: HorizonQp) -> np.ndarray:
@@ -262,11 +262,12 @@ class PatternGenerator:
         A CoP row keeps its horizon sample, a foot row its foothold; a row the last QP did
         not have starts inactive.
         """
-        active, ids = self._previous_active, self._previous_rows
+        active, previous = self._previous_active, self._previous_qp
         if active is None:
             return qp.no_active
-        if ids is qp.row_ids or np.array_equal(ids, qp.row_ids):
+        if previous is qp or previous.row_key == qp.row_key:
             return active
+        ids = previous.row_ids
         at = np.minimum(np.searchsorted(ids, qp.row_ids), ids.shape[0] - 1)
         return np.where(ids.take(at) == qp.row_ids, active.take(at), 0.0)
 
@@ -294,6 +295,9 @@ class PatternGenerator:
         free = layout.footholds[layout.free]
         fixed = layout.footholds[~layout.free]
         n_cop = cop.x.shape[0]
+        row_ids = np.concatenate(
+            (np.arange(n_cop), n_cop + np.column_stack((2 * free, 2 * free + 1)).ravel())
+        )
         return HorizonQp(
             layout=layout,
             n_variables=self._n_c + 2 * len(layout.free_positions),
@@ -303,9 +307,8 @@ class PatternGenerator:
             known=np.zeros(columns.n),
             rows=rows,
             no_active=np.zeros(rows.n_rows),
-            row_ids=np.concatenate(
-                (np.arange(n_cop), n_cop + np.column_stack((2 * free, 2 * free + 1)).ravel())
-            ),
+            row_ids=row_ids,
+            row_key=row_ids.tobytes(),
             n_cop_rows=n_cop,
             yaw_limits=self.orientation.limits(layout),
             land=np.clip(layout.land_sample, 0, None),
