@@ -61,7 +61,7 @@ def followed_command(velocity_ref: np.ndarray, stand_from: int) -> np.ndarray:
     ``stand_from`` is ``SupportSchedule.first_standing_sample(k)``. A copy only when a
     non-zero command is cut.
     """
-    if stand_from < len(velocity_ref) and velocity_ref[stand_from:].any():
+    if stand_from < len(velocity_ref) and np.count_nonzero(velocity_ref[stand_from:]):
         velocity_ref = velocity_ref.copy()
         velocity_ref[stand_from:] = 0.0
     return velocity_ref

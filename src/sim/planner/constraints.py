@@ -340,6 +340,7 @@ class RotatedRows:
         self.upper = np.empty(n_rows)
         self._scratch = np.empty_like(self._x)
         self._angle_key = np.zeros(n_rows).tobytes()
+        self._straight = True  # every row's yaw is 0
         self._cos = np.ones(n_rows)
         self._sin = np.zeros(n_rows)
         self._offset = np.zeros(n_rows)
@@ -363,9 +364,13 @@ class RotatedRows:
             np.sin(angle, out=self._sin)
             np.multiply(self._cos[:, None], self._x, out=self.c)
             self.c += np.multiply(self._sin[:, None], self._y, out=self._scratch)
+            self._straight = not np.count_nonzero(angle)
         n_rows, offset = self.n_rows, self._offset
-        np.multiply(self._cos, offsets[:n_rows], out=offset)
-        offset += self._sin * offsets[n_rows:]
+        if self._straight:  # cos θ = 1, sin θ = 0: the offsets are the a's
+            np.copyto(offset, offsets[:n_rows])
+        else:
+            np.multiply(self._cos, offsets[:n_rows], out=offset)
+            offset += self._sin * offsets[n_rows:]
         np.subtract(self._lo, offset, out=self.lower)
         np.subtract(self._hi, offset, out=self.upper)
 

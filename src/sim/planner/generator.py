@@ -213,7 +213,7 @@ class PatternGenerator:
             None if warm is None else self.bases.yaw.shift.dot(self._previous.yaw.coefficients),
         )
         # a free foothold takes the waist yaw at its landing
-        yaw_involved = np.where(layout.free, yaw.yaw[qp.land], footholds.take(qp.involved_yaw))
+        yaw_involved = np.where(layout.free, yaw.yaw.take(qp.land), footholds.take(qp.involved_yaw))
         h_key, h, g = self._position_qp(
             qp, com, yaw, yaw_involved, footholds, velocity_ref, hold, hold_hull
         )

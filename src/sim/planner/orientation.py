@@ -161,8 +161,8 @@ class OrientationQp:
         result = None
         if limits.rows.shape[0]:
             yaws = np.concatenate((plan[n : n + n_p], foothold_yaw))
-            step = yaws[limits.land] - yaws[limits.pred]
-            if not (np.abs(step) <= self.max_step_yaw_rad).all():  # NaN fails too
+            step = yaws.take(limits.land) - yaws.take(limits.pred)
+            if not np.abs(step).max() <= self.max_step_yaw_rad:  # NaN fails too
                 result = self.solver.solve(
                     *self.problem(state, rate_ref, limits, foothold_yaw), warm_start
                 )
