@@ -127,3 +127,18 @@ def test_a_walk_plans_the_same_with_and_without_the_guess():
         assert np.abs(a.com - b.com).max() < 1e-6
         assert np.abs(a.footholds - b.footholds).max() < 1e-6
     assert np.abs(guessed.trajectory["com"] - reference.trajectory["com"]).max() < 1e-7
+
+
+@pytest.mark.parametrize("side", [-1.0, 1.0])
+def test_an_equality_row_is_held_whichever_side_is_guessed(side):
+    """A held foothold's rows have l = u: their multiplier's sign says nothing."""
+    h, g, c, lower, upper = random_qp(4)
+    held = c[0] @ np.linalg.solve(h, -g) + 0.3  # away from the unconstrained optimum
+    lower[0] = upper[0] = held
+    proxsuite, right = reference(h, g, c, lower, upper)
+    guess = right.copy()
+    guess[0] = side
+    z, lam, passes = ActiveSetQp(h).solve(g, c, lower, upper, guess, EPS)
+    assert passes == 1
+    assert abs(c[0] @ z - held) <= EPS
+    assert np.abs(z - proxsuite.x).max() < 1e-6

@@ -10,13 +10,14 @@ one linear system (the Schur complement of H):
 
 with H⁻¹ computed once; λ are the multipliers in proxsuite's sign convention (λ > 0 on an
 upper bound). A row violated by more than ``eps_abs`` joins A, a multiplier of the wrong
-sign leaves it, a few times (a primal-dual active-set iteration). The point is accepted
-only when it passes the test proxsuite stops on at ``eps_rel = 0``: every row within
-``eps_abs`` of its bounds and ``||H z + g + Cᵀ λ||∞ <= eps_abs``; with the multipliers of
-the right sign, zero off A and the rows of A exactly at their bounds it is the QP's
-optimum (H is positive definite, so the optimum is unique), closer to it than proxsuite's
-own stopping point, which leaves some complementarity slack. Otherwise the caller solves
-with proxsuite.
+sign leaves it (but for an equality row, l = u, whose multiplier may take either sign), a
+few times (a primal-dual active-set iteration). The point is accepted only when it passes
+the test proxsuite stops on at ``eps_rel = 0``: every row within ``eps_abs`` of its
+bounds and ``||H z + g + Cᵀ λ||∞ <= eps_abs``; with the multipliers of the right sign,
+zero off A and the rows of A exactly at their bounds it is the QP's optimum (H is
+positive definite, so the optimum is unique), closer to it than proxsuite's own stopping
+point, which leaves some complementarity slack. Otherwise the caller solves with
+proxsuite.
 """
 
 import numpy as np
@@ -63,6 +64,8 @@ class ActiveSetQp:
         h_inverse = self.h_inverse
         z_free = -h_inverse.dot(g)
         hi, lo = upper + eps_abs, lower - eps_abs
+        equality = lower >= upper  # a held row: its multiplier may take either sign
+        any_equality = np.count_nonzero(equality)
         for passes in range(1, MAX_PASSES + 2):
             rows = active.nonzero()[0]
             if rows.shape[0]:
@@ -77,6 +80,8 @@ class ActiveSetQp:
                     return None
                 z = z_free - g_a.dot(lam)
                 wrong = lam * sides < 0.0
+                if any_equality:
+                    wrong &= ~equality.take(rows)
                 n_wrong = np.count_nonzero(wrong)
             else:
                 z, n_wrong = z_free, 0
