@@ -37,8 +37,8 @@ class HorizonQp:
     known: np.ndarray
     rows: RotatedRows  # CoP rows, then two foot rows per free foothold
     no_active: np.ndarray  # the active-set guess with no row active (the first solve's)
-    # what each row holds, ascending: a CoP row its index, a foot row n_cop_rows + 2 f + axis
-    # (f its foothold, axis 0 along, 1 across); the next solve's guess is matched on it
+    # what each row holds, ascending (``PatternGenerator._row_ids``): a CoP row its absolute
+    # sample, a foot row its foothold and axis; the next solve's guess is matched on it
     row_ids: np.ndarray
     row_key: bytes  # row_ids.tobytes(): equal keys, the same rows
     n_cop_rows: int

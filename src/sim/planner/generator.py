@@ -259,8 +259,9 @@ class PatternGenerator:
     def _guess(self, qp: HorizonQp) -> np.ndarray:
         """The last solve's active rows as a guess for this QP's: each row by what it holds.
 
-        A CoP row keeps its horizon sample, a foot row its foothold; a row the last QP did
-        not have starts inactive.
+        A CoP row takes the previous solve's row of the same instant (one sample further
+        in that horizon), a foot row its foothold's; a row the last QP did not have starts
+        inactive.
         """
         active, previous = self._previous_active, self._previous_qp
         if active is None:
@@ -295,9 +296,7 @@ class PatternGenerator:
         free = layout.footholds[layout.free]
         fixed = layout.footholds[~layout.free]
         n_cop = cop.x.shape[0]
-        row_ids = np.concatenate(
-            (np.arange(n_cop), n_cop + np.column_stack((2 * free, 2 * free + 1)).ravel())
-        )
+        row_ids = self._row_ids(k, n_cop // 2, free)
         return HorizonQp(
             layout=layout,
             n_variables=self._n_c + 2 * len(layout.free_positions),
@@ -318,6 +317,22 @@ class PatternGenerator:
             involved_yaw=flat(layout.footholds, 2),
             stand_from=self.schedule.first_standing_sample(k),
         )
+
+    def _row_ids(self, k: int, n_block: int, free: np.ndarray) -> np.ndarray:
+        """What each row of the QP at sample k holds, ascending: the guess is matched on it.
+
+        A CoP row (along, then across) its absolute sample k + i, the terminal DCM rows
+        their own ids, a foot row its foothold and axis; so the guess of a CoP row is the
+        previous solve's row of the same instant, one sample further in its horizon.
+        """
+        samples = k + self._cop_samples
+        big = 1 << 40
+        along, across = [samples], [2 * big + samples]
+        if n_block > len(samples):  # the terminal DCM rows
+            along.append([big])
+            across.append([3 * big])
+        feet = 4 * big + np.column_stack((2 * free, 2 * free + 1)).ravel()
+        return np.concatenate([*along, *across, feet]).astype(np.int64)
 
     def _cost(self, layout: HorizonLayout, beta: float) -> tuple[np.ndarray, np.ndarray]:
         """Eq. (7)-(8) at one layout: the Hessian H and the gradient's known-vector map K.
