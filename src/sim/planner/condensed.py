@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sim.planner.active_set import ActiveSetQp
 from sim.planner.config import MpcWeights
 from sim.planner.constraints import RotatedRows
 from sim.planner.orientation import YawLimits
@@ -31,9 +32,15 @@ class HorizonQp:
     layout: HorizonLayout
     n_variables: int  # n_x + n_y + 2 free footholds
     hessian: dict[float, np.ndarray]  # per CoP weight β
+    active_sets: dict[float, ActiveSetQp]  # per β: H and H⁻¹ for the active-set guess
     affine: dict[float, np.ndarray]  # [K; offset map] per β
     known: np.ndarray
     rows: RotatedRows  # CoP rows, then two foot rows per free foothold
+    no_active: np.ndarray  # the active-set guess with no row active (the first solve's)
+    # what each row holds, ascending (``PatternGenerator._row_ids``): a CoP row its absolute
+    # sample, a foot row its foothold and axis; the next solve's guess is matched on it
+    row_ids: np.ndarray
+    row_key: bytes  # row_ids.tobytes(): equal keys, the same rows
     n_cop_rows: int
     yaw_limits: YawLimits
     land: np.ndarray  # per involved foothold, its landing sample clipped at 0
@@ -54,7 +61,7 @@ def followed_command(velocity_ref: np.ndarray, stand_from: int) -> np.ndarray:
     ``stand_from`` is ``SupportSchedule.first_standing_sample(k)``. A copy only when a
     non-zero command is cut.
     """
-    if stand_from < len(velocity_ref) and velocity_ref[stand_from:].any():
+    if stand_from < len(velocity_ref) and np.count_nonzero(velocity_ref[stand_from:]):
         velocity_ref = velocity_ref.copy()
         velocity_ref[stand_from:] = 0.0
     return velocity_ref

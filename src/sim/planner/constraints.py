@@ -340,6 +340,7 @@ class RotatedRows:
         self.upper = np.empty(n_rows)
         self._scratch = np.empty_like(self._x)
         self._angle_key = np.zeros(n_rows).tobytes()
+        self._straight = True  # every row's yaw is 0
         self._cos = np.ones(n_rows)
         self._sin = np.zeros(n_rows)
         self._offset = np.zeros(n_rows)
@@ -355,7 +356,7 @@ class RotatedRows:
         """
         if self._inner_rows.size:
             self._widen_inner(yaw_involved)
-        angle = self._angle_map @ yaw_involved
+        angle = self._angle_map.dot(yaw_involved)
         key = angle.tobytes()  # comparing bytes costs a tenth of np.array_equal here
         if key != self._angle_key:
             self._angle_key = key
@@ -363,9 +364,13 @@ class RotatedRows:
             np.sin(angle, out=self._sin)
             np.multiply(self._cos[:, None], self._x, out=self.c)
             self.c += np.multiply(self._sin[:, None], self._y, out=self._scratch)
+            self._straight = not np.count_nonzero(angle)
         n_rows, offset = self.n_rows, self._offset
-        np.multiply(self._cos, offsets[:n_rows], out=offset)
-        offset += self._sin * offsets[n_rows:]
+        if self._straight:  # cos θ = 1, sin θ = 0: the offsets are the a's
+            np.copyto(offset, offsets[:n_rows])
+        else:
+            np.multiply(self._cos, offsets[:n_rows], out=offset)
+            offset += self._sin * offsets[n_rows:]
         np.subtract(self._lo, offset, out=self.lower)
         np.subtract(self._hi, offset, out=self.upper)
 
@@ -375,7 +380,7 @@ class RotatedRows:
         if key == self._yaw_key:
             return
         self._yaw_key = key
-        width = self._inner_width(self._inner_turn @ yaw_involved)
+        width = self._inner_width(self._inner_turn.dot(yaw_involved))
         rows, left = self._inner_rows, self._inner_left
         lo, hi = self._lo_given[rows], self._hi_given[rows]
         self._lo[rows[left]] = np.minimum(np.maximum(lo[left], width[left]), hi[left])

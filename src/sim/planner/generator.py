@@ -29,6 +29,7 @@ import time
 import numpy as np
 
 from sim.errors import BadInput
+from sim.planner.active_set import ActiveSetQp
 from sim.planner.basis import shift_operator
 from sim.planner.condensed import (
     HorizonQp,
@@ -41,7 +42,7 @@ from sim.planner.constraints import FootHull, RotatedRows, StateColumns, cop_row
 from sim.planner.lipm import Lipm
 from sim.planner.orientation import OrientationQp, YawPlan
 from sim.planner.plan import Bases, Plan, SolveStats
-from sim.planner.qp import DenseQpSolver, QpResult
+from sim.planner.qp import ACTIVE_SET, DenseQpSolver, QpResult
 from sim.planner.steps import HorizonLayout, SupportSchedule
 
 
@@ -126,7 +127,10 @@ class PatternGenerator:
         self._command_map = self._command_gradient()
         self._previous: Plan | None = None
         self._previous_x: np.ndarray | None = None
-        self._replaced: tuple[Plan | None, np.ndarray | None] = (None, None)
+        # the signed active rows of the last position QP (the next one's guess)
+        self._previous_active: np.ndarray | None = None
+        self._previous_qp: HorizonQp | None = None  # the QP they are of
+        self._replaced: tuple = (None, None, None, None)
         # from this sample on every horizon sample is in the final double support
         end_s = schedule.end_of_walking_s + config.timing.final_transfer_s
         self._last_layout_k = max(0, math.ceil(end_s / config.period_s - 1e-9))
@@ -188,8 +192,15 @@ class PatternGenerator:
         if footholds.ndim != 2 or footholds.shape[1] != 3:
             raise BadInput(f"footholds must be (n_footholds, 3) x, y, yaw; got {footholds.shape}")
         if self._previous is not None and self._previous.k == k:
-            self._previous, self._previous_x = self._replaced
-        self._replaced = (self._previous, self._previous_x)
+            (self._previous, self._previous_x, self._previous_active, self._previous_qp) = (
+                self._replaced
+            )
+        self._replaced = (
+            self._previous,
+            self._previous_x,
+            self._previous_active,
+            self._previous_qp,
+        )
         qp = self._horizon(k)
         layout = qp.layout
         velocity_ref = followed_command(velocity_ref, qp.stand_from)
@@ -199,27 +210,67 @@ class PatternGenerator:
             velocity_ref[:, 2],
             qp.yaw_limits,
             footholds[:, 2],
-            None if warm is None else warm[0],
+            None if warm is None else self.bases.yaw.shift.dot(self._previous.yaw.coefficients),
         )
         # a free foothold takes the waist yaw at its landing
-        yaw_involved = np.where(layout.free, yaw.yaw[qp.land], footholds.take(qp.involved_yaw))
-        h, g = self._position_qp(
+        yaw_involved = np.where(layout.free, yaw.yaw.take(qp.land), footholds.take(qp.involved_yaw))
+        h_key, h, g = self._position_qp(
             qp, com, yaw, yaw_involved, footholds, velocity_ref, hold, hold_hull
         )
-        x0 = None
-        if warm is not None:  # primal only: shifted multipliers cost more than they saved
-            x0 = np.concatenate((warm[1], footholds.take(qp.free_xy)))
         rows = qp.rows
-        result = self.solver.solve(h, g, rows.c, rows.lower, rows.upper, x0)
+
+        def shifted() -> np.ndarray | None:
+            """The previous plan shifted by one sample, made only when proxsuite needs it.
+
+            Primal only: shifted multipliers cost more than they saved.
+            """
+            if warm is None:
+                return None
+            return np.concatenate((self._shift.dot(warm), footholds.take(qp.free_xy)))
+
+        result = self.solver.solve(
+            h,
+            g,
+            rows.c,
+            rows.lower,
+            rows.upper,
+            shifted,
+            None,
+            qp.active_sets[h_key],
+            self._guess(qp),
+        )
         feasible = result.solved and yaw.result.solved
-        if not feasible and self._previous_x is not None and x0 is not None:
-            result.x = x0  # keep the previous plan, shifted by one sample
+        if not feasible and self._previous_x is not None:
+            x0 = shifted()
+            if x0 is not None:
+                result.x = x0  # keep the previous plan, shifted by one sample
         plan = self._plan(
             k, com, yaw_state, yaw, qp, yaw_involved, footholds, result, start, feasible
         )
         self._previous = plan
         self._previous_x = result.x
+        active = np.sign(result.z)  # the active-set solver's z is 0 off its rows
+        if result.status != ACTIVE_SET:
+            active[np.abs(result.z) <= self.config.solver.eps_abs] = 0.0
+        self._previous_active = active
+        self._previous_qp = qp
         return plan
+
+    def _guess(self, qp: HorizonQp) -> np.ndarray:
+        """The last solve's active rows as a guess for this QP's: each row by what it holds.
+
+        A CoP row takes the previous solve's row of the same instant (one sample further
+        in that horizon), a foot row its foothold's; a row the last QP did not have starts
+        inactive.
+        """
+        active, previous = self._previous_active, self._previous_qp
+        if active is None:
+            return qp.no_active
+        if previous is qp or previous.row_key == qp.row_key:
+            return active
+        ids = previous.row_ids
+        at = np.minimum(np.searchsorted(ids, qp.row_ids), ids.shape[0] - 1)
+        return np.where(ids.take(at) == qp.row_ids, active.take(at), 0.0)
 
     def _condense(self, k: int) -> HorizonQp:
         """Everything of the position QP at sample k that the state does not change."""
@@ -244,14 +295,20 @@ class PatternGenerator:
 
         free = layout.footholds[layout.free]
         fixed = layout.footholds[~layout.free]
+        n_cop = cop.x.shape[0]
+        row_ids = self._row_ids(k, n_cop // 2, free)
         return HorizonQp(
             layout=layout,
             n_variables=self._n_c + 2 * len(layout.free_positions),
             hessian=hessian,
+            active_sets={beta: ActiveSetQp(h) for beta, h in hessian.items()},
             affine=affine,
             known=np.zeros(columns.n),
             rows=rows,
-            n_cop_rows=cop.x.shape[0],
+            no_active=np.zeros(rows.n_rows),
+            row_ids=row_ids,
+            row_key=row_ids.tobytes(),
+            n_cop_rows=n_cop,
             yaw_limits=self.orientation.limits(layout),
             land=np.clip(layout.land_sample, 0, None),
             free=free,
@@ -260,6 +317,22 @@ class PatternGenerator:
             involved_yaw=flat(layout.footholds, 2),
             stand_from=self.schedule.first_standing_sample(k),
         )
+
+    def _row_ids(self, k: int, n_block: int, free: np.ndarray) -> np.ndarray:
+        """What each row of the QP at sample k holds, ascending: the guess is matched on it.
+
+        A CoP row (along, then across) its absolute sample k + i, the terminal DCM rows
+        their own ids, a foot row its foothold and axis; so the guess of a CoP row is the
+        previous solve's row of the same instant, one sample further in its horizon.
+        """
+        samples = k + self._cop_samples
+        big = 1 << 40
+        along, across = [samples], [2 * big + samples]
+        if n_block > len(samples):  # the terminal DCM rows
+            along.append([big])
+            across.append([3 * big])
+        feet = 4 * big + np.column_stack((2 * free, 2 * free + 1)).ravel()
+        return np.concatenate([*along, *across, feet]).astype(np.int64)
 
     def _cost(self, layout: HorizonLayout, beta: float) -> tuple[np.ndarray, np.ndarray]:
         """Eq. (7)-(8) at one layout: the Hessian H and the gradient's known-vector map K.
@@ -328,19 +401,19 @@ class PatternGenerator:
         hold,
         hold_hull=None,
     ):
-        """Fill the gradient and the constraint rows of this solve; (H, g)."""
+        """Fill the gradient and the constraint rows of this solve; (β, H, g)."""
         wts = self.config.weights
         beta = wts.cop if np.count_nonzero(velocity_ref) else wts.cop_at_rest
         known = qp.known
         known[:6] = com.ravel()
         footholds.take(qp.fixed_xy, out=known[6:])
-        g_and_offsets = qp.affine[beta] @ known
+        g_and_offsets = qp.affine[beta].dot(known)
         n = qp.n_variables
         # the heading-frame command, to be rotated into the world by the planned waist yaw
         command = velocity_ref[:, :2]
         np.multiply(np.cos(yaw.yaw)[:, None], command, out=self._command[0])
         np.multiply(np.sin(yaw.yaw)[:, None], command, out=self._command[1])
-        g_and_offsets[: self._n_c] += self._command_map @ self._command.ravel()
+        g_and_offsets[: self._n_c] += self._command_map.dot(self._command.ravel())
         qp.rows.update(yaw_involved, g_and_offsets[n:])
         if hold is not None:
             foothold, xy = hold
@@ -354,17 +427,14 @@ class PatternGenerator:
                 if hold_hull is not None:
                     wider = hold_hull.bounds(int(self.schedule.sides[foothold]), closing=False)
                 qp.rows.hold(qp.n_cop_rows + 2 * j, footholds[stance, :2], xy, wider)
-        return qp.hessian[beta], g_and_offsets[:n]
+        return beta, qp.hessian[beta], g_and_offsets[:n]
 
-    def _warm_start(self, k: int):
-        """The previous coefficients shifted by one sample, if the last solve was k - 1."""
+    def _warm_start(self, k: int) -> np.ndarray | None:
+        """The previous position coefficients, if the last solve was k - 1 (to be shifted)."""
         prev = self._previous
         if prev is None or prev.k != k - 1 or not self.config.solver.warm_start:
             return None
-        return (
-            self.bases.yaw.shift @ prev.yaw.coefficients,
-            self._shift @ self._previous_x[: self._n_c],
-        )
+        return self._previous_x[: self._n_c]
 
     def _plan(
         self,
@@ -380,9 +450,9 @@ class PatternGenerator:
         ok,
     ):
         x, n_x, n_c, n_p = result.x, self._n_x, self._n_c, self.config.horizon
-        trajectory = self._traj_state @ com
-        trajectory[:, 0] += self._traj_coefficients[0] @ x[:n_x]
-        trajectory[:, 1] += self._traj_coefficients[1] @ x[n_x:n_c]
+        trajectory = self._traj_state.dot(com)
+        trajectory[:, 0] += self._traj_coefficients[0].dot(x[:n_x])
+        trajectory[:, 1] += self._traj_coefficients[1].dot(x[n_x:n_c])
         jerk = trajectory[:n_p]
         states = trajectory[n_p : 4 * n_p].reshape(n_p, 3, 2)
         zmp = trajectory[4 * n_p :]

@@ -155,18 +155,18 @@ class OrientationQp:
             warm_start: previous coefficients shifted, or None.
         """
         start = time.perf_counter()
-        plan = self._response @ np.concatenate((state, rate_ref))
+        plan = self._response.dot(np.concatenate((state, rate_ref)))
         n, n_p = self._n, self._n_p
         build_ms = (time.perf_counter() - start) * 1e3
         result = None
         if limits.rows.shape[0]:
             yaws = np.concatenate((plan[n : n + n_p], foothold_yaw))
-            step = yaws[limits.land] - yaws[limits.pred]
-            if not (np.abs(step) <= self.max_step_yaw_rad).all():  # NaN fails too
+            step = yaws.take(limits.land) - yaws.take(limits.pred)
+            if not np.abs(step).max() <= self.max_step_yaw_rad:  # NaN fails too
                 result = self.solver.solve(
                     *self.problem(state, rate_ref, limits, foothold_yaw), warm_start
                 )
-                plan = plan + self._per_coefficient @ (result.x - plan[:n])
+                plan = plan + self._per_coefficient.dot(result.x - plan[:n])
         if result is None:
             n_rows = limits.rows.shape[0]
             no_multipliers = self._no_multipliers.get(n_rows)

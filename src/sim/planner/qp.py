@@ -8,14 +8,19 @@ gives the same optimum, and recomputing it is a large share of the solver's time
 """
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 import proxsuite
 
+from sim.planner.active_set import ActiveSetQp
+
 _SOLVED = proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
 _STATUS_NAMES = {s: s.name for s in proxsuite.proxqp.QPSolverOutput.__members__.values()}
 _SOLVED_NAME = _SOLVED.name
+#: the status of a solve that the guessed active set settled, without proxsuite
+ACTIVE_SET = "ACTIVE_SET"
 
 
 @dataclass(frozen=True)
@@ -39,6 +44,8 @@ class SolverSettings:
             cold start; from a shifted previous solution 1e-4 needs about half the
             iterations.
         reuse_preconditioner: keep the equilibration of the first problem of a size.
+        guess_active_set: try the caller's guess of the active rows first
+            (``active_set.ActiveSetQp``), proxsuite only when it does not converge.
     """
 
     eps_abs: float = 1e-8
@@ -48,6 +55,7 @@ class SolverSettings:
     warm_start: bool = True
     mu_in: float = 1e-4
     reuse_preconditioner: bool = True
+    guess_active_set: bool = True
 
 
 @dataclass
@@ -58,8 +66,9 @@ class QpResult:
         x: primal solution (or the warm start if the solve failed).
         z: inequality multipliers.
         solved: proxsuite reported PROXQP_SOLVED.
-        status: proxsuite's status name.
-        iterations: solver iterations.
+        status: proxsuite's status name, or ``ACTIVE_SET`` when the guessed active set
+            gave the optimum without proxsuite.
+        iterations: proxsuite's iterations, or the active-set passes.
         solve_ms: wall time of the solver call alone [ms].
     """
 
@@ -106,8 +115,10 @@ class DenseQpSolver:
         c: np.ndarray,
         lower: np.ndarray,
         upper: np.ndarray,
-        x0: np.ndarray | None = None,
+        x0: np.ndarray | Callable[[], np.ndarray | None] | None = None,
         z0: np.ndarray | None = None,
+        active_set: ActiveSetQp | None = None,
+        active: np.ndarray | None = None,
     ) -> QpResult:
         """Solve one QP; never raises on an infeasible or failed problem.
 
@@ -122,10 +133,23 @@ class DenseQpSolver:
             c: inequality rows C (n_in x n).
             lower: l (n_in,).
             upper: u (n_in,).
-            x0: primal warm start (used if ``settings.warm_start``).
+            x0: primal warm start (used if ``settings.warm_start``), or a function that
+                gives it (or None), called only when proxsuite solves.
             z0: inequality multipliers to start from; zeros if None.
+            active_set: H's active-set solver; with ``active``, the guessed active set is
+                tried first (status ``ACTIVE_SET``, iterations its passes), and proxsuite
+                solves only when the guess does not converge.
+            active: the guess, per row -1 (lower bound), 0 or +1 (upper bound).
         """
         start = time.perf_counter()
+        if active is not None and active_set is not None and self.settings.guess_active_set:
+            guessed = active_set.solve(g, c, lower, upper, active, self.settings.eps_abs)
+            if guessed is not None:
+                x, z, passes = guessed
+                solve_ms = (time.perf_counter() - start) * 1e3
+                return QpResult(x, z, True, ACTIVE_SET, passes, solve_ms)
+        if callable(x0):
+            x0 = x0()
         n_in = c.shape[0]
         key = (h.shape[0], n_in)
         qp = self._solvers.get(key)
