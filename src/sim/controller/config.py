@@ -86,6 +86,11 @@ class ControlConfig:
             plans 0.22 / 0.15. 0: the hull's.
         recovery_outward_m: the same outward, beyond ``FootHull.width_max_m`` [m]
             (Talos side-steps 0.5 m); the inner bound, the feet's gap, is never widened.
+        lift_delay_max_s: an inward push (controller/lateral_steps.py): in double
+            support, while the DCM error beyond ``step_dcm_deadband_m`` points towards
+            the foot about to lift, its lift waits, one MPC period at a time, up to this
+            long per step [s], so the CoP can stay under that foot while the DCM comes
+            back. 0: lifts as planned.
     """
 
     replan_dcm_threshold_m: float = math.inf
@@ -108,3 +113,4 @@ class ControlConfig:
     timing_cost_m_s: float = 0.2
     recovery_forward_m: float = 0.0
     recovery_outward_m: float = 0.0
+    lift_delay_max_s: float = 0.0

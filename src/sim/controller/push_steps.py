@@ -20,6 +20,7 @@ import numpy as np
 
 from sim.controller.config import ControlConfig
 from sim.controller.estimator import ComEstimate
+from sim.controller.lateral_steps import LiftHold
 from sim.controller.recovery import choose_swing_side, feet_frame
 from sim.controller.references import ReferenceInterpolator
 from sim.controller.step_timing import TimingLimits, decide_landing
@@ -97,6 +98,10 @@ class PushSteps:
         )
         #: where an adjusted step may land (None: the planner's hull)
         self.recovery_hull = recovery_hull(config.hull, control)
+        #: inward pushes: the next lift waits for the DCM (controller/lateral_steps.py)
+        self.lift_hold = LiftHold(
+            control.lift_delay_max_s, control.step_dcm_deadband_m, config.period_s
+        )
 
     def before_solve(self, t: float) -> None:
         """Standing and pushed beyond the ankles: add recovery steps; end a capture walk."""
@@ -111,6 +116,8 @@ class PushSteps:
         if self._capture_walk_end_s >= 0.0 and not self._capture_walk_under_way(t):
             self.walker.use_hull(self.config.hull)  # the capture walk has closed
             self._capture_walk_end_s = -1.0
+        if self.lift_hold.max_delay_s > 0.0 and self.walker.plans:
+            self.lift_hold.before_solve(self.walker, t, self.dcm_error(), self._measured_dcm())
 
     def adjusted(self, k: int, plan: Plan) -> tuple[int, np.ndarray] | None:
         """The swing foot's new foothold (foothold, x y) for this sample's plan, or None.

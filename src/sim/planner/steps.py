@@ -156,6 +156,8 @@ class SupportSchedule:
         )
         #: per step, its single support [s]: the gait's, unless retimed
         self.single_supports_s = np.full(self.n_steps, timing.single_support_s)
+        #: per step (1-based) whose lift was delayed, the double support added before it [s]
+        self.lift_delays_s: dict[int, float] = {}
         #: per walk, the time its closing step lands [s] (0 if no steps at all)
         self.walk_ends_s = self.land_times_s[self.walk_first_step + walk_steps]
         stands_s = self.walk_ends_s[:-1] + timing.final_transfer_s
@@ -227,7 +229,10 @@ class SupportSchedule:
         single_support_s = self.single_supports_s[j - 1]
         if phase < single_support_s - _EPS_S:
             return {j: 1.0}
-        lam = (phase - single_support_s) / timing.double_support_s
+        double_support_s = timing.double_support_s
+        if j + 1 in self.lift_delays_s:
+            double_support_s += self.lift_delays_s[j + 1]  # the next lift was delayed
+        lam = (phase - single_support_s) / double_support_s
         return {j: 1.0 - lam, j + 1: lam}
 
     def in_contact(self, t: float) -> tuple[bool, bool]:
@@ -351,6 +356,7 @@ class SupportSchedule:
                 [self.sides, [self.sides[-2 + (i % 2)] for i in range(added)]]
             )
         self.n_steps = total
+        self.lift_delays_s = {j: d for j, d in self.lift_delays_s.items() if j <= total}
         self.walk_steps = self.walk_steps.copy()
         self.walk_steps[-1] = n_steps
         self.walk_ends_s = self.land_times_s[self.walk_first_step + self.walk_steps]
@@ -377,6 +383,30 @@ class SupportSchedule:
         self.single_supports_s[foothold - 2] += delta
         # step j lands foothold j + 1 and lifts at lift_times_s[j - 1]: the later steps
         self.lift_times_s[foothold - 1 : last - 1] += delta
+        self.walk_ends_s = self.land_times_s[self.walk_first_step + self.walk_steps]
+        self._layouts.clear()
+        return delta
+
+    def delay_lift(self, step: int, delay_s: float) -> float:
+        """Lift ``step`` (1-based, not yet lifted) ``delay_s`` later, the rest of its walk with it.
+
+        The double support before it lasts that much longer (the CoP reference shifts onto
+        the new stance foot more slowly), the later steps keep their durations; as in
+        :meth:`retime_landing`, a later walk keeps its start. Cached layouts are dropped.
+        Returns the delay applied [s].
+        """
+        foothold = step + 1  # the foothold the step lands
+        w = int(np.searchsorted(self.walk_first_step + self.walk_steps, foothold))
+        last = int(self.walk_first_step[w] + self.walk_steps[w])  # the walk's closing foothold
+        delta = delay_s
+        if w + 1 < len(self.walk_starts_s):
+            rest_s = self.land_times_s[last] + self.timing.final_transfer_s
+            delta = min(delta, float(self.walk_starts_s[w + 1] - rest_s))
+        if abs(delta) < _EPS_S:
+            return 0.0
+        self.lift_times_s[step - 1 : last - 1] += delta
+        self.land_times_s[foothold : last + 1] += delta
+        self.lift_delays_s[step] = self.lift_delays_s.get(step, 0.0) + delta
         self.walk_ends_s = self.land_times_s[self.walk_first_step + self.walk_steps]
         self._layouts.clear()
         return delta

@@ -135,6 +135,13 @@ class Walker:
             self._rescheduled()
         return delta
 
+    def delay_lift(self, step: int, delay_s: float) -> float:
+        """Lift ``step`` later (:meth:`SupportSchedule.delay_lift`); the delay applied [s]."""
+        delta = self.schedule.delay_lift(step, delay_s)
+        if delta:
+            self._rescheduled()
+        return delta
+
     def append_walk(
         self,
         start_s: float,

@@ -277,6 +277,7 @@ def _check_feasible(scenario: Scenario, source: str) -> None:
         "swing_forward_speed_m_s",
         "recovery_forward_m",
         "recovery_outward_m",
+        "lift_delay_max_s",
     ):
         if getattr(control, name) < 0:
             raise ScenarioError(
