@@ -33,11 +33,11 @@ def test_the_next_lift_waits_only_for_a_dcm_error_towards_the_lifting_foot():
     assert next_lift(schedule, 2.3) == 3 and schedule.sides[4] == RIGHT  # lifts the right foot
     assert next_lift(schedule, 2.0) == 0  # a foot swings
     # the DCM error towards the left stance foot's side (+y), or within the band: no wait
-    beyond = np.array([0.0, -0.07])  # the DCM past the right foot's centre line, less 3 cm
+    beyond = np.array([0.0, -0.09])  # the DCM past the right foot's centre line
     assert not hold.before_solve(walker, 2.3, np.array([0.0, 0.05]), beyond)
     assert not hold.before_solve(walker, 2.3, np.array([0.3, -0.02]), beyond)
     # the error towards the right foot but the DCM between the feet: it lifts and steps
-    assert not hold.before_solve(walker, 2.3, np.array([0.0, -0.05]), np.array([0.0, 0.0]))
+    assert not hold.before_solve(walker, 2.3, np.array([0.0, -0.05]), np.array([0.0, -0.08]))
     assert schedule.lift_times_s[2] == pytest.approx(2.4)
     # both towards the right foot, the one that lifts (its lift would leave the CoP on the
     # left foot, on the far side of the DCM): each sample waits one period, up to 0.2 s

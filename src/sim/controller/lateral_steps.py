@@ -77,8 +77,10 @@ class LiftHold:
 
         It waits while both the DCM error and the DCM point to the lifting foot: the error
         beyond ``threshold_m`` (a push, not the walk's own tracking), and the estimated DCM
-        less than ``threshold_m`` inside that foot's centre line (a DCM error towards it
-        with the DCM between the feet, as a forward push leaves it, is caught by stepping).
+        beyond that foot's centre line. A DCM error towards it with the DCM between the
+        feet, as a forward or backward push leaves it, is caught by stepping: holding a
+        forward-inward push of 0.375 m/s until the DCM was 3 cm inside the centre line
+        fell, its forward motion carried on, where lifting at once stepped it out.
 
         Args:
             walker: the :class:`sim.planner.walker.Walker` (its schedule is changed).
@@ -121,4 +123,4 @@ class LiftHold:
             return False  # not pushed towards the lifting foot
         stance = footholds[step, :2]
         lifting_m = float((footholds[step - 1, :2] - stance) @ across)
-        return float((dcm - stance) @ across) > lifting_m - self.threshold_m
+        return float((dcm - stance) @ across) > lifting_m
