@@ -10,8 +10,9 @@ fell so). While both feet are down, though, the CoP may stay under the old stanc
 outer edge, and a DCM still inside that sole comes back from it.
 
 So at each MPC sample in double support, when the next foot to lift is the one on the
-side the DCM error points to (beyond the step adjustment's dead band), that lift is
-delayed by one sample, up to ``lift_delay_max_s`` per step: the schedule's double
+side the DCM error points to (beyond the step adjustment's dead band) and the DCM is
+beyond that foot's centre line, that lift is delayed by one sample, up to
+``lift_delay_max_s`` per step: the schedule's double
 support grows (:meth:`sim.planner.steps.SupportSchedule.delay_lift`), the plan is solved
 around it, and the stabiliser's DCM feedback, with the CoP free over both feet, brings
 the DCM back before the foot lifts; the step adjustment then places that foot out.
