@@ -38,6 +38,8 @@ def test_the_next_lift_waits_only_for_a_dcm_error_towards_the_lifting_foot():
     assert not hold.before_solve(walker, 2.3, np.array([0.3, -0.02]), beyond)
     # the error towards the right foot but the DCM between the feet: it lifts and steps
     assert not hold.before_solve(walker, 2.3, np.array([0.0, -0.05]), np.array([0.0, -0.08]))
+    # pushed forward too: waiting would let the robot run on, so it steps
+    assert not hold.before_solve(walker, 2.3, np.array([0.05, -0.05]), beyond)
     assert schedule.lift_times_s[2] == pytest.approx(2.4)
     # both towards the right foot, the one that lifts (its lift would leave the CoP on the
     # left foot, on the far side of the DCM): each sample waits one period, up to 0.2 s

@@ -87,8 +87,10 @@ class ControlConfig:
         recovery_outward_m: the same outward, beyond ``FootHull.width_max_m`` [m]
             (Talos side-steps 0.5 m); the inner bound, the feet's gap, is never widened.
         lift_delay_max_s: an inward push (controller/lateral_steps.py): in double
-            support, while the DCM error beyond ``step_dcm_deadband_m`` points towards
-            the foot about to lift, its lift waits, one MPC period at a time, up to this
+            support, while the DCM error beyond ``step_dcm_deadband_m`` and the DCM
+            (beyond that foot's centre line) point towards the foot about to lift, and
+            the error along the stance foot is within the band, its lift waits, one MPC
+            period at a time, up to this
             long per step [s], so the CoP can stay under that foot while the DCM comes
             back. 0: lifts as planned.
     """

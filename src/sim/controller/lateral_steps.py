@@ -122,6 +122,9 @@ class LiftHold:
         across = towards_lifting_foot(schedule, footholds, step)
         if float(error @ across) <= self.threshold_m:
             return False  # not pushed towards the lifting foot
+        along = np.array([-across[1], across[0]])
+        if abs(float(error @ along)) > self.threshold_m:
+            return False  # the robot runs on forward or back while the lift waits: step
         stance = footholds[step, :2]
         lifting_m = float((footholds[step - 1, :2] - stance) @ across)
         return float((dcm - stance) @ across) > lifting_m
