@@ -103,6 +103,13 @@ class ControlConfig:
             acceleration) the foot lands within 1 cm of its foothold.
         ik_backend: the whole-body IK's tick: ``python`` or ``cpp`` (the same maths in
             C++, ``IkConfig.backend``; it needs the compiled library).
+        lift_delay_max_s: an inward push (controller/lateral_steps.py): in double
+            support, while the DCM error beyond ``step_dcm_deadband_m`` and the DCM
+            (beyond that foot's centre line) point towards the foot about to lift, and
+            the error along the stance foot is within the band, its lift waits, one MPC
+            period at a time, up to this
+            long per step [s], so the CoP can stay under that foot while the DCM comes
+            back. 0: lifts as planned.
     """
 
     replan_dcm_threshold_m: float = math.inf
@@ -129,3 +136,4 @@ class ControlConfig:
     recovery_width_scale: float = 1.0
     recovery_swing_flat_s: float = -1.0
     ik_backend: str = "python"
+    lift_delay_max_s: float = 0.0
