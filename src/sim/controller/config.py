@@ -86,6 +86,15 @@ class ControlConfig:
             plans 0.22 / 0.15. 0: the hull's.
         recovery_outward_m: the same outward, beyond ``FootHull.width_max_m`` [m]
             (Talos side-steps 0.5 m); the inner bound, the feet's gap, is never widened.
+        landing_on_contact: a swing foot whose foothold a DCM error beyond the dead band
+            has moved touches down when it meets the ground, short of or past its target
+            along the target's heading (across it, within ``SwingConfig.arm_distance_m``
+            as always), and its landing moves to then: the double support starts at once
+            and the rest of the walk comes sooner. Pushed forward, the robot pitches
+            over its stance toe and the swing foot meets the ground 0.1 s early and 2 cm
+            short; not taken as a touchdown, it was pressed down and dragged on, which
+            lifted the stance foot and put the robot on the new foot with its CoM still
+            over the old one. False: a foot short of its target is dragged on.
     """
 
     replan_dcm_threshold_m: float = math.inf
@@ -108,3 +117,4 @@ class ControlConfig:
     timing_cost_m_s: float = 0.2
     recovery_forward_m: float = 0.0
     recovery_outward_m: float = 0.0
+    landing_on_contact: bool = False

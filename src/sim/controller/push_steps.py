@@ -120,13 +120,20 @@ class PushSteps:
         t = k * self.config.period_s
         if self._capture_walk_under_way(t):
             return None  # the plan from the measured CoM places the steps
-        if self.control.step_timing:
+        if self.control.landing_on_contact and self._dcm_excess() is not None:
+            self.interpolator.land_on_contact = self.schedule.swing_foothold(t)
+        if self.control.step_timing or self._after_early_landing(t):
             hold = self._timed_step(k, plan)
         else:
             hold = self._adjusted_step(k, plan)
         if hold is not None:
             self.step_adjustments += 1
         return hold
+
+    def _after_early_landing(self, t: float) -> bool:
+        """The swing's stance foot landed on contact, before its time (``landing_on_contact``)."""
+        swinging = self.schedule.swing_foothold(t)
+        return swinging >= 1 and swinging - 1 in self.interpolator.landed_on_contact
 
     def _adjusted_step(self, k: int, plan: Plan) -> tuple[int, np.ndarray] | None:
         """The swing foot's foothold moved by the DCM error, or None (no adjustment).

@@ -26,6 +26,7 @@ moves the body over the foot, not the foot on the ground; in double support it w
 change the distance between two feet held by friction, and the lighter one would slide.
 """
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -132,6 +133,12 @@ class ReferenceInterpolator:
         # this tick's move of each stance reference
         self._glide = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
         self._last_t: float | None = None
+        #: a foothold whose swing a push has moved (``ControlConfig.landing_on_contact``):
+        #: it touches down on contact wherever it is along its target's heading, and its
+        #: landing moves to then (-1: none)
+        self.land_on_contact = -1
+        #: the footholds that landed so (their next step's timing may be adapted)
+        self.landed_on_contact: set[int] = set()
 
     @property
     def footholds(self) -> np.ndarray:
@@ -229,6 +236,8 @@ class ReferenceInterpolator:
             ):
                 self._touch_down(t, swing, None if sole is None else float(sole[2]))
                 self.ground.on_touchdown(side, soles, tilts)
+                if swinging >= 0 and swinging == self.land_on_contact:
+                    self._landed_on_contact(t, swing, swinging)
         landed = touching is None or (swing is not None and swing.touchdown_s is not None)
         if swing is not None and swinging < 0 and landed:
             self._end_swing(t, touching is None)  # planned land time passed, foot down
@@ -307,11 +316,32 @@ class ReferenceInterpolator:
         x, y, yaw = swing.landed_pose
         self.walker.set_foothold(self._swing_foothold, x, y, yaw)
 
+    def _landed_on_contact(self, t: float, swing: SwingFoot, foothold: int) -> None:
+        """A pushed swing foot met the ground at t: it has landed, the walk goes on from now.
+
+        Its landing, and the rest of its walk with it, moves to t (the double support
+        starts at once), and it stands where it stopped: lowered to the planned ground
+        under load, the leg would push the body up and lift the other foot (pushed
+        forward, the robot pitches over its stance toe and the swing foot meets the
+        ground 1-2 cm above where its reference is).
+        """
+        self.walker.retime_landing(foothold, t)
+        swing.on_higher_ground = True
+        self.landed_on_contact.add(foothold)
+
     def _near_target(self, swing: SwingFoot, sole: np.ndarray | None) -> bool:
-        """The measured sole (None: its reference) is within ``arm_distance_m`` of its target."""
+        """The measured sole (None: its reference) is within ``arm_distance_m`` of its target.
+
+        For a pushed swing (``land_on_contact``) only across the target's heading: short
+        of it or past it along the heading is near enough.
+        """
         if sole is None:
             return True
         dx, dy = sole[0] - swing.target[0], sole[1] - swing.target[1]
+        if self._swing_foothold == self.land_on_contact:
+            yaw = swing.target[2]
+            across = -math.sin(yaw) * dx + math.cos(yaw) * dy
+            return across * across <= self.swing_config.arm_distance_m**2
         return dx * dx + dy * dy <= self.swing_config.arm_distance_m**2
 
     def landed_early(self) -> tuple[int, np.ndarray] | None:
