@@ -8,6 +8,9 @@ estimated DCM against the reference's. Beyond a dead band the error moves the st
   it (:mod:`sim.controller.step_timing`) and the schedule re-planned around the new landing;
   ``recovery_forward_m`` / ``recovery_outward_m`` let an adjusted step reach further than
   the plan's steps;
+  with ``landing_on_contact`` an adjusted swing lands where it meets the ground, its
+  landing and the rest of the walk moved to then (:class:`ReferenceInterpolator`), and
+  the next step's landing is timed from the DCM as with ``step_timing``;
 - standing, with ``step_timing``, a DCM beyond what the ankles hold adds a walk of recovery
   steps; with ``recovery_capture`` those are capture steps planned from the measured CoM
   (:mod:`sim.controller.recovery` picks the foot).

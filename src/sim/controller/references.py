@@ -15,8 +15,10 @@ there, so the plan supports the robot on the foot where it landed and the stance
 reference that follows the planned land time does not jump to where the plan had since
 been heading (a step adjustment); one that has felt nothing by the planned land time
 keeps descending (to a bound) and stays a swing foot until it does. The support schedule,
-and so the CoM and ZMP references, stay on the clock. Without contacts, landing is by the
-clock.
+and so the CoM and ZMP references, stay on the clock, but for a swing a push has moved
+(``land_on_contact``, ``ControlConfig.landing_on_contact``): it is near enough anywhere
+along its target's heading, and its landing moves to its touchdown. Without contacts,
+landing is by the clock.
 
 A stance foot's reference starts where its swing stopped. When the plan later moves its
 foothold (the walking controller puts a landed foothold where the foot is measured), the
