@@ -340,6 +340,8 @@ class ReferenceInterpolator:
         if sole is None:
             return True
         dx, dy = sole[0] - swing.target[0], sole[1] - swing.target[1]
+        if self._swing_foothold - 1 in self.landed_on_contact:
+            return True  # the step after an early landing: wherever it meets the ground
         if self._swing_foothold == self.land_on_contact:
             yaw = swing.target[2]
             across = -math.sin(yaw) * dx + math.cos(yaw) * dy
