@@ -94,7 +94,9 @@ class ControlConfig:
             over its stance toe and the swing foot meets the ground 0.1 s early and 2 cm
             short; not taken as a touchdown, it was pressed down and dragged on, which
             lifted the stance foot and put the robot on the new foot with its CoM still
-            over the old one. False: a foot short of its target is dragged on.
+            over the old one. The step after it is timed from the DCM with its foothold
+            (``step_timing``'s decision for that step alone) and touches down wherever it
+            meets the ground. False: a foot short of its target is dragged on.
     """
 
     replan_dcm_threshold_m: float = math.inf
