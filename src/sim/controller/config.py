@@ -110,6 +110,17 @@ class ControlConfig:
             period at a time, up to this
             long per step [s], so the CoP can stay under that foot while the DCM comes
             back. 0: lifts as planned.
+        landing_on_contact: a swing foot whose foothold a DCM error beyond the dead band
+            has moved touches down when it meets the ground, short of or past its target
+            along the target's heading (across it, within ``SwingConfig.arm_distance_m``
+            as always), and its landing moves to then: the double support starts at once
+            and the rest of the walk comes sooner. Pushed forward, the robot pitches
+            over its stance toe and the swing foot meets the ground 0.1 s early and 2 cm
+            short; not taken as a touchdown, it was pressed down and dragged on, which
+            lifted the stance foot and put the robot on the new foot with its CoM still
+            over the old one. The step after it is timed from the DCM with its foothold
+            (``step_timing``'s decision for that step alone) and touches down wherever it
+            meets the ground. False: a foot short of its target is dragged on.
     """
 
     replan_dcm_threshold_m: float = math.inf
@@ -137,3 +148,4 @@ class ControlConfig:
     recovery_swing_flat_s: float = -1.0
     ik_backend: str = "python"
     lift_delay_max_s: float = 0.0
+    landing_on_contact: bool = False
