@@ -23,13 +23,29 @@ def forward_push_at_mid_swing(control: ControlConfig | None = None):
     return simulate_full(walk, BasisChoice("pulse").build(16))
 
 
-def test_a_forward_push_the_default_falls_under_is_caught_by_landing_on_contact():
+#: the previous release's defaults: a foot short of its target is dragged on to it, within
+#: the planned hull
+DRAGGED_ON = ControlConfig(
+    landing_on_contact=False,
+    recovery_forward_m=0.0,
+    recovery_outward_m=0.0,
+    swing_forward_speed_m_s=0.0,
+)
+
+
+def test_a_forward_push_the_dragged_on_foot_falls_under_is_caught_by_landing_on_contact():
     # pitched over its stance toe, the swing foot meets the ground 0.15 s early and 2 cm
-    # short of its target: dragged on and pressed down (the default), it lifts the stance
-    # foot and the robot falls; landed there, the walk goes on
-    assert forward_push_at_mid_swing().fell
-    result = forward_push_at_mid_swing(ControlConfig(landing_on_contact=True))
+    # short of its target: dragged on and pressed down, it lifts the stance foot and the
+    # robot falls; landed there (the default), the walk goes on
+    assert forward_push_at_mid_swing(DRAGGED_ON).fell
+    result = forward_push_at_mid_swing(dataclasses.replace(DRAGGED_ON, landing_on_contact=True))
     assert not result.fell
     footsteps = result.trajectory["footsteps"]
     assert footsteps[4, 0] < PLANNED_LANDING_S - 0.1  # the pushed step landed early
     assert footsteps[4, 1] > 0.55  # and ahead of the plan's 0.57 - 2 cm
+
+
+def test_the_default_controller_lands_a_pushed_foot_on_contact():
+    result = forward_push_at_mid_swing()
+    assert not result.fell
+    assert result.trajectory["footsteps"][4, 0] < PLANNED_LANDING_S - 0.1

@@ -10,7 +10,15 @@ from sim.planner.basis_choice import BasisChoice
 from sim.runs.full import simulate_full
 from sim.world.perturbations import Push
 
-TIMING = ControlConfig(step_timing=True)
+#: the previous release's defaults for a pushed step: its foothold moves within the planned
+#: hull, and a foot short of its target is dragged on
+LOCATION_ONLY = ControlConfig(
+    landing_on_contact=False,
+    recovery_forward_m=0.0,
+    recovery_outward_m=0.0,
+    swing_forward_speed_m_s=0.0,
+)
+TIMING = dataclasses.replace(LOCATION_ONLY, step_timing=True)
 MASS_KG = 90.27
 
 
@@ -87,7 +95,7 @@ def test_a_mid_swing_backward_push_is_caught_without_skimming_the_floor():
 
 def test_a_mid_swing_push_the_foothold_adjustment_falls_under_is_caught_by_step_timing():
     d = 0.5**0.5  # forward-outward, 0.45 m/s
-    assert mid_swing_push(0.45, d, d).fell
+    assert mid_swing_push(0.45, d, d, LOCATION_ONLY).fell
     assert not mid_swing_push(0.45, d, d, TIMING).fell
 
 

@@ -77,14 +77,18 @@ class ControlConfig:
             every direction, mid-swing forward pushes gained 0.15 m/s and outward ones
             lost 0.3; at 0.8 along only (with the recovery hull) the mid-swing row moved
             by one bisection step at most (forward-outward and backward +0.075,
-            backward-inward -0.075), so it stays 0.
+            backward-inward -0.075). 1.2 m/s along with ``landing_on_contact`` and the
+            recovery reach below (the defaults together): mid-swing forward 0.375 ->
+            0.600 m/s and no cell of the push matrix below the controller without them.
         timing_cost_m_s: with step timing, what moving a landing by 1 s costs against
             the DCM offset the step cannot catch [m/s].
         recovery_forward_m: a step adjusted for a DCM error beyond the dead band may land
             this much further forward, and further back, than the foot hull allows a
             planned step (``FootHull.forward_max_m``, ``forward_min_m``) [m]. Talos walks
             on steps of 0.35-0.4 m forward and back (the IK within 3.5 cm), the hull
-            plans 0.22 / 0.15. 0: the hull's.
+            plans 0.22 / 0.15. 0: the hull's. 0.13 and ``recovery_outward_m`` 0.07
+            (0.35 m forward, -0.28 m back, 0.55 m out) are the defaults that go with
+            ``landing_on_contact``.
         recovery_outward_m: the same outward, beyond ``FootHull.width_max_m`` [m]
             (Talos side-steps 0.5 m); the inner bound, the feet's gap, is never widened.
         recovery_backward_scale: with ``recovery_capture``, the backward bound
@@ -139,13 +143,13 @@ class ControlConfig:
     min_single_support_s: float = 0.45
     max_single_support_s: float = 0.8
     swing_speed_m_s: float = 0.5
-    swing_forward_speed_m_s: float = 0.0
+    swing_forward_speed_m_s: float = 1.2
     timing_cost_m_s: float = 0.2
-    recovery_forward_m: float = 0.0
-    recovery_outward_m: float = 0.0
+    recovery_forward_m: float = 0.13
+    recovery_outward_m: float = 0.07
     recovery_backward_scale: float = 0.0
     recovery_width_scale: float = 1.0
     recovery_swing_flat_s: float = -1.0
     ik_backend: str = "python"
     lift_delay_max_s: float = 0.0
-    landing_on_contact: bool = False
+    landing_on_contact: bool = True
