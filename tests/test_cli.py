@@ -96,7 +96,9 @@ def test_a_user_basis_from_a_file(tmp_path):
         str(tmp_path / "s.json"),
     )
     assert done.returncode == 0, done.stderr
-    assert json.loads((tmp_path / "s.json").read_text())["mpc"]["inputs"]["x"] == 12
+    summary = json.loads((tmp_path / "s.json").read_text())
+    assert summary["mpc"]["inputs"]["x"] == 12
+    assert summary["ik"]["backend"] == "python"  # the default tick, named in the summary
     np.save(tmp_path / "bad.npy", np.ones((16, 3)))
     done = sim("run", "forward", "--basis", str(tmp_path / "bad.npy"), "--no-record")
     assert done.returncode == 2 and "rank" in done.stderr

@@ -192,7 +192,9 @@ def summarise(result: RunResult) -> dict:
             "tick_us": {
                 "median": float(np.median(result.ik_tick_us)),
                 "p90": float(np.percentile(result.ik_tick_us, 90)),
-            }
+            },
+            # the C++ and Python ticks agree to ~1e-12 rad, not to the last bit
+            "backend": scenario.control.ik_backend,
         }
     summary.update(result.extra)
     if "com_vel" in traj and len(traj["com_vel"]):
