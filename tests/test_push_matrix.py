@@ -1,5 +1,6 @@
 """The standard push matrix: its cells' runs, a tiny bisection on the sweep engine, resuming."""
 
+import json
 import math
 
 import pytest
@@ -86,3 +87,19 @@ def test_the_heat_map_draws_every_cell_of_two_matrices_side_by_side(tmp_path):
     assert math.isnan(values[0, 1])  # a cell not measured
     out = draw([("today", rows, 1.2), ("new", rows, 1.2)], tmp_path / "m.png")
     assert out.stat().st_size > 1000
+
+
+def test_the_heat_map_takes_one_label_per_matrix_file(tmp_path):
+    pytest.importorskip("matplotlib")
+    from sim.bench.matrix_plot import main
+
+    cells = [{"timing": "standing", "direction": "inward", "survived_dv_m_s": 0.3,
+              "failed_dv_m_s": 0.375, "weaker_fell_dv_m_s": []}]  # fmt: skip
+    path = tmp_path / "m.json"
+    path.write_text(json.dumps({"label": "default controller", "cells": cells, "high_m_s": 1.2}))
+    out = tmp_path / "m.png"
+    assert main([str(path), str(path), "--out", str(out), "--label", "old", "--label", "new"]) == 0
+    assert out.stat().st_size > 1000
+    with pytest.raises(SystemExit) as refused:  # two files, one label: which panel is it?
+        main([str(path), str(path), "--out", str(out), "--label", "old"])
+    assert refused.value.code == 2

@@ -76,11 +76,21 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m sim.bench.matrix_plot", description=__doc__)
     parser.add_argument("json", type=Path, nargs="+", help="matrix JSON files")
     parser.add_argument("--out", type=Path, required=True, help="the PNG to write")
+    parser.add_argument(
+        "--label",
+        action="append",
+        default=[],
+        help="a panel's title, once per JSON file in order (default: the file's own label, "
+        "which reads 'default controller' for any run without --control)",
+    )
     args = parser.parse_args(argv)
+    if args.label and len(args.label) != len(args.json):
+        parser.error(f"{len(args.label)} --label for {len(args.json)} JSON files")
     matrices = []
-    for path in args.json:
+    for i, path in enumerate(args.json):
         data = json.loads(path.read_text())
-        matrices.append((data["label"], data["cells"], data["high_m_s"]))
+        title = args.label[i] if args.label else data["label"]
+        matrices.append((title, data["cells"], data["high_m_s"]))
     print(draw(matrices, args.out))
     return 0
 
