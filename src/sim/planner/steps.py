@@ -371,20 +371,12 @@ class SupportSchedule:
         would leave that walk's start before the robot has come to rest. Cached layouts
         are dropped. Returns the shift applied [s].
         """
-        w = int(np.searchsorted(self.walk_first_step + self.walk_steps, foothold))
-        last = int(self.walk_first_step[w] + self.walk_steps[w])  # the walk's closing foothold
-        delta = land_s - float(self.land_times_s[foothold])
-        if w + 1 < len(self.walk_starts_s):
-            rest_s = self.land_times_s[last] + self.timing.final_transfer_s
-            delta = min(delta, float(self.walk_starts_s[w + 1] - rest_s))
-        if abs(delta) < _EPS_S:
-            return 0.0
-        self.land_times_s[foothold : last + 1] += delta
-        self.single_supports_s[foothold - 2] += delta
         # step j lands foothold j + 1 and lifts at lift_times_s[j - 1]: the later steps
-        self.lift_times_s[foothold - 1 : last - 1] += delta
-        self.walk_ends_s = self.land_times_s[self.walk_first_step + self.walk_steps]
-        self._layouts.clear()
+        delta = self._shift_walk(
+            foothold, foothold - 1, land_s - float(self.land_times_s[foothold])
+        )
+        if delta:
+            self.single_supports_s[foothold - 2] += delta
         return delta
 
     def delay_lift(self, step: int, delay_s: float) -> float:
@@ -395,18 +387,28 @@ class SupportSchedule:
         :meth:`retime_landing`, a later walk keeps its start. Cached layouts are dropped.
         Returns the delay applied [s].
         """
-        foothold = step + 1  # the foothold the step lands
+        delta = self._shift_walk(step + 1, step - 1, delay_s)  # its own lift, then the rest
+        if delta:
+            self.lift_delays_s[step] = self.lift_delays_s.get(step, 0.0) + delta
+        return delta
+
+    def _shift_walk(self, foothold: int, first_lift: int, delta_s: float) -> float:
+        """Shift the rest of a walk: its landings from ``foothold``, its lifts from ``first_lift``.
+
+        Both move by ``delta_s`` to the end of their walk, bounded so that a later walk keeps
+        its start (never before the robot has come to rest). Cached layouts are dropped.
+        Returns the shift applied [s] (0.0: none).
+        """
         w = int(np.searchsorted(self.walk_first_step + self.walk_steps, foothold))
         last = int(self.walk_first_step[w] + self.walk_steps[w])  # the walk's closing foothold
-        delta = delay_s
+        delta = delta_s
         if w + 1 < len(self.walk_starts_s):
             rest_s = self.land_times_s[last] + self.timing.final_transfer_s
             delta = min(delta, float(self.walk_starts_s[w + 1] - rest_s))
         if abs(delta) < _EPS_S:
             return 0.0
-        self.lift_times_s[step - 1 : last - 1] += delta
         self.land_times_s[foothold : last + 1] += delta
-        self.lift_delays_s[step] = self.lift_delays_s.get(step, 0.0) + delta
+        self.lift_times_s[first_lift : last - 1] += delta
         self.walk_ends_s = self.land_times_s[self.walk_first_step + self.walk_steps]
         self._layouts.clear()
         return delta
