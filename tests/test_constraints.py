@@ -42,6 +42,26 @@ def values(rows: RotatedRows, blocks, z):
     return rows.c @ z + (lo - rows.lower)
 
 
+def step_after_a_fixed_foothold(layout, rows: RotatedRows, blocks, stance):
+    """The first free step whose stance foothold is fixed, with that stance at ``stance``.
+
+    Returns (j, known, n_cop, r): the step's index among the free footholds, the known
+    vector with the stance's position in it, the number of CoP rows, and the step's rows.
+    """
+    position = {int(i): c for c, i in enumerate(layout.footholds)}
+    j, c = next(
+        (j, c)
+        for j, c in enumerate(layout.free_positions)
+        if not layout.free[position[int(layout.predecessor[c])]]
+    )
+    p = position[int(layout.predecessor[c])]
+    known = np.zeros(rows.offset_map.shape[1])
+    fixed_j = int(np.flatnonzero(np.flatnonzero(~layout.free) == p)[0])
+    known[6 + 2 * fixed_j : 8 + 2 * fixed_j] = stance
+    n_cop = blocks[0].x.shape[0]
+    return j, known, n_cop, slice(n_cop + 2 * j, n_cop + 2 * j + 2)
+
+
 @pytest.mark.parametrize("k", [0, 7, 10, 12])
 def test_rows_are_the_local_frame_cop_and_step_for_any_yaws(k):
     layout, rows, (cop_x, cop_y, cop_state), blocks = rows_of(k)
@@ -89,21 +109,10 @@ def test_rows_start_rotated_for_zero_yaw_and_come_back_to_it():
 
 def test_a_held_foothold_is_pinned_in_its_stance_frame_and_clipped_to_the_hull():
     layout, rows, _, blocks = rows_of(10)
-    position = {int(i): c for c, i in enumerate(layout.footholds)}
-    j, c = next(
-        (j, c)
-        for j, c in enumerate(layout.free_positions)
-        if not layout.free[position[int(layout.predecessor[c])]]
-    )
-    p = position[int(layout.predecessor[c])]
-    yaw = np.full(len(layout.footholds), 0.4)
     stance = np.array([0.3, -0.1])
-    known = np.zeros(rows.offset_map.shape[1])
-    fixed_j = int(np.flatnonzero(np.flatnonzero(~layout.free) == p)[0])
-    known[6 + 2 * fixed_j : 8 + 2 * fixed_j] = stance
+    j, known, n_cop, r = step_after_a_fixed_foothold(layout, rows, blocks, stance)
+    yaw = np.full(len(layout.footholds), 0.4)
     rows.update(yaw, rows.offset_map @ known)
-    n_cop = blocks[0].x.shape[0]
-    r = slice(n_cop + 2 * j, n_cop + 2 * j + 2)
     lateral = 0.25 if blocks[1].lower[2 * j + 1] > 0 else -0.25  # a left or a right foot
     m = len(layout.free_positions)
     for local, held in (((0.1, lateral), (0.1, lateral)), ((0.9, lateral), (0.22, lateral))):
@@ -214,20 +223,9 @@ def test_planned_footholds_keep_the_soles_a_centimetre_apart_turning_at_the_limi
 
 def test_a_hold_in_a_wider_hull_goes_further_out_but_never_closer_to_the_stance_foot():
     layout, rows, _, blocks = rows_of(10)
-    position = {int(i): c for c, i in enumerate(layout.footholds)}
-    j, c = next(
-        (j, c)
-        for j, c in enumerate(layout.free_positions)
-        if not layout.free[position[int(layout.predecessor[c])]]
-    )
-    p = position[int(layout.predecessor[c])]
-    yaw = np.zeros(len(layout.footholds))
     stance = np.array([0.3, -0.1])
-    known = np.zeros(rows.offset_map.shape[1])
-    fixed_j = int(np.flatnonzero(np.flatnonzero(~layout.free) == p)[0])
-    known[6 + 2 * fixed_j : 8 + 2 * fixed_j] = stance
-    n_cop = blocks[0].x.shape[0]
-    r = slice(n_cop + 2 * j, n_cop + 2 * j + 2)
+    j, known, n_cop, r = step_after_a_fixed_foothold(layout, rows, blocks, stance)
+    yaw = np.zeros(len(layout.footholds))
     left = blocks[1].lower[2 * j + 1] > 0
     side = 1.0 if left else -1.0
     hull = FootHull()
