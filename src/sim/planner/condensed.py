@@ -32,7 +32,7 @@ class HorizonQp:
     layout: HorizonLayout
     n_variables: int  # n_x + n_y + 2 free footholds
     hessian: dict[float, np.ndarray]  # per CoP weight β
-    active_sets: dict[float, ActiveSetQp]  # per β: H and H⁻¹ for the active-set guess
+    active_sets: dict[float, ActiveSetQp]  # per β solved with the guess: H and H⁻¹, made once
     affine: dict[float, np.ndarray]  # [K; offset map] per β
     known: np.ndarray
     rows: RotatedRows  # CoP rows, then two foot rows per free foothold

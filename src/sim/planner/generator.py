@@ -218,6 +218,9 @@ class PatternGenerator:
             qp, com, yaw, yaw_involved, footholds, velocity_ref, hold, hold_hull
         )
         rows = qp.rows
+        active_set = qp.active_sets.get(h_key)
+        if active_set is None and self.solver.settings.guess_active_set:
+            active_set = qp.active_sets[h_key] = ActiveSetQp(h)  # H⁻¹ once, for the β used
 
         def shifted() -> np.ndarray | None:
             """The previous plan shifted by one sample, made only when proxsuite needs it.
@@ -236,7 +239,7 @@ class PatternGenerator:
             rows.upper,
             shifted,
             None,
-            qp.active_sets[h_key],
+            active_set,
             self._guess(qp),
         )
         feasible = result.solved and yaw.result.solved
@@ -301,7 +304,7 @@ class PatternGenerator:
             layout=layout,
             n_variables=self._n_c + 2 * len(layout.free_positions),
             hessian=hessian,
-            active_sets={beta: ActiveSetQp(h) for beta, h in hessian.items()},
+            active_sets={},
             affine=affine,
             known=np.zeros(columns.n),
             rows=rows,
