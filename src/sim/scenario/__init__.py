@@ -4,8 +4,9 @@
 one, ``library`` finds the shipped scenarios and loads a scenario by name or path.
 """
 
+from sim.scenario.feasibility import velocity_limits
 from sim.scenario.library import available, library_path, load
-from sim.scenario.parse import parse, velocity_limits
+from sim.scenario.parse import parse
 from sim.scenario.spec import CommandLimits, CommandSegment, Scenario
 
 __all__ = [
