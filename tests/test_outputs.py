@@ -162,6 +162,29 @@ def test_sigterm_ends_a_run_with_its_outputs_complete(model, wait_s, tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r.rrd", "s.json", "t.npz", "walk.toml"]
 
 
+@pytest.mark.parametrize("repeat", range(3))
+def test_a_sigterm_after_the_outputs_never_kills_the_process(repeat, tmp_path):
+    """A signal once the summary is printed: the run still exits 0 or 1, never by SIGTERM."""
+    out = {"--out": tmp_path / "r.rrd", "--summary": tmp_path / "s.json"}
+    run = subprocess.Popen(
+        [sys.executable, "-u", "-m", "sim", "run", "forward", "--model", "lipm"]
+        + [str(x) for item in out.items() for x in item],
+        env={**os.environ, "PYTHONPATH": str(SRC)},
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    for line in run.stdout:
+        if "velocity error" in line:  # the summary: every output is written
+            break
+    time.sleep(0.02 * repeat)
+    run.send_signal(signal.SIGTERM)
+    _, err = run.communicate(timeout=60)
+    assert run.returncode in (0, 1), (run.returncode, err)
+    assert json.loads(out["--summary"].read_text())["end"] == "completed"
+    assert out["--out"].stat().st_size > 0
+
+
 def test_replay_of_a_truncated_recording_says_so(tmp_path, capsys):
     from sim.recording import rrd
     from sim.runs.simulate import walk

@@ -8,12 +8,22 @@ reports it once its outputs are in place. Without :func:`install` (the library, 
 benchmarks) nothing changes: Ctrl-C raises ``KeyboardInterrupt`` wherever it lands.
 """
 
+import os
 import signal
+import sys
 from contextlib import contextmanager
 
 from sim.errors import Terminated
 
-__all__ = ["Terminated", "end_of", "install", "interruptible", "pending", "uninstall"]
+__all__ = [
+    "Terminated",
+    "end_of",
+    "exit_now",
+    "install",
+    "interruptible",
+    "pending",
+    "uninstall",
+]
 
 
 #: How a run stopped by each exception ends (``RunResult.end``).
@@ -79,3 +89,22 @@ def pending() -> type[KeyboardInterrupt] | None:
 def end_of(error: KeyboardInterrupt) -> str:
     """``terminated`` for SIGTERM, ``interrupted`` for Ctrl-C: a stopped run's ``end``."""
     return TERMINATED_END if isinstance(error, Terminated) else INTERRUPTED_END
+
+
+def exit_now(code: int) -> None:
+    """End the process with ``code`` once a command's outputs are written, skipping teardown.
+
+    The interpreter's own teardown after a run (rerun's and the other extensions' exit
+    handlers, the modules' finalisation) takes about half a second, and in its last part
+    Python has put SIGTERM back to its default action: a SIGTERM then would kill the process
+    with status 143 although every output is complete. Every output of ``run`` and ``teleop``
+    is written and closed before the command returns (the recording is disconnected
+    explicitly), so nothing is left for that teardown to do. A signal that came after the
+    command checked :func:`pending` still turns a 0 into 1.
+    """
+    if code == 0 and _pending is not None:
+        print(f"{end_of(_pending())} (after the outputs were written)", file=sys.stderr)
+        code = 1
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
