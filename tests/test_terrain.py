@@ -112,3 +112,21 @@ def test_the_no_slip_solver_is_a_model_key_bounded_and_set_in_the_simulated_worl
     assert model.opt.noslip_iterations == 10
     with pytest.raises(ScenarioError, match="noslip_iterations = 101 must be in 0..100"):
         scenarios.parse({**WALK, "model": {"noslip_iterations": 101}}, name="t", source="t.toml")
+
+
+def test_the_friction_cone_and_impratio_are_model_keys_checked_and_set_in_the_world():
+    import mujoco
+
+    errors = scenarios.parse(
+        {**WALK, "model": {"friction_cone": "elliptic", "impratio": 10.0}}, name="t", source="t"
+    ).model_errors
+    model = Physics().model
+    assert model.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL and model.opt.impratio == 1.0
+    perturb_model(model, errors)
+    assert model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC and model.opt.impratio == 10.0
+    perturb_model(model, ModelErrors(friction_cone="pyramidal"))
+    assert model.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL
+    with pytest.raises(ScenarioError, match="friction_cone = 'round' must be one of"):
+        scenarios.parse({**WALK, "model": {"friction_cone": "round"}}, name="t", source="t")
+    with pytest.raises(ScenarioError, match="impratio = 0.5 must be in 1..1000"):
+        scenarios.parse({**WALK, "model": {"impratio": 0.5}}, name="t", source="t")

@@ -10,6 +10,7 @@ import dataclasses
 from sim.errors import ScenarioError
 from sim.planner.config import GeneratorConfig
 from sim.scenario.spec import Scenario
+from sim.world.perturbations import FRICTION_CONES
 
 #: Longest scenario [s]. The full model keeps its 1 kHz logs in memory, about 2.5 kB a tick
 #: (the 35 link poses for the recording): 600 s is 1.5 GB and, at about 2.5x real time,
@@ -21,6 +22,8 @@ MAX_SENSING_DELAY_MS = 1000
 #: Most no-slip solver iterations: MuJoCo's documentation suggests a few; 10 remove the
 #: soles' creep on a 5° slope, and each costs about a main-solver iteration.
 MAX_NOSLIP_ITERATIONS = 100
+#: Largest impratio: MuJoCo's documentation uses up to 100 to stop slip altogether.
+MAX_IMPRATIO = 1000.0
 
 
 def velocity_limits(
@@ -160,6 +163,15 @@ def check_feasible(scenario: Scenario, source: str) -> None:
         raise ScenarioError(
             f"{source}: [model] noslip_iterations = {errors.noslip_iterations} must be in "
             f"0..{MAX_NOSLIP_ITERATIONS}"
+        )
+    if errors.friction_cone is not None and errors.friction_cone not in FRICTION_CONES:
+        raise ScenarioError(
+            f"{source}: [model] friction_cone = {errors.friction_cone!r} must be one of "
+            f"{sorted(FRICTION_CONES)}"
+        )
+    if errors.impratio is not None and not 1.0 <= errors.impratio <= MAX_IMPRATIO:
+        raise ScenarioError(
+            f"{source}: [model] impratio = {errors.impratio:g} must be in 1..{MAX_IMPRATIO:g}"
         )
     control = scenario.control
     if not 0 < control.min_single_support_s <= control.max_single_support_s:

@@ -170,7 +170,7 @@ def _dataclass_from(cls, table, label: str):
     values = {}
     for key, value in table.items():
         default = getattr(cls(), key)
-        if isinstance(default, str):
+        if isinstance(default, str) or (default is None and "str" in str(fields[key].type)):
             if not isinstance(value, str):
                 raise ScenarioError(f"{label}.{key} must be a string, got {value!r}")
             values[key] = value

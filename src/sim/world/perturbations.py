@@ -53,6 +53,12 @@ class ModelErrors:
             off, the default). MuJoCo's contacts are soft: under a sustained tangential
             load a sole creeps, a few mm/s standing on a 5° slope (friction 1, where a
             real sole would hold); the no-slip solver removes that creep.
+        friction_cone: MuJoCo's friction cone, ``pyramidal`` or ``elliptic`` (None: the
+            scene's, pyramidal). Elliptic is the round cone of Coulomb's law; the pyramid
+            approximates it with four edges.
+        impratio: MuJoCo's ratio of frictional to normal constraint impedance, ≥ 1 (None:
+            the scene's, 1). Above 1 (elliptic cones only) the soft contacts hold a
+            sustained tangential load with less creep.
     """
 
     torso_mass_scale: float = 1.0
@@ -62,6 +68,8 @@ class ModelErrors:
     encoder_noise_rad: float = 0.0
     sensing_delay_ms: int = 0
     noslip_iterations: int = 0
+    friction_cone: str | None = None
+    impratio: float | None = None
 
     @property
     def nominal(self) -> bool:
@@ -70,12 +78,14 @@ class ModelErrors:
 
 
 TORSO_BODY = "torso_2_link"
+#: ``friction_cone``'s values, in the order of MuJoCo's ``mjtCone`` (0 pyramidal, 1 elliptic).
+FRICTION_CONES = ("pyramidal", "elliptic")
 #: the geoms whose friction ``friction`` sets (and the terrain's, ``terrain_<i>``)
 FRICTION_GEOMS = ("floor", "left_sole_box", "right_sole_box")
 
 
 def perturb_model(model, errors: ModelErrors) -> None:
-    """Apply the model errors to a MuJoCo model in place (mass, friction, no-slip solver)."""
+    """Apply the model errors to a MuJoCo model in place (mass, friction, contact solver)."""
     if errors.torso_mass_scale != 1.0:
         body = model.body(TORSO_BODY).id
         model.body_mass[body] *= errors.torso_mass_scale
@@ -88,6 +98,10 @@ def perturb_model(model, errors: ModelErrors) -> None:
             model.geom_friction[geom, 0] = errors.friction
     if errors.noslip_iterations:
         model.opt.noslip_iterations = errors.noslip_iterations
+    if errors.friction_cone is not None:
+        model.opt.cone = FRICTION_CONES.index(errors.friction_cone)
+    if errors.impratio is not None:
+        model.opt.impratio = errors.impratio
 
 
 class SensorChannel:
