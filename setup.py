@@ -1,6 +1,12 @@
-"""The optional C++ tick of the whole-body IK (``native/ik/ik_tick.cpp``).
+"""The optional compiled parts: the IK's C++ tick and the position QP's active-set kernel.
 
-Everything else of the package is declared in ``pyproject.toml``. The tick is compiled
+Everything else of the package is declared in ``pyproject.toml``.
+
+The active-set kernel (``native/qp/active_set.c``, plain C with no dependencies) becomes
+``sim/planner/_active_set*.so``, loaded with ctypes by ``sim.planner.active_set_native``;
+without a compiler the install goes on without it and the Python passes are used.
+
+The IK's tick (``native/ik/ik_tick.cpp``) is compiled
 against the ``libpinocchio`` wheel (headers, ``libpinocchio_default``) and ``cmeel-eigen``'s
 headers of the build environment (``[build-system] requires``), into
 ``sim/controller/ik/_ik_tick*.so``: a plain shared library that ``sim.controller.ik.native``
@@ -19,7 +25,20 @@ def _cmeel_prefix(distribution: str) -> str:
     return str(Path(str(importlib.metadata.distribution(distribution).locate_file("cmeel.prefix"))))
 
 
-def _extensions() -> list[Extension]:
+def _active_set_kernel() -> Extension:
+    """The position QP's active-set kernel: one C file, the C library only."""
+    return Extension(
+        "sim.planner._active_set",
+        sources=["native/qp/active_set.c"],
+        extra_compile_args=["-std=c99", "-O2", "-g0", "-fvisibility=hidden"],
+        libraries=["m"],
+        language="c",
+        optional=True,
+    )
+
+
+def _ik_tick() -> list[Extension]:
+    """The IK's C++ tick, when the build requirements (Pinocchio, Eigen) are there."""
     try:
         pinocchio, eigen = _cmeel_prefix("libpinocchio"), _cmeel_prefix("cmeel-eigen")
     except importlib.metadata.PackageNotFoundError:  # a build without the build requirements
@@ -55,4 +74,4 @@ def _extensions() -> list[Extension]:
     ]
 
 
-setup(ext_modules=_extensions())
+setup(ext_modules=[_active_set_kernel(), *_ik_tick()])

@@ -29,7 +29,6 @@ import time
 import numpy as np
 
 from sim.errors import BadInput
-from sim.planner.active_set import ActiveSetQp
 from sim.planner.basis import shift_operator
 from sim.planner.condensed import (
     HorizonQp,
@@ -220,7 +219,7 @@ class PatternGenerator:
         rows = qp.rows
         active_set = qp.active_sets.get(h_key)
         if active_set is None and self.solver.settings.guess_active_set:
-            active_set = qp.active_sets[h_key] = ActiveSetQp(h)  # H⁻¹ once, for the β used
+            active_set = qp.active_sets[h_key] = self.solver.active_set_qp(h)  # once per β used
 
         def shifted() -> np.ndarray | None:
             """The previous plan shifted by one sample, made only when proxsuite needs it.

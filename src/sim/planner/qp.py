@@ -14,6 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 import proxsuite
 
+from sim.errors import BadInput
+from sim.planner import active_set_native
 from sim.planner.active_set import ActiveSetQp
 
 _SOLVED = proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
@@ -46,6 +48,13 @@ class SolverSettings:
         reuse_preconditioner: keep the equilibration of the first problem of a size.
         guess_active_set: try the caller's guess of the active rows first
             (``active_set.ActiveSetQp``), proxsuite only when it does not converge.
+        active_set_backend: who computes the guessed active set's passes and point:
+            ``c`` (``active_set_native.NativeActiveSetQp``, the compiled kernel: it must
+            be built), ``python`` (``active_set.ActiveSetQp``), or ``auto``: ``c`` when
+            the kernel is built, else ``python``. Both give the optimum to round-off
+            (their plans agree to ~1e-9, not to the last bit); the one used is
+            ``DenseQpSolver.active_set_backend`` (and a run summary's
+            ``mpc.active_set_backend``).
     """
 
     eps_abs: float = 1e-8
@@ -56,6 +65,7 @@ class SolverSettings:
     mu_in: float = 1e-4
     reuse_preconditioner: bool = True
     guess_active_set: bool = True
+    active_set_backend: str = "auto"
 
 
 @dataclass
@@ -89,6 +99,15 @@ class DenseQpSolver:
         self._zeros: dict[int, np.ndarray] = {}  # the multipliers' start, per row count
         self._reuse = self.settings.reuse_preconditioner
         self._warm = self.settings.warm_start
+        #: ``c`` or ``python``: ``settings.active_set_backend`` resolved
+        self.active_set_backend = resolve_backend(self.settings.active_set_backend)
+        self._workspace = active_set_native.Workspace() if self.active_set_backend == "c" else None
+
+    def active_set_qp(self, h: np.ndarray) -> ActiveSetQp | active_set_native.NativeActiveSetQp:
+        """The guessed-active-set solver of Hessian H, of this solver's backend."""
+        if self.active_set_backend == "c":
+            return active_set_native.NativeActiveSetQp(h, self._workspace)
+        return ActiveSetQp(h)
 
     def _new_solver(self, n: int, n_in: int) -> proxsuite.proxqp.dense.QP:
         qp = proxsuite.proxqp.dense.QP(n, 0, n_in)
@@ -179,3 +198,19 @@ class DenseQpSolver:
             x = x0.copy() if x0 is not None else np.zeros(h.shape[0])
         name = _SOLVED_NAME if status == _SOLVED else _STATUS_NAMES[status]  # enums hash slowly
         return QpResult(x, results.z.copy(), solved, name, info.iter, solve_ms)
+
+
+def resolve_backend(backend: str) -> str:
+    """``SolverSettings.active_set_backend`` as the backend to use, ``c`` or ``python``.
+
+    Raises:
+        BadInput: for an unknown name, or ``c`` when the kernel is not built.
+    """
+    if backend == "auto":
+        return "c" if active_set_native.available() else "python"
+    if backend == "c":
+        active_set_native.load()  # says how to build it when it is not
+        return "c"
+    if backend == "python":
+        return "python"
+    raise BadInput(f"active_set_backend must be 'auto', 'c' or 'python', got {backend!r}")

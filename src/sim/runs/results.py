@@ -14,6 +14,7 @@ import numpy as np
 
 from sim import files
 from sim.maths import yaw_rad
+from sim.planner.qp import resolve_backend
 from sim.runs import trajectory
 
 STEADY_WINDOW_S = 1.6  # two steps in: the steady window starts this long after the command
@@ -183,6 +184,8 @@ def summarise(result: RunResult) -> dict:
             "solve_ms": _stats_ms(cycle),
             "solver_only_ms": _stats_ms(solver),
             "iterations_median": float(np.median([s.iterations for s in stats])) if stats else None,
+            # the C and Python passes agree to round-off (~1e-9 on the jerks), not to the bit
+            "active_set_backend": resolve_backend(scenario.config.solver.active_set_backend),
         },
         "ik": {"tick_us": None},
         "steps": max(0, len(traj.get("footsteps", [])) - 2),

@@ -226,6 +226,18 @@ def check_feasible(scenario: Scenario, source: str) -> None:
         raise ScenarioError(
             f"{source}: [control] replan_dcm_threshold_m must be positive (inf: never re-plan)"
         )
+    solver = scenario.config.solver
+    for name in ("eps_abs", "eps_infeasible", "mu_in"):
+        if not getattr(solver, name) > 0:
+            raise ScenarioError(f"{source}: [solver] {name} must be positive")
+    for name in ("max_iter", "max_inner_iter"):
+        if getattr(solver, name) < 1:
+            raise ScenarioError(f"{source}: [solver] {name} must be at least 1")
+    if solver.active_set_backend not in ("auto", "c", "python"):
+        raise ScenarioError(
+            f"{source}: [solver] active_set_backend must be 'auto', 'c' or 'python', "
+            f"got {solver.active_set_backend!r}"
+        )
     if scenario.control.estimation not in ("odometry", "ground_truth"):
         raise ScenarioError(
             f"{source}: [control] estimation must be 'odometry' or 'ground_truth', "

@@ -15,6 +15,7 @@ A scenario file looks like::
     [polygon]              # optional: any field of SupportPolygon
     [weights]              # optional: any field of MpcWeights
     [command_limits]       # optional: any field of CommandLimits
+    [solver]               # optional: any field of SolverSettings (the MPC's QP solver)
 
     [[push]]               # optional: external forces on the base
     time_s = 2.35
@@ -36,6 +37,7 @@ from sim.controller.config import ControlConfig
 from sim.errors import ScenarioError
 from sim.planner.config import GeneratorConfig, MpcWeights
 from sim.planner.constraints import FootHull, SupportPolygon
+from sim.planner.qp import SolverSettings
 from sim.planner.steps import GaitTiming
 from sim.scenario.feasibility import check_feasible
 from sim.scenario.spec import CommandLimits, CommandSegment, Scenario
@@ -51,6 +53,7 @@ TABLES = {
     "command_limits": CommandLimits,
     "model": ModelErrors,
     "control": ControlConfig,
+    "solver": SolverSettings,
 }
 _TOP_KEYS = {"description", "duration_s", "command", "push", "terrain", *TABLES}
 
@@ -81,6 +84,7 @@ def parse(data: dict, name: str, source: str = "<scenario>") -> Scenario:
         hull=overrides["hull"],
         polygon=overrides["polygon"],
         weights=overrides["weights"],
+        solver=overrides["solver"],
     )
     pushes = tuple(
         _push(push, f"{source}: push[{i}]")
