@@ -266,8 +266,13 @@ def test_a_foothold_whose_stance_foot_is_still_free_cannot_be_held():
 def test_cost_orthonormal_coordinates_plan_the_same_in_fewer_iterations():
     scenario = scenarios.load("forward")
     runs = {}
+    # proxsuite's iterations: without the active-set guess, which (with H's Cholesky factor,
+    # the C kernel's) settles the long horizon in one pass in either coordinates
+    proxsuite_alone = dataclasses.replace(scenario.config.solver, guess_active_set=False)
     for orthonormal in (False, True):
-        config = dataclasses.replace(scenario.config, horizon=64, cost_orthonormal=orthonormal)
+        config = dataclasses.replace(
+            scenario.config, horizon=64, cost_orthonormal=orthonormal, solver=proxsuite_alone
+        )
         case = dataclasses.replace(scenario, config=config, duration_s=3.0)
         runs[orthonormal] = simulate_lipm(case, BasisChoice("pulse", ("x", "y")).build(64))
     plain, orthonormal = runs[False].plans, runs[True].plans
