@@ -29,20 +29,14 @@ import time
 import numpy as np
 
 from sim.errors import BadInput
-from sim.planner.basis import shift_operator
-from sim.planner.condensed import (
-    HorizonQp,
-    coefficient_hessian,
-    followed_command,
-    orthonormalising,
-)
-from sim.planner.config import GeneratorConfig, mean_window_samples
-from sim.planner.constraints import FootHull, RotatedRows, StateColumns, cop_rows, foot_rows
+from sim.planner.condensed import Condenser, HorizonQp, followed_command
+from sim.planner.config import GeneratorConfig
+from sim.planner.constraints import FootHull
 from sim.planner.lipm import Lipm
 from sim.planner.orientation import OrientationQp, YawPlan
 from sim.planner.plan import Bases, Plan, SolveStats
 from sim.planner.qp import ACTIVE_SET, DenseQpSolver, QpResult
-from sim.planner.steps import HorizonLayout, SupportSchedule
+from sim.planner.steps import SupportSchedule
 
 
 class PatternGenerator:
@@ -73,45 +67,13 @@ class PatternGenerator:
         self.orientation = OrientationQp(
             self.lipm, bases.yaw, w.yaw_rate, w.yaw_jerk, config.hull.max_step_yaw_rad, self.solver
         )
-        s_v, p_v = self.lipm.velocity
-        s_z, p_z = self.lipm.cop
-        self._s_v, self._s_z = s_v, s_z
-        # DCM ξ = c + ċ / ω at the end of the horizon (terminal constraint)
-        s_p, p_p = self.lipm.position
-        omega = self.lipm.omega
-        s_dcm_end = s_p[-1] + s_v[-1] / omega
-        p_dcm_end = p_p[-1] + p_v[-1] / omega
-        # the constrained CoP samples (and the terminal DCM): Z0 = S_con x̂
-        self._cop_samples = np.arange(min(config.horizon, config.cop_samples))
-        s_con = s_z[self._cop_samples]
-        self._s_con = np.vstack([s_con, s_dcm_end]) if config.terminal_dcm else s_con
-        # mean CoM velocity over the window's samples: a row over the state and over U
+        condenser = Condenser(config, bases, self.lipm, self.orientation, schedule)
+        self._condenser = condenser
         n_p = config.horizon
-        self._n_mean = n_mean = mean_window_samples(config)
-        self._s_mean = s_v[:n_mean].mean(axis=0)
-        p_mean = p_v[:n_mean].mean(axis=0)
-        self._axes = []
-        self._phi, shifts = [], []  # per axis, in the QP's coordinates
-        for basis in (bases.x, bases.y):
-            phi = basis.matrix
-            if config.cost_orthonormal:
-                phi = phi @ orthonormalising(
-                    coefficient_hessian(phi, p_v, p_z, p_mean, n_mean, w, w.cop)
-                )
-            self._phi.append(phi)
-            shifts.append(shift_operator(phi))
-            pv_phi, pz_phi = p_v @ phi, p_z @ phi
-            mean_phi = p_mean @ phi
-            h_cc = {
-                cop: coefficient_hessian(phi, p_v, p_z, p_mean, n_mean, w, cop)
-                for cop in (w.cop, w.cop_at_rest)
-            }
-            pz_con = pz_phi[self._cop_samples]
-            if config.terminal_dcm:
-                pz_con = np.vstack([pz_con, p_dcm_end @ phi])
-            self._axes.append((phi, pv_phi, pz_phi, h_cc, mean_phi, pz_con))
-        self._n_x = bases.x.n_inputs
-        self._n_c = self._n_x + bases.y.n_inputs
+        self._phi = condenser.phi
+        s_z, p_z = self.lipm.cop
+        self._n_x, self._n_c = condenser.n_x, condenser.n_c
+        shifts = condenser.shifts
         self._shift = np.zeros((self._n_c, self._n_c))  # both axes' shift_operator
         self._shift[: self._n_x, : self._n_x] = shifts[0]
         self._shift[self._n_x :, self._n_x :] = shifts[1]
@@ -123,7 +85,7 @@ class PatternGenerator:
         self._traj_coefficients = [np.vstack([phi, p_states @ phi, p_z @ phi]) for phi in self._phi]
         # the command rotated by the planned yaws, [cos θ v; sin θ v], and its share of g
         self._command = np.zeros((2, n_p, 2))
-        self._command_map = self._command_gradient()
+        self._command_map = condenser.command_gradient()
         self._previous: Plan | None = None
         self._previous_x: np.ndarray | None = None
         # the signed active rows of the last position QP (the next one's guess)
@@ -134,7 +96,7 @@ class PatternGenerator:
         end_s = schedule.end_of_walking_s + config.timing.final_transfer_s
         self._last_layout_k = max(0, math.ceil(end_s / config.period_s - 1e-9))
         self._horizons: list[HorizonQp | None] = [
-            self._condense(k) for k in range(self._last_layout_k + 1)
+            self._condenser.condense(k) for k in range(self._last_layout_k + 1)
         ]
 
     def rescheduled(self, k: int) -> None:
@@ -153,7 +115,7 @@ class PatternGenerator:
         k = min(k, self._last_layout_k)
         qp = self._horizons[k]
         if qp is None:
-            qp = self._horizons[k] = self._condense(k)
+            qp = self._horizons[k] = self._condenser.condense(k)
         return qp
 
     def solve(
@@ -273,124 +235,6 @@ class PatternGenerator:
         ids = previous.row_ids
         at = np.minimum(np.searchsorted(ids, qp.row_ids), ids.shape[0] - 1)
         return np.where(ids.take(at) == qp.row_ids, active.take(at), 0.0)
-
-    def _condense(self, k: int) -> HorizonQp:
-        """Everything of the position QP at sample k that the state does not change."""
-        layout = self.schedule.layout(k)
-        n_fixed = len(layout.fixed_positions)
-        columns = StateColumns(n=6 + 2 * n_fixed, fixed_start=6)
-        weights = layout.weights[self._cop_samples]
-        if self.config.terminal_dcm:  # the last DCM is held in the last support region
-            weights = np.vstack([weights, layout.weights[-1]])
-        (*_, pz_x), (*_, pz_y) = self._axes
-        cop = cop_rows(weights, layout.free, pz_x, pz_y, self._s_con, self.config.polygon, columns)
-        closing = self.schedule.closing_footholds
-        feet = foot_rows(layout, self.schedule.sides, self._n_c, self.config.hull, closing, columns)
-        rows = RotatedRows([cop, feet], inner_width=self.config.hull.inner_width_m)
-        hessian, affine = {}, {}
-        for beta in (self.config.weights.cop, self.config.weights.cop_at_rest):
-            hessian[beta], gradient_map = self._cost(layout, beta)
-            affine[beta] = np.vstack([gradient_map, rows.offset_map])
-
-        def flat(footholds: np.ndarray, column: int) -> np.ndarray:
-            return 3 * np.asarray(footholds, dtype=int) + column
-
-        free = layout.footholds[layout.free]
-        fixed = layout.footholds[~layout.free]
-        n_cop = cop.x.shape[0]
-        row_ids = self._row_ids(k, n_cop // 2, free)
-        return HorizonQp(
-            layout=layout,
-            n_variables=self._n_c + 2 * len(layout.free_positions),
-            hessian=hessian,
-            active_sets={},
-            affine=affine,
-            known=np.zeros(columns.n),
-            rows=rows,
-            no_active=np.zeros(rows.n_rows),
-            row_ids=row_ids,
-            row_key=row_ids.tobytes(),
-            n_cop_rows=n_cop,
-            yaw_limits=self.orientation.limits(layout),
-            land=np.clip(layout.land_sample, 0, None),
-            free=free,
-            fixed_xy=np.column_stack([flat(fixed, 0), flat(fixed, 1)]).ravel(),
-            free_xy=np.concatenate([flat(free, 0), flat(free, 1)]),
-            involved_yaw=flat(layout.footholds, 2),
-            stand_from=self.schedule.first_standing_sample(k),
-        )
-
-    def _row_ids(self, k: int, n_block: int, free: np.ndarray) -> np.ndarray:
-        """What each row of the QP at sample k holds, ascending: the guess is matched on it.
-
-        A CoP row (along, then across) its absolute sample k + i, the terminal DCM rows
-        their own ids, a foot row its foothold and axis; so the guess of a CoP row is the
-        previous solve's row of the same instant, one sample further in its horizon.
-        """
-        samples = k + self._cop_samples
-        big = 1 << 40
-        along, across = [samples], [2 * big + samples]
-        if n_block > len(samples):  # the terminal DCM rows
-            along.append([big])
-            across.append([3 * big])
-        feet = 4 * big + np.column_stack((2 * free, 2 * free + 1)).ravel()
-        return np.concatenate([*along, *across, feet]).astype(np.int64)
-
-    def _cost(self, layout: HorizonLayout, beta: float) -> tuple[np.ndarray, np.ndarray]:
-        """Eq. (7)-(8) at one layout: the Hessian H and the gradient's known-vector map K.
-
-        g = K [com.ravel(); fixed footholds xy, row-major] plus the command's share,
-        ``_command_gradient`` (which no layout changes).
-        """
-        wts, n_mean = self.config.weights, self._n_mean
-        w_free = layout.weights[:, layout.free]
-        w_fixed = layout.weights[:, ~layout.free]
-        m, n_fixed = w_free.shape[1], w_fixed.shape[1]
-        n = self._n_c + 2 * m
-        h = np.zeros((n, n))
-        k_map = np.zeros((n, 6 + 2 * n_fixed))
-        h_ff = beta * w_free.T @ w_free + 1e-9 * np.eye(m)
-        col = 0
-        for a, (phi, pv_phi, pz_phi, h_cc, mean_phi, _) in enumerate(self._axes):
-            cs = slice(col, col + phi.shape[1])
-            fs = slice(self._n_c + a * m, self._n_c + (a + 1) * m)
-            h[cs, cs] = h_cc[beta]
-            h_cf = -beta * pz_phi.T @ w_free
-            h[cs, fs], h[fs, cs], h[fs, fs] = h_cf, h_cf.T, h_ff
-            state = slice(a, 6, 2)  # x̂ of axis a in com.ravel()
-            k_map[cs, state] = (
-                wts.velocity * pv_phi.T @ self._s_v
-                + wts.mean_velocity * n_mean * np.outer(mean_phi, self._s_mean)
-                + beta * pz_phi.T @ self._s_z
-            )
-            k_map[fs, state] = -beta * w_free.T @ self._s_z
-            fixed = slice(6 + a, None, 2)  # the fixed footholds' a, row-major
-            k_map[cs, fixed] = -beta * pz_phi.T @ w_fixed
-            k_map[fs, fixed] = beta * w_free.T @ w_fixed
-            col += phi.shape[1]
-        return h, k_map
-
-    def _command_gradient(self) -> np.ndarray:
-        """The command's share of g's coefficient rows, a map from [cos θ v; sin θ v].
-
-        Over the world-frame command it is -α Vᵀ v_ref - α_mean n mean(v_ref) mean(V)
-        (eq. 7 and the horizon-mean velocity term, over the window's n samples: n mean =
-        sum); the columns are then spread over cos θ v and sin θ v ((N_p, 2) each,
-        row-major), as v_world,x = cos θ v_x - sin θ v_y, v_world,y = sin θ v_x + cos θ v_y.
-        """
-        wts, n_p, n_mean = self.config.weights, self.config.horizon, self._n_mean
-        world = np.zeros((self._n_c, 2 * n_p))  # over [v_world,x; v_world,y]
-        col = 0
-        for a, (phi, pv_phi, _, _, mean_phi, _) in enumerate(self._axes):
-            cs = slice(col, col + phi.shape[1])
-            world[cs, a * n_p : (a + 1) * n_p] = -wts.velocity * pv_phi.T
-            world[cs, a * n_p : a * n_p + n_mean] -= wts.mean_velocity * mean_phi[:, None]
-            col += phi.shape[1]
-        world_x, world_y = world[:, :n_p], world[:, n_p:]
-        spread = np.zeros((self._n_c, 2, n_p, 2))
-        spread[:, 0, :, 0], spread[:, 0, :, 1] = world_x, world_y
-        spread[:, 1, :, 0], spread[:, 1, :, 1] = world_y, -world_x
-        return spread.reshape(self._n_c, 4 * n_p)
 
     def _position_qp(
         self,
