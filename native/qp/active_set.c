@@ -123,6 +123,16 @@ static int solve_small(int64_t m, double *a, double *b) {
     return 1;
 }
 
+/* Factor the problem's H into its factor buffer now (once), as the first solve would;
+ * 0 if H is not positive definite. */
+SIM_EXPORT int64_t sim_active_set_factor(Problem *p) {
+    if (!p->factored) {
+        if (!cholesky(p->n, p->h, p->factor)) return 0;
+        p->factored = 1;
+    }
+    return 1;
+}
+
 /* 1: z, lambda, active and passes hold the optimum; 0: the guess did not converge, the
  * system was singular or H is not positive definite (the caller solves with proxsuite). */
 SIM_EXPORT int64_t sim_active_set_solve(Problem *p) {

@@ -37,6 +37,9 @@ class ActiveSetQp:
         self.h = h
         self.h_inverse = np.linalg.inv(h)
 
+    def prepare(self) -> None:
+        """Nothing to do: H⁻¹ is made at construction."""
+
     def solve(
         self,
         g: np.ndarray,

@@ -79,8 +79,9 @@ def load() -> ctypes.CDLL:
     lib.sim_active_set_abi.restype = ctypes.c_int64
     if lib.sim_active_set_abi() != ABI_VERSION:
         raise BadInput(f"the active-set kernel at {path} is of another version: rebuild it")
-    lib.sim_active_set_solve.argtypes = [ctypes.c_void_p]
-    lib.sim_active_set_solve.restype = ctypes.c_int64
+    for function in (lib.sim_active_set_solve, lib.sim_active_set_factor):
+        function.argtypes = [ctypes.c_void_p]
+        function.restype = ctypes.c_int64
     return lib
 
 
@@ -118,7 +119,8 @@ class Workspace:
     """
 
     def __init__(self):
-        self.call = load().sim_active_set_solve
+        lib = load()
+        self.call, self.factor = lib.sim_active_set_solve, lib.sim_active_set_factor
         self.problem = _Problem(max_passes=MAX_PASSES)
         self.address = ctypes.addressof(self.problem)
         self.n, self.n_in = -1, -1
@@ -166,6 +168,17 @@ class NativeActiveSetQp:
         self._factor = np.empty(h.shape)
         self._h_address, self._factor_address = _address(self.h), _address(self._factor)
         self._factored = 0  # 1 once the kernel wrote H's factor
+
+    def prepare(self) -> None:
+        """Factor H now (with the layout's condensing) rather than at the first solve."""
+        if self._factored:
+            return
+        w = self.workspace
+        p = w.problem
+        p.n = self.h.shape[0]
+        p.h, p.factor, p.factored = self._h_address, self._factor_address, 0
+        w.factor(w.address)
+        self._factored = p.factored  # 0 if H is not positive definite: solves refuse
 
     def solve(
         self,

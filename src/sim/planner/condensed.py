@@ -7,17 +7,19 @@ the command the generator follows over a horizon that reaches past the schedule'
 landing.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from sim.planner.active_set import ActiveSetQp
+from sim.planner.active_set_native import NativeActiveSetQp
 from sim.planner.basis import shift_operator
 from sim.planner.config import GeneratorConfig, MpcWeights, mean_window_samples
 from sim.planner.constraints import RotatedRows, StateColumns, cop_rows, foot_rows
 from sim.planner.lipm import Lipm
 from sim.planner.orientation import OrientationQp, YawLimits
 from sim.planner.plan import Bases
+from sim.planner.qp import DenseQpSolver
 from sim.planner.steps import HorizonLayout, SupportSchedule
 
 
@@ -36,7 +38,8 @@ class HorizonQp:
     layout: HorizonLayout
     n_variables: int  # n_x + n_y + 2 free footholds
     hessian: dict[float, np.ndarray]  # per CoP weight β
-    active_sets: dict[float, ActiveSetQp]  # per β solved with the guess: H and H⁻¹, made once
+    # per β solved with the guess: H and H⁻¹ (or its factor), made once
+    active_sets: dict[float, ActiveSetQp | NativeActiveSetQp]
     affine: dict[float, np.ndarray]  # [K; offset map] per β
     known: np.ndarray
     rows: RotatedRows  # CoP rows, then two foot rows per free foothold
@@ -57,6 +60,20 @@ class HorizonQp:
     # horizon-mean velocity term would ask for the lost speed earlier and hurry the last
     # step before a stop
     stand_from: int
+    # per previous layout's row_key, (index into its rows, whether that row is this one's):
+    # how its active set maps onto this QP's rows (``PatternGenerator._guess``)
+    guess_maps: dict[bytes, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
+
+
+def guess_map(previous_ids: np.ndarray, ids: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """How a previous QP's rows map onto this one's, by what they hold (``HorizonQp.row_ids``).
+
+    Returns:
+        (at, same): per row of this QP, an index into the previous rows, and whether that
+        row holds the same thing (else the row is new: it starts inactive).
+    """
+    at = np.minimum(np.searchsorted(previous_ids, ids), previous_ids.shape[0] - 1)
+    return at, previous_ids.take(at) == ids
 
 
 def followed_command(velocity_ref: np.ndarray, stand_from: int) -> np.ndarray:
@@ -111,6 +128,7 @@ class Condenser:
         lipm: the prediction model.
         orientation: the yaw QP (its limit rows are condensed with the layout).
         schedule: the run's support sequence (read at every ``condense``).
+        solver: the position QP's solver (its active-set solvers are made with a layout).
     """
 
     def __init__(
@@ -120,8 +138,10 @@ class Condenser:
         lipm: Lipm,
         orientation: OrientationQp,
         schedule: SupportSchedule,
+        solver: DenseQpSolver,
     ):
         self.config = config
+        self.solver = solver
         self.schedule = schedule
         self.orientation = orientation
         w = config.weights
@@ -193,7 +213,7 @@ class Condenser:
             layout=layout,
             n_variables=self.n_c + 2 * len(layout.free_positions),
             hessian=hessian,
-            active_sets={},
+            active_sets=self.solver.condensed_active_sets(hessian),
             affine=affine,
             known=np.zeros(columns.n),
             rows=rows,

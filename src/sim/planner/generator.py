@@ -29,7 +29,7 @@ import time
 import numpy as np
 
 from sim.errors import BadInput
-from sim.planner.condensed import Condenser, HorizonQp, followed_command
+from sim.planner.condensed import Condenser, HorizonQp, followed_command, guess_map
 from sim.planner.config import GeneratorConfig
 from sim.planner.constraints import FootHull
 from sim.planner.lipm import Lipm
@@ -67,7 +67,7 @@ class PatternGenerator:
         self.orientation = OrientationQp(
             self.lipm, bases.yaw, w.yaw_rate, w.yaw_jerk, config.hull.max_step_yaw_rad, self.solver
         )
-        condenser = Condenser(config, bases, self.lipm, self.orientation, schedule)
+        condenser = Condenser(config, bases, self.lipm, self.orientation, schedule, self.solver)
         self._condenser = condenser
         n_p = config.horizon
         self._phi = condenser.phi
@@ -98,6 +98,10 @@ class PatternGenerator:
         self._horizons: list[HorizonQp | None] = [
             self._condenser.condense(k) for k in range(self._last_layout_k + 1)
         ]
+        if config.solver.guess_active_set:  # the guess maps of consecutive solves, made once
+            for previous, qp in zip(self._horizons, self._horizons[1:], strict=False):
+                if previous.row_key != qp.row_key:
+                    qp.guess_maps[previous.row_key] = guess_map(previous.row_ids, qp.row_ids)
 
     def rescheduled(self, k: int) -> None:
         """The schedule's times changed from sample k on (a retimed step): re-condense.
@@ -166,12 +170,14 @@ class PatternGenerator:
         layout = qp.layout
         velocity_ref = followed_command(velocity_ref, qp.stand_from)
         warm = self._warm_start(k)
+        previous_yaw = None if warm is None else self._previous.yaw.coefficients
+
+        def shifted_yaw() -> np.ndarray | None:
+            """The previous yaw plan shifted, made only when proxsuite solves the yaw QP."""
+            return None if previous_yaw is None else self.bases.yaw.shift.dot(previous_yaw)
+
         yaw = self.orientation.solve(
-            yaw_state,
-            velocity_ref[:, 2],
-            qp.yaw_limits,
-            footholds[:, 2],
-            None if warm is None else self.bases.yaw.shift.dot(self._previous.yaw.coefficients),
+            yaw_state, velocity_ref[:, 2], qp.yaw_limits, footholds[:, 2], shifted_yaw
         )
         # a free foothold takes the waist yaw at its landing
         yaw_involved = np.where(layout.free, yaw.yaw.take(qp.land), footholds.take(qp.involved_yaw))
@@ -232,9 +238,11 @@ class PatternGenerator:
             return qp.no_active
         if previous is qp or previous.row_key == qp.row_key:
             return active
-        ids = previous.row_ids
-        at = np.minimum(np.searchsorted(ids, qp.row_ids), ids.shape[0] - 1)
-        return np.where(ids.take(at) == qp.row_ids, active.take(at), 0.0)
+        matched = qp.guess_maps.get(previous.row_key)
+        if matched is None:  # but for consecutive layouts, made at construction
+            matched = qp.guess_maps[previous.row_key] = guess_map(previous.row_ids, qp.row_ids)
+        at, same = matched
+        return np.where(same, active.take(at), 0.0)
 
     def _position_qp(
         self,

@@ -15,6 +15,7 @@ once (``limits``); a solve only shifts their bounds.
 """
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -142,7 +143,7 @@ class OrientationQp:
         rate_ref: np.ndarray,
         limits: YawLimits,
         foothold_yaw: np.ndarray,
-        warm_start: np.ndarray | None,
+        warm_start: np.ndarray | Callable[[], np.ndarray | None] | None,
     ) -> YawPlan:
         """Plan the waist yaw over the horizon.
 
@@ -152,7 +153,8 @@ class OrientationQp:
             limits: the layout's limit rows, from ``limits``.
             foothold_yaw: yaw of every foothold of the run; the fixed stance feet of free
                 footholds are read from it [rad].
-            warm_start: previous coefficients shifted, or None.
+            warm_start: previous coefficients shifted, or None, or a function that gives
+                them (called only when proxsuite solves).
         """
         start = time.perf_counter()
         plan = self._response.dot(np.concatenate((state, rate_ref)))
