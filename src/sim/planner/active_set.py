@@ -40,6 +40,9 @@ class ActiveSetQp:
     def prepare(self) -> None:
         """Nothing to do: H⁻¹ is made at construction."""
 
+    def bind(self, c: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> None:
+        """Nothing to keep: the rows are read at every solve."""
+
     def solve(
         self,
         g: np.ndarray,

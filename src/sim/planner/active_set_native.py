@@ -124,7 +124,6 @@ class Workspace:
         self.problem = _Problem(max_passes=MAX_PASSES)
         self.address = ctypes.addressof(self.problem)
         self.n, self.n_in = -1, -1
-        self.rows_of: tuple | None = None  # (c, lower, upper) the problem points at
 
     def size(self, n: int, n_in: int) -> None:
         """Make the problem n variables and n_in rows (the scratch only grows)."""
@@ -141,15 +140,6 @@ class Workspace:
         p.z, p.lambda_, p.active = _address(self.z), _address(self.lambda_), _address(self.active)
         p.work, p.rows = _address(self.work), _address(self.rows)
 
-    def bind(self, c: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> None:
-        """Point the problem at these rows and bounds (read where they are)."""
-        for array in (c, lower, upper):
-            if array.dtype != np.float64:
-                raise BadInput("the active-set kernel needs float64 rows and bounds")
-        p = self.problem
-        p.c, p.lower, p.upper = _address(c), _address(lower), _address(upper)
-        self.rows_of = (c, lower, upper)
-
 
 class NativeActiveSetQp:
     """The QPs of one Hessian H, solved from a guessed active set in C.
@@ -164,10 +154,24 @@ class NativeActiveSetQp:
 
     def __init__(self, h: np.ndarray, workspace: Workspace | None = None):
         self.workspace = workspace or Workspace()
-        self.h = h if h.dtype == np.float64 else h.astype(float)
+        self.h = np.ascontiguousarray(h, dtype=float)
         self._factor = np.empty(h.shape)
         self._h_address, self._factor_address = _address(self.h), _address(self._factor)
         self._factored = 0  # 1 once the kernel wrote H's factor
+        self._rows: tuple = (None, None, None)  # (c, lower, upper) of the addresses below
+        self._row_addresses = (0, 0, 0)
+
+    def bind(self, c: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> None:
+        """Keep the addresses of the rows and bounds this H is solved with (read in place).
+
+        The generator fills each layout's rows in place, so a layout's are bound once
+        (with its condensing); other arrays are bound when a solve gets them.
+        """
+        for array in (c, lower, upper):
+            if array.dtype != np.float64:
+                raise BadInput("the active-set kernel needs float64 rows and bounds")
+        self._rows = (c, lower, upper)
+        self._row_addresses = (_address(c), _address(lower), _address(upper))
 
     def prepare(self) -> None:
         """Factor H now (with the layout's condensing) rather than at the first solve."""
@@ -191,17 +195,18 @@ class NativeActiveSetQp:
     ) -> tuple[np.ndarray, np.ndarray, int] | None:
         """As :meth:`sim.planner.active_set.ActiveSetQp.solve`.
 
-        c, lower, upper, g and the guess are read where they are (the addresses of the
-        rows are kept while they are the same arrays: the generator fills its rows in
-        place); none is modified.
+        c, lower, upper, g and the guess are read where they are; none is modified.
         """
+        rows = self._rows
+        if rows[0] is not c or rows[1] is not lower or rows[2] is not upper:
+            self.bind(c, lower, upper)
+        if g.dtype != np.float64 or active.dtype != np.float64:
+            g, active = np.ascontiguousarray(g, dtype=float), np.asarray(active, dtype=float)
         w = self.workspace
         n, n_in = self.h.shape[0], c.shape[0]
         w.size(n, n_in)
-        bound = w.rows_of
-        if bound is None or bound[0] is not c or bound[1] is not lower or bound[2] is not upper:
-            w.bind(c, lower, upper)
         p = w.problem
+        p.c, p.lower, p.upper = self._row_addresses
         p.h, p.factor, p.factored = self._h_address, self._factor_address, self._factored
         p.g, p.guess = _address(g), _address(active)
         p.eps_abs = eps_abs

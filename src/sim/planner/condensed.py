@@ -213,7 +213,7 @@ class Condenser:
             layout=layout,
             n_variables=self.n_c + 2 * len(layout.free_positions),
             hessian=hessian,
-            active_sets=self.solver.condensed_active_sets(hessian),
+            active_sets=self.solver.condensed_active_sets(hessian, rows.c, rows.lower, rows.upper),
             affine=affine,
             known=np.zeros(columns.n),
             rows=rows,

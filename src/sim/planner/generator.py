@@ -265,8 +265,12 @@ class PatternGenerator:
         n = qp.n_variables
         # the heading-frame command, to be rotated into the world by the planned waist yaw
         command = velocity_ref[:, :2]
-        np.multiply(np.cos(yaw.yaw)[:, None], command, out=self._command[0])
-        np.multiply(np.sin(yaw.yaw)[:, None], command, out=self._command[1])
+        if np.count_nonzero(yaw.yaw):
+            np.multiply(np.cos(yaw.yaw)[:, None], command, out=self._command[0])
+            np.multiply(np.sin(yaw.yaw)[:, None], command, out=self._command[1])
+        else:  # walking straight: cos θ = 1, sin θ = 0
+            np.copyto(self._command[0], command)
+            self._command[1] = 0.0
         g_and_offsets[: self._n_c] += self._command_map.dot(self._command.ravel())
         qp.rows.update(yaw_involved, g_and_offsets[n:])
         if hold is not None:

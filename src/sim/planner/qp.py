@@ -109,18 +109,22 @@ class DenseQpSolver:
             return active_set_native.NativeActiveSetQp(h, self._workspace)
         return ActiveSetQp(h)
 
-    def condensed_active_sets(self, hessians: dict) -> dict:
+    def condensed_active_sets(
+        self, hessians: dict, c: np.ndarray, lower: np.ndarray, upper: np.ndarray
+    ) -> dict:
         """The active-set solvers to make with a layout's Hessians (per key), H factored.
 
         With the C kernel, H's Cholesky factor (a few µs) is made with the rest of the
-        layout, for every Hessian; the Python one's H⁻¹ (about 50 µs each) waits for the
-        first solve of its β (``active_set_qp``), and nothing is made with the guess off.
+        layout, for every Hessian, and bound to the layout's rows (C, l, u, filled in
+        place per solve); the Python one's H⁻¹ (about 50 µs each) waits for the first
+        solve of its β (``active_set_qp``), and nothing is made with the guess off.
         """
         if not self.settings.guess_active_set or self.active_set_backend != "c":
             return {}
         made = {key: self.active_set_qp(h) for key, h in hessians.items()}
         for qp in made.values():
             qp.prepare()
+            qp.bind(c, lower, upper)
         return made
 
     def _new_solver(self, n: int, n_in: int) -> proxsuite.proxqp.dense.QP:
