@@ -161,3 +161,11 @@ def test_a_scenario_chooses_the_backend_in_its_solver_table():
     scenario = parse({"duration_s": 2.0, "solver": {"active_set_backend": "python"}}, "s")
     assert scenario.config.solver.active_set_backend == "python"
     assert parse({"duration_s": 2.0}, "s").config.solver.active_set_backend == "auto"
+
+
+@pytest.mark.parametrize(
+    "table", [{"eps_abs": 0.0}, {"mu_in": -1.0}, {"max_iter": 0}, {"max_inner_iter": 0}]
+)
+def test_a_solver_table_refuses_settings_proxsuite_cannot_use(table):
+    with pytest.raises(ScenarioError, match=r"\[solver\]"):
+        parse({"duration_s": 2.0, "solver": table}, "bad")
