@@ -46,7 +46,8 @@ def _ik_tick() -> list[Extension]:
     return [
         Extension(
             "sim.controller.ik._ik_tick",
-            sources=["native/ik/ik_tick.cpp"],
+            sources=["native/ik/ik_tick.cpp", "native/ik/stabiliser.cpp"],
+            depends=["native/ik/estimator.hpp"],
             include_dirs=[f"{eigen}/include/eigen3", f"{pinocchio}/include"],
             define_macros=[
                 # what the libpinocchio wheel's CMake targets ask of their users

@@ -85,3 +85,33 @@ def test_the_cpp_backend_refuses_tasks_it_does_not_implement(robot):
 def test_an_unknown_backend_is_refused(robot):
     with pytest.raises(BadInput, match="backend"):
         WholeBodyIk(robot, IkConfig(backend="fortran"))
+
+
+@needs_library
+def test_the_flat_targets_give_the_targets_tick(robot):
+    """solve_flat (the sole rotations from their angles, in C++) and solve (the rotations
+    made by sim.maths.sole_rotation) on the same numbers: the same q."""
+    from sim.maths import sole_rotation
+
+    flat, full = (WholeBodyIk(robot, IkConfig(backend="cpp")) for _ in range(2))
+    targets = full.current_targets()
+    rng = np.random.default_rng(11)
+    rotations = np.zeros((2, 3, 3))
+    for _ in range(200):
+        targets.com_m += rng.normal(0.0, 2e-4, 3)
+        targets.left_sole_m += rng.normal(0.0, 1e-4, 3)
+        targets.right_sole_twist[:] = rng.normal(0.0, 0.05, 6)
+        targets.right_sole_twist[3:5] = 0.0
+        angles = rng.normal(0.0, 0.05, (2, 3))
+        for side in (0, 1):
+            sole_rotation(*angles[side], rotations[side])
+        targets.left_sole_rotation, targets.right_sole_rotation = rotations
+        targets.torso_yaw_rad = float(rng.normal(0.0, 0.05))
+        flat.flat_targets[:] = np.concatenate(
+            (targets.com_m, targets.com_vel_m_s, targets.left_sole_m, targets.left_sole_twist,
+             targets.right_sole_m, targets.right_sole_twist, angles.reshape(-1))
+        )  # fmt: skip
+        q_flat = flat.solve_flat(targets.torso_yaw_rad).copy()
+        np.testing.assert_array_equal(q_flat, full.solve(targets))
+        np.testing.assert_array_equal(flat.error, full.error)
+    assert WholeBodyIk(robot).flat_targets is None  # the Python backend has none

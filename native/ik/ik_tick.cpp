@@ -32,6 +32,8 @@
 #include "pinocchio/serialization.hpp"
 #include "pinocchio/spatial.hpp"
 
+#include "estimator.hpp"
+
 namespace
 {
 using Eigen::Index;
@@ -53,6 +55,9 @@ enum TargetOffset : Index
   kRightTwist = 18,
   kLeftRotation = 24,   // 3x3, C order, read when the left rotation is given
   kRightRotation = 33,  // 3x3, C order
+  // or, with kAnglesFlag: yaw, roll, pitch of each sole (R = Rz(yaw) Ry(pitch) Rx(roll))
+  kLeftAngles = 24,
+  kRightAngles = 27,
   kTargetSize = 42,
 };
 
@@ -112,6 +117,27 @@ struct Ik
   VecMap vec(BufferIndex which, Index size) { return VecMap(buffer[which], size); }
 };
 
+// sim_ik_tick's flags: which sole rotations are given, and how.
+enum TickFlag : int
+{
+  kLeftRotationFlag = 1,   // the left rotation at kLeftRotation
+  kRightRotationFlag = 2,  // the right rotation at kRightRotation
+  kAnglesFlag = 4,         // both soles as yaw, roll, pitch at kLeftAngles, kRightAngles
+};
+
+// Rz(yaw) Ry(pitch) Rx(roll), as sim.maths.sole_rotation writes it.
+Eigen::Matrix3d sole_rotation(const double *yaw_roll_pitch)
+{
+  const double cy = std::cos(yaw_roll_pitch[0]), sy = std::sin(yaw_roll_pitch[0]);
+  const double cp = std::cos(yaw_roll_pitch[2]), sp = std::sin(yaw_roll_pitch[2]);
+  const double cr = std::cos(yaw_roll_pitch[1]), sr = std::sin(yaw_roll_pitch[1]);
+  Eigen::Matrix3d r;
+  r << cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,  //
+    sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,     //
+    -sp, cp * sr, cp * cr;
+  return r;
+}
+
 // Rz(yaw), as sim.controller.ik.task.yaw_rotation writes it.
 Eigen::Matrix3d yaw_rotation(double yaw)
 {
@@ -119,6 +145,16 @@ Eigen::Matrix3d yaw_rotation(double yaw)
   Eigen::Matrix3d r;
   r << c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0;
   return r;
+}
+
+// The target rotation of one sole: given, from its angles, or Rz(yaw).
+Eigen::Matrix3d sole_target(const double *t, int flags, bool left, double yaw)
+{
+  if (flags & kAnglesFlag)
+    return sole_rotation(t + (left ? kLeftAngles : kRightAngles));
+  if (flags & (left ? kLeftRotationFlag : kRightRotationFlag))
+    return Eigen::Matrix3d(Eigen::Map<const RowMatrix3>(t + (left ? kLeftRotation : kRightRotation)));
+  return yaw_rotation(yaw);
 }
 
 // The frame's LOCAL_WORLD_ALIGNED Jacobian (updates data.oMf[frame], as in Python).
@@ -143,6 +179,18 @@ void sole_rows(
   error.segment<3>(row + 3) = pinocchio::log3(rotation_error);
   for (Index k = 0; k < 6; ++k)
     velocity[row + k] = error[row + k] * ik.c[kSoleGain] + twist[k];
+}
+
+// An exception's message into the caller's buffer of error_size bytes.
+void write_error(const std::exception &e, char *error, std::int64_t error_size)
+{
+  if (error_size > 0)
+  {
+    std::string message(e.what());
+    message.resize(std::min<std::size_t>(message.size(), error_size - 1));
+    std::copy(message.begin(), message.end(), error);
+    error[message.size()] = '\0';
+  }
 }
 
 void integrate(Ik &ik)
@@ -209,13 +257,7 @@ SIM_IK_API void *sim_ik_create(
   }
   catch (const std::exception &e)
   {
-    if (error_size > 0)
-    {
-      std::string message(e.what());
-      message.resize(std::min<std::size_t>(message.size(), error_size - 1));
-      std::copy(message.begin(), message.end(), error);
-      error[message.size()] = '\0';
-    }
+    write_error(e, error, error_size);
     return nullptr;
   }
 }
@@ -235,7 +277,8 @@ SIM_IK_API void sim_ik_sizes(void *handle, std::int64_t *out)
   out[2] = ik.model.nframes;
 }
 
-// One tick. flags: bit 0 the left sole rotation is given, bit 1 the right one.
+// One tick. flags (TickFlag): bit 0 the left sole rotation is given, bit 1 the right one,
+// bit 2 both soles' yaw, roll and pitch are given instead (the rotations made here).
 // Returns 0 when v is within the bounds (q integrated), 1 when a bound is active (H, g and
 // the bounds written; the caller solves the box QP, then calls sim_ik_integrate).
 SIM_IK_API int sim_ik_tick(
@@ -259,12 +302,8 @@ SIM_IK_API int sim_ik_tick(
   for (Index k = 0; k < 3; ++k)
     velocity[k] = error[k] * (ik.c[kComGain] * scale) + t[kComVel + k];
   // soles
-  const Eigen::Matrix3d left_target =
-    (flags & 1) ? Eigen::Matrix3d(Eigen::Map<const RowMatrix3>(t + kLeftRotation))
-                : yaw_rotation(left_yaw);
-  const Eigen::Matrix3d right_target =
-    (flags & 2) ? Eigen::Matrix3d(Eigen::Map<const RowMatrix3>(t + kRightRotation))
-                : yaw_rotation(right_yaw);
+  const Eigen::Matrix3d left_target = sole_target(t, flags, true, left_yaw);
+  const Eigen::Matrix3d right_target = sole_target(t, flags, false, right_yaw);
   sole_rows(ik, ik.left, 3, t + kLeft, t + kLeftTwist, left_target, jacobian, error, velocity);
   sole_rows(ik, ik.right, 9, t + kRight, t + kRightTwist, right_target, jacobian, error, velocity);
   // torso orientation: the angular rows
@@ -314,5 +353,57 @@ SIM_IK_API int sim_ik_tick(
 
 // q <- q (+) v dt with the caller's v (after its box QP), and the full q.
 SIM_IK_API void sim_ik_integrate(void *handle) { integrate(*static_cast<Ik *>(handle)); }
+
+// The estimator (estimator.hpp) on the full model: model_text is its Model.saveToString(),
+// frames the left and right sole frame ids, config sim_estimator::kConfigSize scalars,
+// buffers sim_estimator::kBufferCount pointers. Null on error (message in `error`).
+SIM_IK_API void *sim_estimator_create(
+  const char *model_text, const std::int64_t *frames, const double *config, double **buffers,
+  char *error, std::int64_t error_size)
+{
+  try
+  {
+    auto *estimator = new sim_estimator::Estimator;
+    estimator->model.loadFromString(std::string(model_text));
+    estimator->data = pinocchio::Data(estimator->model);
+    estimator->frames[0] = frames[0];
+    estimator->frames[1] = frames[1];
+    for (int i = 0; i < sim_estimator::kConfigSize; ++i)
+      estimator->c[i] = config[i];
+    for (int i = 0; i < sim_estimator::kBufferCount; ++i)
+      estimator->buffer[i] = buffers[i];
+    return estimator;
+  }
+  catch (const std::exception &e)
+  {
+    write_error(e, error, error_size);
+    return nullptr;
+  }
+}
+
+SIM_IK_API void sim_estimator_destroy(void *handle)
+{
+  delete static_cast<sim_estimator::Estimator *>(handle);
+}
+
+// nq and the number of frames of the loaded model (for the caller's checks).
+SIM_IK_API void sim_estimator_sizes(void *handle, std::int64_t *out)
+{
+  const auto &estimator = *static_cast<sim_estimator::Estimator *>(handle);
+  out[0] = estimator.model.nq;
+  out[1] = estimator.model.nframes;
+}
+
+// One tick of the estimator, from the q and wrenches in its buffers.
+SIM_IK_API void sim_estimator_update(void *handle)
+{
+  sim_estimator::update(*static_cast<sim_estimator::Estimator *>(handle));
+}
+
+// The kinematics of the q in its buffer alone, into its kinematics buffer.
+SIM_IK_API void sim_estimator_kinematics(void *handle)
+{
+  sim_estimator::kinematics(*static_cast<sim_estimator::Estimator *>(handle));
+}
 
 }  // extern "C"

@@ -20,9 +20,11 @@ import numpy as np
 
 from sim.controller.contact import ContactDetector
 from sim.controller.estimator import ComEstimator
+from sim.controller.estimator_native import CompiledComEstimator
 from sim.controller.ik import WholeBodyIk
 from sim.controller.references import ReferenceInterpolator
 from sim.controller.stabiliser import Stabiliser
+from sim.controller.stabiliser_native import CompiledStabiliser
 from sim.controller.walking import WalkingController
 from sim.runs import full
 from sim.runs.trajectory import TrajectoryLog
@@ -31,12 +33,12 @@ from sim.world.physics import Physics
 #: stage -> the methods it times (class, method name)
 STAGES: dict[str, tuple[tuple[type, str], ...]] = {
     "MPC (amortised)": ((WalkingController, "plan"),),
-    "estimator": ((ComEstimator, "update"),),
+    "estimator": ((ComEstimator, "update"), (CompiledComEstimator, "update")),
     "contact detector": ((ContactDetector, "update"),),
     "references": ((ReferenceInterpolator, "at"),),
-    "stabiliser": ((Stabiliser, "update"),),
+    "stabiliser": ((Stabiliser, "update"), (CompiledStabiliser, "update")),
     "IK targets": ((WalkingController, "_set_targets"),),
-    "IK": ((WholeBodyIk, "solve"),),
+    "IK": ((WholeBodyIk, "solve"), (WholeBodyIk, "solve_flat")),
     "controller tick (all of the above)": ((WalkingController, "tick"),),
     "MuJoCo step": ((Physics, "step"),),
     "logging": ((full._TickBuffers, "update"), (TrajectoryLog, "record")),

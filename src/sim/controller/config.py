@@ -106,7 +106,11 @@ class ControlConfig:
             support its plan does not have. At 0.01 (0.28 s of travel, about half the
             acceleration) the foot lands within 1 cm of its foothold.
         ik_backend: the whole-body IK's tick: ``python`` or ``cpp`` (the same maths in
-            C++, ``IkConfig.backend``; it needs the compiled library).
+            C++, ``IkConfig.backend``; it needs the compiled library). ``cpp`` also runs
+            the estimator's and the stabiliser's ticks in that library
+            (:mod:`sim.controller.estimator_native`, :mod:`sim.controller.stabiliser_native`:
+            their Python ticks' numbers to the last bit) and hands the IK its targets in
+            one buffer (``WholeBodyIk.solve_flat``).
         lift_delay_max_s: an inward push (controller/lateral_steps.py): in double
             support, while the DCM error beyond ``step_dcm_deadband_m`` and the DCM
             (beyond that foot's centre line) point towards the foot about to lift, and

@@ -189,7 +189,7 @@ class ComEstimator:
         self._q = robot.q_half_sitting.copy()
         self._q[:3] = 0.0
         self.anchor_side = 0
-        self._anchor_world = np.zeros(3)
+        self._anchor_world = (0.0, 0.0, 0.0)  # floats: the odometry's maths are on 3-vectors
         self.odometry_com = np.zeros(3)  # unfiltered
         self.com = np.zeros(3)
         self.com_velocity = np.zeros(3)
@@ -204,11 +204,37 @@ class ComEstimator:
     ) -> None:
         """Start at rest with foot ``anchor_side`` (0 left, 1 right) at ``anchor_world``."""
         self.anchor_side = anchor_side
-        self._anchor_world[:] = anchor_world
+        self._anchor_world = tuple(np.asarray(anchor_world, dtype=float).tolist())
         self._started = False
         wrenches = np.zeros((2, 6))
         wrenches[anchor_side, 2] = 1.0
         self.update(joints, quat_wxyz, wrenches)
+
+    def _python_kinematics(self) -> list[float]:
+        """The measured configuration's soles and CoM, base at the origin, by Pinocchio.
+
+        Returns:
+            15 floats: the left and right sole origins (x, y, z), the left and right soles'
+            yaw, roll and pitch (R = Rz(yaw) Ry(pitch) Rx(roll)), the CoM (x, y, z).
+        """
+        model, data = self.model, self.data
+        pin.forwardKinematics(model, data, self._q)
+        values: list[float] = []
+        rotations = []
+        for frame in self._frames:
+            placement = pin.updateFramePlacement(model, data, frame)
+            values += placement.translation.tolist()
+            rotations.append(placement.rotation)
+        for rotation in rotations:
+            (r00, _, _), (r10, _, _), (r20, r21, r22) = rotation.tolist()
+            values += (
+                math.atan2(r10, r00),
+                math.atan2(r21, r22),
+                -math.asin(max(-1.0, min(1.0, r20))),
+            )
+        # the CoM of the kinematics above (the q overload would run them again)
+        values += pin.centerOfMass(model, data, pin.KinematicLevel.POSITION, False).tolist()
+        return values
 
     def update(self, joints: np.ndarray, quat_wxyz: np.ndarray, wrenches: np.ndarray) -> np.ndarray:
         """One tick: returns the CoM estimate (world, m).
@@ -219,34 +245,32 @@ class ComEstimator:
             wrenches: (2, 6) ground wrench per foot (left, right) from the F/T sensors,
                 world frame, about the sole origins [N, N·m].
         """
-        model, data, q = self.model, self.data, self._q
+        q = self._q
         q[3:6] = quat_wxyz[1:]  # q[:3] stays 0: the odometry places the base
         q[6] = quat_wxyz[0]
         q[7:] = joints
-        pin.forwardKinematics(model, data, q)
-        placements = [pin.updateFramePlacement(model, data, f) for f in self._frames]
-        feet = [placement.translation for placement in placements]
+        kinematics = self._python_kinematics()
+        feet = (kinematics[0:3], kinematics[3:6])
+        l_yaw, l_roll, l_pitch, r_yaw, r_roll, r_pitch, cx, cy, cz = kinematics[6:]
         forces = wrenches.tolist()  # floats: the ZMP below is a dozen numbers
         force_left, force_right = forces[0][2], forces[1][2]
         stance = 1 if force_right > force_left else 0  # the more loaded foot (left on a tie)
         anchor_force = force_left if self.anchor_side == 0 else force_right
         if stance != self.anchor_side and max(force_left, force_right) > 1.2 * anchor_force:
             # the new stance foot's world position, seen from the old anchor
-            self._anchor_world = self._anchor_world - feet[self.anchor_side] + feet[stance]
+            self._anchor_world = tuple(
+                a - old + new
+                for a, old, new in zip(
+                    self._anchor_world, feet[self.anchor_side], feet[stance], strict=True
+                )
+            )
             self.anchor_side = stance
-        base = self._anchor_world - feet[self.anchor_side]
-        bx, by, bz = base.tolist()
-        soles, tilts = [], []
-        for foot, placement in zip(feet, placements, strict=True):
-            (fx, fy, fz), rotation = foot.tolist(), placement.rotation
-            yaw = math.atan2(rotation[1, 0], rotation[0, 0])
-            soles.append((fx + bx, fy + by, fz + bz, yaw))
-            roll = math.atan2(rotation[2, 1], rotation[2, 2])
-            tilts.append((roll, -math.asin(max(-1.0, min(1.0, rotation[2, 0])))))
+        anchor_foot = feet[self.anchor_side]
+        bx, by, bz = (a - f for a, f in zip(self._anchor_world, anchor_foot, strict=True))
+        (lx, ly, lz), (rx, ry, rz) = feet
+        soles = [(lx + bx, ly + by, lz + bz, l_yaw), (rx + bx, ry + by, rz + bz, r_yaw)]
         self.soles[:] = soles
-        self.sole_tilts[:] = tilts
-        # the CoM of the kinematics above (the q overload would run them again), in floats
-        cx, cy, cz = pin.centerOfMass(model, data, pin.KinematicLevel.POSITION, False).tolist()
+        self.sole_tilts[:] = ((l_roll, l_pitch), (r_roll, r_pitch))
         x, y, z = cx + bx, cy + by, cz + bz
         zmp = zmp_of_wrenches([sole[:3] for sole in soles], forces, self.config.zmp_min_force_n)
         self.zmp[:] = zmp

@@ -243,15 +243,19 @@ class Stabiliser:
             value -= leak * value
             heights[side] = min(height_max, max(-height_max, value))
         out.foot_height[:] = heights
-        # 5. CoM admittance
+        self._admit_com(zmp_measured)
+        return out
+
+    def _admit_com(self, zmp_measured: np.ndarray | None) -> None:
+        """5. CoM admittance: the CoM offset moved by the desired ZMP's error."""
+        cfg, out = self.config, self.out
         if (
             cfg.com_admittance > 0.0
             and zmp_measured is not None
             and np.all(np.isfinite(zmp_measured))
         ):
-            out.com_offset -= dt * cfg.com_admittance * (out.zmp_desired - zmp_measured)
+            out.com_offset -= self.dt_s * cfg.com_admittance * (out.zmp_desired - zmp_measured)
             np.clip(out.com_offset, -cfg.com_offset_max_m, cfg.com_offset_max_m, out=out.com_offset)
-        return out
 
     def _nearest_in_sole(self, point: list[float], sole: list[float]) -> tuple[float, float]:
         """The point of the sole (x, y, z, yaw; shrunk by the margin) nearest ``point``, world."""

@@ -90,18 +90,28 @@ class WalkingController:
         #: the schedule grown from the command as it comes (``stepping = "online"``)
         self.online = OnlineStepping(self.walker) if self.control.stepping == "online" else None
         polygon = config.polygon
-        self.stabiliser = Stabiliser(
+        # with the C++ IK, its compiled library runs the stabiliser and the estimator too
+        compiled = self.control.ik_backend == "cpp"
+        stabiliser_class, estimator_class = Stabiliser, ComEstimator
+        if compiled:
+            from sim.controller.estimator_native import CompiledComEstimator
+            from sim.controller.stabiliser_native import CompiledStabiliser
+
+            stabiliser_class, estimator_class = CompiledStabiliser, CompiledComEstimator
+        self.stabiliser = stabiliser_class(
             stabiliser or StabiliserConfig(),
             dt_s,
             robot.mass_kg,
             robot.com_height_m,
             (polygon.sole_length_m / 2.0, polygon.sole_width_m / 2.0),
         )
-        self.estimator = ComEstimator(robot, dt_s)
+        self.estimator = estimator_class(robot, dt_s)
         self.contact = ContactDetector()
         self.ik = WholeBodyIk(robot, IkConfig(backend=self.control.ik_backend))
         self.ik.reset(robot.q_half_sitting)
         self.targets = IkTargets()
+        #: the C++ IK's own target buffer, written instead of ``targets`` (None: Python IK)
+        self._flat_targets = self.ik.flat_targets
         self._sole_rotations = np.zeros((2, 3, 3))
         self.replans_from_measured = 0
         self.ik_us = 0.0
@@ -221,7 +231,10 @@ class WalkingController:
         correction = self.stabiliser.update(ref, estimate, wrenches)
         self._set_targets(ref, correction)
         start = time.perf_counter()
-        q = self.ik.solve(self.targets)
+        if self._flat_targets is None:
+            q = self.ik.solve(self.targets)
+        else:
+            q = self.ik.solve_flat(ref.waist_yaw)
         self.ik_us = (time.perf_counter() - start) * 1e6
         return q
 
@@ -251,7 +264,14 @@ class WalkingController:
                 self._corrected.add(i)
 
     def _set_targets(self, ref: WalkReference, correction: StabiliserOutput) -> None:
-        """The IK targets: the walk reference plus the stabiliser's corrections."""
+        """The IK targets: the walk reference plus the stabiliser's corrections.
+
+        With the C++ IK they go straight into its buffer (:meth:`_set_flat_targets`), and
+        :attr:`targets` is not written.
+        """
+        if self._flat_targets is not None:
+            self._set_flat_targets(ref, correction)
+            return
         # floats: a few dozen numbers, fewer NumPy calls
         targets = self.targets
         (x, y, z), velocity, _ = ref.com.tolist()
@@ -275,6 +295,28 @@ class WalkingController:
         targets.left_sole_rotation = self._sole_rotations[LEFT]
         targets.right_sole_rotation = self._sole_rotations[RIGHT]
         targets.torso_yaw_rad = ref.waist_yaw
+
+    def _set_flat_targets(self, ref: WalkReference, correction: StabiliserOutput) -> None:
+        """:meth:`_set_targets`' numbers into the C++ IK's buffer, in one write.
+
+        The same sums as the IkTargets path; each sole's rotation goes as its yaw, roll and
+        pitch (``WholeBodyIk.flat_targets``), made into the matrix in C++.
+        """
+        (x, y, z), velocity, _ = ref.com.tolist()
+        offset_x, offset_y = correction.com_offset.tolist()
+        poses, rates = ref.sole_pose.tolist(), ref.sole_velocity.tolist()
+        tilts, heights = correction.foot_tilt.tolist(), correction.foot_height.tolist()
+        values = [x + offset_x, y + offset_y, z, *velocity]
+        angles = []
+        for side in (LEFT, RIGHT):
+            sx, sy, sz, yaw = poses[side]
+            vx, vy, vz, v_yaw = rates[side]
+            values += (sx, sy, sz + heights[side], vx, vy, vz, 0.0, 0.0, v_yaw)
+            roll, pitch = tilts[side]
+            if not ref.level and ref.sole_tilt[side].any():  # on ground tilted from the plan's
+                roll, pitch = roll + ref.sole_tilt[side, 0], pitch + ref.sole_tilt[side, 1]
+            angles += (yaw, roll, pitch)
+        self._flat_targets[:] = values + angles
 
     def _dcm_error_norm(self) -> float:
         """|ξ_estimated - ξ_reference| at this sample [m] (0 before the first plan)."""

@@ -37,6 +37,8 @@ if TYPE_CHECKING:
 LIBRARY_NAME = "libsim_ik.so"  # native/ik/build.sh's
 EXTENSION_NAME = "_ik_tick"  # setup.py's, with an extension suffix
 _TARGET_SIZE = 42  # native/ik/ik_tick.cpp: TargetOffset
+_FLAT_TARGET_SIZE = 30  # the head and both soles' yaw, roll, pitch (kLeftAngles, kRightAngles)
+_ANGLES_FLAG = 4  # native/ik/ik_tick.cpp: kAnglesFlag
 _ERROR_SIZE = 1024
 
 
@@ -51,8 +53,8 @@ def library_path() -> Path | None:
     return next((path for path in candidates if path.is_file()), None)
 
 
-def _load() -> ctypes.CDLL:
-    """The library, its functions typed.
+def load_library() -> ctypes.CDLL:
+    """The library, its functions typed (the IK's tick and the estimator's kinematics).
 
     Raises:
         BadInput: if it is not built, or was built for another Pinocchio.
@@ -75,6 +77,19 @@ def _load() -> ctypes.CDLL:
     lib.sim_ik_tick.argtypes = [pointer, *[ctypes.c_double] * 4, ctypes.c_int]
     lib.sim_ik_tick.restype = ctypes.c_int
     lib.sim_ik_integrate.argtypes = [pointer]
+    lib.sim_estimator_create.argtypes = [
+        ctypes.c_char_p, i64p, ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_void_p),
+        ctypes.c_char_p, ctypes.c_int64,
+    ]  # fmt: skip
+    lib.sim_estimator_create.restype = pointer
+    lib.sim_estimator_destroy.argtypes = [pointer]
+    lib.sim_estimator_sizes.argtypes = [pointer, i64p]
+    lib.sim_estimator_update.argtypes = [pointer]
+    lib.sim_estimator_kinematics.argtypes = [pointer]
+    lib.sim_stabiliser_create.argtypes = [pointer, ctypes.POINTER(pointer), ctypes.POINTER(pointer)]
+    lib.sim_stabiliser_create.restype = pointer
+    lib.sim_stabiliser_destroy.argtypes = [pointer]
+    lib.sim_stabiliser_update.argtypes = [pointer]
     lib.sim_ik_pinocchio_version.restype = ctypes.c_char_p
     built_for = lib.sim_ik_pinocchio_version().decode()
     if built_for != pin.__version__:
@@ -137,7 +152,7 @@ class NativeTick:
 
     def __init__(self, ik: WholeBodyIk):
         posture = _check_default_tasks(ik)
-        self._lib = lib = _load()
+        self._lib = lib = load_library()
         c, model = ik.config, ik.model
         self._config = np.array(
             [c.dt_s, c.com_gain, c.sole_gain, c.torso_gain, c.posture_gain, c.com_weight,
@@ -149,6 +164,8 @@ class NativeTick:
         self._head = self._targets[:24]
         self._left_rotation = self._targets[24:33].reshape(3, 3)
         self._right_rotation = self._targets[33:42].reshape(3, 3)
+        #: the targets of :meth:`tick_flat` (``WholeBodyIk.flat_targets``), a view
+        self.flat_targets = self._targets[:_FLAT_TARGET_SIZE]
         self._full_index = np.ascontiguousarray(ik.full_q_index, dtype=np.int64)
         self._frames = np.array(ik._frames, dtype=np.int64)
         bounds = ik.bounds
@@ -224,6 +241,15 @@ class NativeTick:
                 t.torso_yaw_rate_rad_s,
                 flags,
             )
+        )
+
+    def tick_flat(self, torso_yaw_rad: float, torso_yaw_rate_rad_s: float) -> bool:
+        """:meth:`tick` from :attr:`flat_targets` as they are, and the torso's yaw.
+
+        The sole rotations are made from their angles in C++; the same return as :meth:`tick`.
+        """
+        return bool(
+            self._tick(self._handle, 0.0, 0.0, torso_yaw_rad, torso_yaw_rate_rad_s, _ANGLES_FLAG)
         )
 
     def integrate(self) -> None:

@@ -329,10 +329,34 @@ class WholeBodyIk:
         self._q_full[self._full_index] = q
         return self._q_full
 
+    @property
+    def flat_targets(self) -> np.ndarray | None:
+        """The C++ tick's flat targets for :meth:`solve_flat`; None on the Python backend.
+
+        30 floats, world frame: the CoM (3) and its feedforward velocity (3), then for the
+        left and the right sole its origin (3) and twist (6, linear then angular), then the
+        left and the right sole's yaw, roll and pitch (R = Rz(yaw) Ry(pitch) Rx(roll)).
+        Written in one go by the caller, read by the library with no copy on the way.
+        """
+        return None if self._native is None else self._native.flat_targets
+
+    def solve_flat(self, torso_yaw_rad: float, torso_yaw_rate_rad_s: float = 0.0) -> np.ndarray:
+        """:meth:`solve` on the C++ backend from :attr:`flat_targets` and the torso's yaw.
+
+        The same tick as :meth:`solve` with the same targets, the sole rotations made in
+        C++ from their angles; the buffer :meth:`solve` returns.
+        """
+        native = self._native
+        return self._after_native(native.tick_flat(torso_yaw_rad, torso_yaw_rate_rad_s))
+
     def _solve_native(self, targets: IkTargets) -> np.ndarray:
         """:meth:`solve` in C++ (:mod:`sim.controller.ik.native`); the box QP stays here."""
+        return self._after_native(self._native.tick(targets))
+
+    def _after_native(self, bound_active: bool) -> np.ndarray:
+        """The box QP and the integration when the C++ tick found a bound active."""
         native = self._native
-        if native.tick(targets):
+        if bound_active:
             self.limits_active = True
             self._solve_box_qp()
             native.integrate()
