@@ -119,3 +119,22 @@ def test_a_fast_recovery_swing_lands_on_its_foothold():
     last_s = t > 2.9  # at rest, both feet down
     assert np.abs(trajectory["com_vel"][last_s, :2]).max() < 0.06
     assert trajectory["contact"][last_s].all()
+
+
+def test_recovery_from_standing_steps_without_step_timing():
+    # the same forward-outward push as above: with recovery_from_standing the capture
+    # steps come without step_timing, which the walking pushes would use; the default
+    # controller (neither key) does not step
+    dv = 0.45 * MASS_KG / 0.05 / 2**0.5
+    push = Push(1.0, 0.05, (dv, -dv, 0.0))
+    control = ControlConfig(recovery_from_standing=True, recovery_capture=True, recovery_steps=2)
+    stand = dataclasses.replace(standing(3.0, [push]), control=control)
+    result = simulate_full(stand, BasisChoice("pulse").build(16))
+    assert not result.fell and result.extra["recovery_walks"] == 1
+    assert result.extra["retimed_steps"] == 0
+    trajectory = result.trajectory
+    assert len(trajectory["footsteps"]) == 4
+    last_s = trajectory["t"] > 2.7
+    assert np.abs(trajectory["com_vel"][last_s, :2]).max() < 0.06
+    default = dataclasses.replace(stand, control=ControlConfig())
+    assert simulate_full(default, BasisChoice("pulse").build(16)).extra["recovery_walks"] == 0

@@ -40,6 +40,11 @@ class ControlConfig:
             beyond the dead band, the swing foot's touchdown time is decided with its
             foothold (sooner or later, the rest of the walk moved with it) instead of
             the foothold alone. False: today's location-only step adjustment.
+        recovery_from_standing: a robot pushed while standing, its DCM beyond
+            ``standing_step_margin_m`` inside its soles, takes recovery steps (the walk
+            ``recovery_steps`` and ``recovery_capture`` describe) whether or not
+            ``step_timing`` is on; the walking pushes are answered as before (step timing
+            only with ``step_timing``). False: only ``step_timing`` turns those steps on.
         recovery_steps: with step timing, a robot pushed while standing, its DCM beyond
             ``standing_step_margin_m`` inside its soles, takes this many steps (the last
             a closing step beside the other foot).
@@ -105,6 +110,18 @@ class ControlConfig:
             foothold (a stand pushed forward at 0.45 m/s), so the robot stands on a
             support its plan does not have. At 0.01 (0.28 s of travel, about half the
             acceleration) the foot lands within 1 cm of its foothold.
+        recovery_land_on_contact: with ``recovery_capture``, each recovery swing touches
+            down when it meets the ground and its landing (the rest of the walk with it)
+            moves to then, as ``landing_on_contact`` does for a pushed walking step. Pushed
+            forward, the robot pitches over its stance toe and the swing foot meets the
+            ground early, its reference still 1-2 cm up; landed by the clock, the
+            reference went on down to the planned ground under load and the leg pushed
+            the body up off both feet.
+        recovery_replan_on_landing: with ``recovery_capture``, the walker's reference
+            restarts from the measured CoM at the first MPC sample after each recovery
+            step lands, not only when the walk starts: a landing's impact slows the CoM
+            more than the plan's LIPM does, and the plan from its own reference then
+            throws the next step too far and the stabiliser loads the foot about to lift.
         ik_backend: the whole-body IK's tick: ``python`` or ``cpp`` (the same maths in
             C++, ``IkConfig.backend``; it needs the compiled library). ``cpp`` also runs
             the estimator's and the stabiliser's ticks in that library
@@ -138,6 +155,7 @@ class ControlConfig:
     estimation: str = "odometry"
     stepping: str = "commanded"
     step_timing: bool = False
+    recovery_from_standing: bool = False
     recovery_steps: int = 4
     recovery_capture: bool = False
     recovery_transfer_s: float = 0.1
@@ -154,6 +172,8 @@ class ControlConfig:
     recovery_backward_scale: float = 0.0
     recovery_width_scale: float = 1.0
     recovery_swing_flat_s: float = -1.0
+    recovery_land_on_contact: bool = False
+    recovery_replan_on_landing: bool = False
     ik_backend: str = "python"
     lift_delay_max_s: float = 0.0
     landing_on_contact: bool = True

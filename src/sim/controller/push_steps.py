@@ -11,9 +11,9 @@ estimated DCM against the reference's. Beyond a dead band the error moves the st
   with ``landing_on_contact`` an adjusted swing lands where it meets the ground, its
   landing and the rest of the walk moved to then (:class:`ReferenceInterpolator`), and
   the next step's landing is timed from the DCM as with ``step_timing``;
-- standing, with ``step_timing``, a DCM beyond what the ankles hold adds a walk of recovery
-  steps; with ``recovery_capture`` those are capture steps planned from the measured CoM
-  (:mod:`sim.controller.recovery` picks the foot).
+- standing, with ``step_timing`` or ``recovery_from_standing``, a DCM beyond what the
+  ankles hold adds a walk of recovery steps; with ``recovery_capture`` those are capture
+  steps planned from the measured CoM (:mod:`sim.controller.recovery` picks the foot).
 """
 
 import dataclasses
@@ -92,6 +92,7 @@ class PushSteps:
         self.recovery_walks = 0
         self.normal_n = np.zeros(2)
         self._capture_walk_end_s = -1.0  # a capture walk's closing landing [s]
+        self._capture_replanned = 0  # footholds before this one have been planned from
         self._timing_limits = TimingLimits(
             min_single_support_s=control.min_single_support_s,
             max_single_support_s=control.max_single_support_s,
@@ -109,7 +110,9 @@ class PushSteps:
 
     def before_solve(self, t: float) -> None:
         """Standing and pushed beyond the ankles: add recovery steps; end a capture walk."""
-        if self.control.step_timing and self._dcm_beyond_the_feet(t):
+        control = self.control
+        stepping_from_standing = control.step_timing or control.recovery_from_standing
+        if stepping_from_standing and self._dcm_beyond_the_feet(t):
             if self.control.recovery_capture:
                 self._start_capture_walk(t)
             else:
@@ -117,6 +120,11 @@ class PushSteps:
                 self.walker.append_walk(t, self.control.recovery_steps, self.config.period_s)
                 self.interpolator.on_new_walk()
             self.recovery_walks += 1
+        if self._capture_walk_end_s >= 0.0:
+            # a step landed on contact brings the closing landing sooner
+            self._capture_walk_end_s = float(self.schedule.walk_ends_s[-1])
+            if self.control.recovery_replan_on_landing:
+                self._replan_after_landings(t)
         if self._capture_walk_end_s >= 0.0 and not self._capture_walk_under_way(t):
             self.walker.use_hull(self.config.hull)  # the capture walk has closed
             self.interpolator.swing_config = self._gait_swing
@@ -131,6 +139,8 @@ class PushSteps:
         """
         t = k * self.config.period_s
         if self._capture_walk_under_way(t):
+            if self.control.recovery_land_on_contact:
+                self.interpolator.land_on_contact = self.schedule.swing_foothold(t)
             return None  # the plan from the measured CoM places the steps
         if self.control.landing_on_contact and self._dcm_excess() is not None:
             self.interpolator.land_on_contact = self.schedule.swing_foothold(t)
@@ -232,6 +242,7 @@ class PushSteps:
         feet[schedule.sides[-2:]] = walker.footholds[-2:]
         half_width = self.config.polygon.sole_width_m / 2.0 - control.standing_step_margin_m
         side = choose_swing_side(self._measured_dcm(), feet, self.normal_n, half_width)
+        self._capture_replanned = schedule.n_footholds  # the walk's first foothold
         walker.restart_com(self.estimate.position_m[:2], self.estimate.velocity_m_s[:2])
         walker.append_walk(
             t,
@@ -256,6 +267,20 @@ class PushSteps:
                 width_max_m=control.recovery_width_scale * hull.width_max_m,
             )
         )
+
+    def _replan_after_landings(self, t: float) -> None:
+        """Restart the walker's reference from the measured CoM once per landed recovery step.
+
+        A landing's impact slows the CoM more than the plan's LIPM does (0.8 -> 0.45 m/s
+        after a 0.35 m backward step), so the reference DCM runs ahead of the measured
+        one; the stabiliser then pushes the CoP onto the foot about to lift, and the plan
+        throws the next step too far. Planned again from where the robot is, the next
+        step goes where the measured DCM can be caught.
+        """
+        landed = np.flatnonzero(self.schedule.land_times_s[self._capture_replanned :] <= t + 1e-9)
+        if len(landed):
+            self.walker.restart_com(self.estimate.position_m[:2], self.estimate.velocity_m_s[:2])
+            self._capture_replanned += int(landed[-1]) + 1
 
     def _capture_walk_under_way(self, t: float) -> bool:
         """A capture walk has not landed its closing step by t: no step adjustment.
