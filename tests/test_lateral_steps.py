@@ -1,11 +1,11 @@
-"""Inward pushes while walking: a lift waits while the DCM error points to the lifting foot."""
+"""Lateral pushes while walking: a lift waits after an inward push; an outward push is timed."""
 
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
-from sim.controller.lateral_steps import LiftHold, next_lift
+from sim.controller.lateral_steps import LiftHold, next_lift, pushed_outward
 from sim.planner.steps import RIGHT, GaitTiming, SupportSchedule
 
 
@@ -47,3 +47,23 @@ def test_the_next_lift_waits_only_for_a_dcm_error_towards_the_lifting_foot():
         hold.before_solve(walker, t, np.array([0.0, -0.05]), beyond)
     assert schedule.lift_times_s[2] == pytest.approx(2.6)
     assert schedule.lift_delays_s == {3: pytest.approx(0.2)} and hold.delayed_steps == {3}
+
+
+def test_a_push_counts_as_outward_only_away_from_the_stance_foot_more_than_along_it():
+    schedule = SupportSchedule(GaitTiming(), 4, 0.1, 16)
+    footholds = np.zeros((schedule.n_footholds, 3))
+    footholds[:, 1] = np.where(schedule.sides == RIGHT, -0.085, 0.085)
+    swinging = 4  # the right foot swings, the left (foothold 3) stands
+    assert schedule.sides[swinging] == RIGHT and schedule.sides[swinging - 1] != RIGHT
+    assert pushed_outward(schedule, footholds, swinging, np.array([0.0, -0.05]))  # right
+    assert pushed_outward(schedule, footholds, swinging, np.array([0.03, -0.05]))
+    assert not pushed_outward(schedule, footholds, swinging, np.array([0.0, 0.05]))  # inward
+    assert not pushed_outward(schedule, footholds, swinging, np.array([0.06, -0.05]))  # forward
+    assert not pushed_outward(schedule, footholds, swinging, np.array([-0.06, -0.05]))
+    # the left foot swinging from a right stance foot: outward is its left
+    assert pushed_outward(schedule, footholds, swinging + 1, np.array([0.0, 0.05]))
+    assert not pushed_outward(schedule, footholds, swinging + 1, np.array([0.0, -0.05]))
+    # the stance foot turned by 90 degrees: its right is +x
+    footholds[swinging - 1, 2] = np.pi / 2
+    assert pushed_outward(schedule, footholds, swinging, np.array([0.05, 0.0]))
+    assert not pushed_outward(schedule, footholds, swinging, np.array([0.0, -0.05]))

@@ -146,6 +146,15 @@ class ControlConfig:
             over the old one. The step after it is timed from the DCM with its foothold
             (``step_timing``'s decision for that step alone) and touches down wherever it
             meets the ground. False: a foot short of its target is dragged on.
+        outward_step_timing: a swing whose DCM error beyond the dead band points outward
+            (away from the stance foot, more than along it) is timed from the DCM with
+            its foothold (``step_timing``'s decision for that swing alone,
+            controller/lateral_steps.py: ``pushed_outward``). Pushed outward, the robot
+            rolls over the stance sole's inner edge and the swing foot meets the ground
+            early; landed where the plan put it along the stance foot, it stood ahead of
+            the DCM, whose divergence had not carried it there yet, and the robot fell
+            back off the new foot's heel. Timed, the landing is sooner and the foothold
+            comes back with it. False: the foothold alone is moved.
     """
 
     replan_dcm_threshold_m: float = math.inf
@@ -177,3 +186,4 @@ class ControlConfig:
     ik_backend: str = "python"
     lift_delay_max_s: float = 0.0
     landing_on_contact: bool = True
+    outward_step_timing: bool = False

@@ -45,6 +45,28 @@ def next_lift(schedule: SupportSchedule, t: float) -> int:
     return j + 1
 
 
+def pushed_outward(
+    schedule: SupportSchedule, footholds: np.ndarray, swinging: int, excess: np.ndarray
+) -> bool:
+    """The DCM error beyond the dead band points more outward than along the stance foot.
+
+    Outward: away from the stance foot (foothold ``swinging - 1``), towards the side of
+    the swing foot (foothold ``swinging``), in the world frame.
+
+    Args:
+        schedule: the support schedule (the swing's side).
+        footholds: (n, 3) the walker's footholds.
+        swinging: the swing's foothold.
+        excess: (2,) the DCM error beyond the dead band, world frame [m].
+    """
+    stance = footholds[swinging - 1]
+    left = np.array([-np.sin(stance[2]), np.cos(stance[2])])  # the stance foot's left
+    across = left if int(schedule.sides[swinging]) == LEFT else -left
+    along = np.array([across[1], -across[0]])
+    outward = float(excess @ across)
+    return outward > 0.0 and outward > abs(float(excess @ along))
+
+
 def towards_lifting_foot(schedule: SupportSchedule, footholds: np.ndarray, step: int) -> np.ndarray:
     """(2,) the unit vector from the new stance foot towards the foot lifting at ``step``.
 

@@ -23,7 +23,7 @@ import numpy as np
 
 from sim.controller.config import ControlConfig
 from sim.controller.estimator import ComEstimate
-from sim.controller.lateral_steps import LiftHold
+from sim.controller.lateral_steps import LiftHold, pushed_outward
 from sim.controller.recovery import choose_swing_side, feet_frame
 from sim.controller.references import ReferenceInterpolator
 from sim.controller.step_timing import TimingLimits, decide_landing
@@ -93,6 +93,7 @@ class PushSteps:
         self.normal_n = np.zeros(2)
         self._capture_walk_end_s = -1.0  # a capture walk's closing landing [s]
         self._capture_replanned = 0  # footholds before this one have been planned from
+        self._outward_swings: set[int] = set()  # swings timed after an outward push
         self._timing_limits = TimingLimits(
             min_single_support_s=control.min_single_support_s,
             max_single_support_s=control.max_single_support_s,
@@ -144,13 +145,34 @@ class PushSteps:
             return None  # the plan from the measured CoM places the steps
         if self.control.landing_on_contact and self._dcm_excess() is not None:
             self.interpolator.land_on_contact = self.schedule.swing_foothold(t)
-        if self.control.step_timing or self._after_early_landing(t):
+        if self.control.step_timing or self._after_early_landing(t) or self._timed_outward(t):
             hold = self._timed_step(k, plan)
         else:
             hold = self._adjusted_step(k, plan)
         if hold is not None:
             self.step_adjustments += 1
         return hold
+
+    def _timed_outward(self, t: float) -> bool:
+        """``outward_step_timing``: this swing was pushed outward, so its landing is timed.
+
+        Once the DCM error beyond the dead band has pointed outward (more than along the
+        stance foot) during a swing, that swing is timed with its foothold until it lands.
+        """
+        if not self.control.outward_step_timing:
+            return False
+        swinging = self.schedule.swing_foothold(t)
+        if swinging < 1:
+            return False
+        if swinging in self._outward_swings:
+            return True
+        excess = self._dcm_excess()
+        if excess is None or not pushed_outward(
+            self.schedule, self.walker.footholds, swinging, excess
+        ):
+            return False
+        self._outward_swings.add(swinging)
+        return True
 
     def _after_early_landing(self, t: float) -> bool:
         """The swing's stance foot landed on contact, before its time (``landing_on_contact``)."""
