@@ -5,12 +5,12 @@ import json
 
 import pytest
 
-from sim.__main__ import main as cli
 from sim.bench import tables as bench
 from sim.bench.cases import BASES, QUICK_HORIZONS, TABLES, Case
 from sim.bench.measure import Pool, measure, run_case
 from sim.bench.report import table_markdown
 from sim.bench.rows import build_rows
+from sim.cli.main import main as cli
 from sim.errors import BadInput
 from sim.runs.lipm import WALL_LIMIT_END
 

@@ -165,7 +165,7 @@ def test_outputs_follow_the_working_directory(tmp_path, monkeypatch):
 
 
 def test_delegated_commands_take_their_own_options(capsys):
-    from sim.__main__ import main
+    from sim.cli.main import main
 
     with pytest.raises(SystemExit) as done:
         main(["figure", "--help"])

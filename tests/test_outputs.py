@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from sim import files, interrupts
-from sim.__main__ import main
+from sim.cli.main import main
 from sim.runs.full import falling_at_end
 
 SRC = Path(__file__).resolve().parents[1] / "src"

@@ -10,7 +10,7 @@ import pytest
 import rerun.blueprint as rrb
 
 from sim import scenario as scenarios
-from sim.__main__ import main
+from sim.cli.main import main
 from sim.errors import BadInput
 from sim.planner.basis_choice import BasisChoice
 from sim.recording import follow, geometry, layout, scene, skeleton

@@ -191,7 +191,7 @@ def test_a_failing_run_is_a_row_with_its_error_and_resume_runs_only_what_is_miss
 
 
 def test_without_ray_the_command_says_how_to_install_it(monkeypatch, tmp_path, capsys):
-    from sim.__main__ import main
+    from sim.cli.main import main
 
     path = tmp_path / "s.toml"
     path.write_text('[fixed]\nscenario = "forward"\nmodel = "lipm"\n')

@@ -303,3 +303,16 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     handlers = {"run": _run, "bench": _bench, "replay": _replay, "teleop": _teleop}
     return exit_code(lambda: handlers[args.command](args))
+
+
+def run_program() -> None:
+    """``python -m sim``: :func:`main` on ``sys.argv``, then the process ends with its code.
+
+    ``run`` and ``teleop`` end through :func:`sim.interrupts.exit_now` (their outputs are
+    written, so no interpreter teardown a late SIGTERM could kill); the others through
+    ``sys.exit``.
+    """
+    code = main()
+    if sys.argv[1:2] in (["run"], ["teleop"]):
+        interrupts.exit_now(code)
+    sys.exit(code)
