@@ -6,6 +6,8 @@ import sys
 import numpy as np
 import pytest
 
+from sim.controller.ik.native import resolve_backend as resolve_ik_backend
+
 
 def sim(*args, cwd=None):
     return subprocess.run(
@@ -98,7 +100,8 @@ def test_a_user_basis_from_a_file(tmp_path):
     assert done.returncode == 0, done.stderr
     summary = json.loads((tmp_path / "s.json").read_text())
     assert summary["mpc"]["inputs"]["x"] == 12
-    assert summary["ik"]["backend"] == "python"  # the default tick, named in the summary
+    # the default tick (auto: the C++ one when it is built), named in the summary
+    assert summary["ik"]["backend"] == resolve_ik_backend("auto")
     np.save(tmp_path / "bad.npy", np.ones((16, 3)))
     done = sim("run", "forward", "--basis", str(tmp_path / "bad.npy"), "--no-record")
     assert done.returncode == 2 and "rank" in done.stderr

@@ -1,5 +1,7 @@
 """Tests of sim.controller.walking: sensor readings in, joint targets out, through typed seams."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -72,7 +74,11 @@ def test_the_command_comes_from_the_command_source_not_the_scenario(robot):
 
 
 def test_the_ik_targets_are_the_reference_plus_the_stabilisers_corrections(robot):
+    # the Python tick's IkTargets (the C++ tick takes the same numbers in its own buffer,
+    # tests/test_ik_native.py: solve_flat against solve)
     scenario = scenarios.load("forward")
+    control = dataclasses.replace(scenario.control, ik_backend="python")
+    scenario = dataclasses.replace(scenario, control=control)
     controller = walking_controller(robot, scenario, BasisChoice().build(16), 0.001)
     joints, quat, wrenches = standing_readings(robot)
     wrenches[0, 2] += 100.0  # unbalanced: the stabiliser has something to correct

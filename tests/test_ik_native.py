@@ -6,8 +6,8 @@ import pytest
 
 from sim.bench.ik import walking_motion
 from sim.bench.ik_backends import lockstep_difference
-from sim.controller.ik import IkConfig, WholeBodyIk, default_tasks
-from sim.controller.ik.native import library_path
+from sim.controller.ik import IkConfig, WholeBodyIk, default_tasks, native
+from sim.controller.ik.native import library_path, resolve_backend
 from sim.errors import BadInput
 from sim.robot.model import load_robot
 
@@ -85,6 +85,21 @@ def test_the_cpp_backend_refuses_tasks_it_does_not_implement(robot):
 def test_an_unknown_backend_is_refused(robot):
     with pytest.raises(BadInput, match="backend"):
         WholeBodyIk(robot, IkConfig(backend="fortran"))
+
+
+@needs_library
+def test_auto_runs_the_compiled_tick_when_it_is_built():
+    assert resolve_backend("auto") == "cpp"
+    assert resolve_backend("python") == "python"
+
+
+def test_auto_falls_back_to_the_python_tick_without_the_library(monkeypatch):
+    monkeypatch.setattr(native, "library_path", lambda: None)
+    assert resolve_backend("auto") == "python"
+    with pytest.raises(BadInput, match="not built"):
+        resolve_backend("cpp")  # asked for by name: an error that says how to build it
+    with pytest.raises(BadInput, match="ik_backend"):
+        resolve_backend("fortran")
 
 
 @needs_library

@@ -70,13 +70,23 @@ def test_an_exception_inside_the_loop_is_reported_and_the_data_kept(monkeypatch)
     solve = WholeBodyIk.solve
     calls = {"n": 0}
 
-    def fail_after_500_ticks(self, targets):
+    solve_flat = WholeBodyIk.solve_flat
+
+    def explode_after_500_ticks():
         calls["n"] += 1
         if calls["n"] > 500:
             raise RuntimeError("IK exploded")
+
+    def fail_after_500_ticks(self, targets):
+        explode_after_500_ticks()
         return solve(self, targets)
 
+    def flat_fail_after_500_ticks(self, *args, **kwargs):  # the C++ tick's entry
+        explode_after_500_ticks()
+        return solve_flat(self, *args, **kwargs)
+
     monkeypatch.setattr(WholeBodyIk, "solve", fail_after_500_ticks)
+    monkeypatch.setattr(WholeBodyIk, "solve_flat", flat_fail_after_500_ticks)
     result = simulate_full(short(duration_s=1.0), PULSE.build(16))
     assert result.end == "error: RuntimeError: IK exploded"
     assert result.trajectory["t"].shape == (500,)

@@ -55,6 +55,7 @@ GOOD = "duration_s = 2.0\n[[command]]\nstart_s = 0.0\nend_s = 1.0\nvelocity = [0
         (GOOD + "[model]\nfriction = -0.5\n", "must be positive"),
         (GOOD + "[model]\nsensing_delay_ms = 1.5\n", "non-negative integer"),
         (GOOD + "[control]\nestimation = 'psychic'\n", "estimation must be"),
+        (GOOD + "[control]\nik_backend = 'fortran'\n", "ik_backend must be 'auto'"),
         (GOOD + "[control]\nstep_timing = 1\n", "must be true or false"),
         (GOOD + "[control]\nmin_single_support_s = 0.9\n", "at most max_single_support_s"),
         (GOOD + "[control]\nswing_speed_m_s = 0.0\n", "swing_speed_m_s must be positive"),

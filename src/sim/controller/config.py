@@ -122,8 +122,12 @@ class ControlConfig:
             step lands, not only when the walk starts: a landing's impact slows the CoM
             more than the plan's LIPM does, and the plan from its own reference then
             throws the next step too far and the stabiliser loads the foot about to lift.
-        ik_backend: the whole-body IK's tick: ``python`` or ``cpp`` (the same maths in
-            C++, ``IkConfig.backend``; it needs the compiled library). ``cpp`` also runs
+        ik_backend: the whole-body IK's tick: ``python``, ``cpp`` (the same maths in
+            C++, ``IkConfig.backend``; it needs the compiled library), or ``auto``:
+            ``cpp`` when the library is built and loads, else ``python``
+            (:func:`sim.controller.ik.native.resolve_backend`; the summary's
+            ``ik.backend`` says which ran). The two agree to about 1e-12 rad in the
+            joints, not to the last bit. ``cpp`` also runs
             the estimator's and the stabiliser's ticks in that library
             (:mod:`sim.controller.estimator_native`, :mod:`sim.controller.stabiliser_native`:
             their Python ticks' numbers to the last bit) and hands the IK its targets in
@@ -183,7 +187,7 @@ class ControlConfig:
     recovery_swing_flat_s: float = -1.0
     recovery_land_on_contact: bool = False
     recovery_replan_on_landing: bool = False
-    ik_backend: str = "python"
+    ik_backend: str = "auto"
     lift_delay_max_s: float = 0.0
     landing_on_contact: bool = True
     outward_step_timing: bool = False

@@ -21,6 +21,7 @@ from sim.controller.config import ControlConfig
 from sim.controller.contact import ContactDetector
 from sim.controller.estimator import ComEstimate, ComEstimator
 from sim.controller.ik import IkConfig, IkTargets, WholeBodyIk
+from sim.controller.ik.native import resolve_backend as resolve_ik_backend
 from sim.controller.online_steps import OnlineStepping
 from sim.controller.push_steps import PushSteps
 from sim.controller.references import ReferenceInterpolator, WalkReference
@@ -91,7 +92,9 @@ class WalkingController:
         self.online = OnlineStepping(self.walker) if self.control.stepping == "online" else None
         polygon = config.polygon
         # with the C++ IK, its compiled library runs the stabiliser and the estimator too
-        compiled = self.control.ik_backend == "cpp"
+        #: the IK's tick that runs: ``cpp`` or ``python`` (``[control] ik_backend`` resolved)
+        self.ik_backend = resolve_ik_backend(self.control.ik_backend)
+        compiled = self.ik_backend == "cpp"
         stabiliser_class, estimator_class = Stabiliser, ComEstimator
         if compiled:
             from sim.controller.estimator_native import CompiledComEstimator
@@ -107,7 +110,7 @@ class WalkingController:
         )
         self.estimator = estimator_class(robot, dt_s)
         self.contact = ContactDetector()
-        self.ik = WholeBodyIk(robot, IkConfig(backend=self.control.ik_backend))
+        self.ik = WholeBodyIk(robot, IkConfig(backend=self.ik_backend))
         self.ik.reset(robot.q_half_sitting)
         self.targets = IkTargets()
         #: the C++ IK's own target buffer, written instead of ``targets`` (None: Python IK)

@@ -148,6 +148,7 @@ def simulate_full(
         schedule=controller.schedule,
         bases=bases,
         ik_tick_us=ik_us[:n_logged],
+        ik_backend=controller.ik_backend,
         extra=extra,
         link_meshes=body_meshes(physics.model),
     )

@@ -38,6 +38,7 @@ class RunResult:
         schedule: the support sequence.
         bases: the bases used.
         ik_tick_us: per-tick IK times (full model only) [µs].
+        ik_backend: the IK's tick that ran, ``cpp`` or ``python`` (full model only).
         extra: more summary keys from the model (e.g. standing tilt).
         link_meshes: per ``link_names`` body, its visual mesh in the body frame
             (:class:`sim.world.meshes.BodyMesh`), for the recording only; none on the LIPM.
@@ -55,6 +56,7 @@ class RunResult:
     schedule: object = None
     bases: object = None
     ik_tick_us: np.ndarray | None = None
+    ik_backend: str | None = None
     extra: dict = field(default_factory=dict)
     link_meshes: dict | None = None
 
@@ -197,7 +199,7 @@ def summarise(result: RunResult) -> dict:
                 "p90": float(np.percentile(result.ik_tick_us, 90)),
             },
             # the C++ and Python ticks agree to ~1e-12 rad, not to the last bit
-            "backend": scenario.control.ik_backend,
+            "backend": result.ik_backend,
         }
     summary.update(result.extra)
     if "com_vel" in traj and len(traj["com_vel"]):

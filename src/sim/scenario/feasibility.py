@@ -238,6 +238,11 @@ def check_feasible(scenario: Scenario, source: str) -> None:
             f"{source}: [solver] active_set_backend must be 'auto', 'c' or 'python', "
             f"got {solver.active_set_backend!r}"
         )
+    if scenario.control.ik_backend not in ("auto", "cpp", "python"):
+        raise ScenarioError(
+            f"{source}: [control] ik_backend must be 'auto', 'cpp' or 'python', "
+            f"got {scenario.control.ik_backend!r}"
+        )
     if scenario.control.estimation not in ("odometry", "ground_truth"):
         raise ScenarioError(
             f"{source}: [control] estimation must be 'odometry' or 'ground_truth', "

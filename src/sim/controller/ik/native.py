@@ -100,6 +100,29 @@ def load_library() -> ctypes.CDLL:
     return lib
 
 
+def resolve_backend(backend: str) -> str:
+    """``[control] ik_backend`` as the tick to run: ``cpp`` or ``python``.
+
+    ``auto`` is ``cpp`` when the compiled library is there and loads (built for this
+    Pinocchio), else ``python``; the two ticks agree to about 1e-12 rad.
+
+    Raises:
+        BadInput: for an unknown name, or ``cpp`` when the library is not built.
+    """
+    if backend == "auto":
+        try:
+            load_library()
+        except (BadInput, OSError):
+            return "python"
+        return "cpp"
+    if backend == "cpp":
+        load_library()  # says how to build it when it is not
+        return "cpp"
+    if backend == "python":
+        return "python"
+    raise BadInput(f"ik_backend must be 'auto', 'cpp' or 'python', got {backend!r}")
+
+
 def _check_default_tasks(ik: WholeBodyIk) -> PostureTask:
     """The posture task, once the task list is the default one the C++ tick implements.
 
