@@ -5,12 +5,12 @@ import pytest
 
 from sim.planner.constraints import (
     FootHull,
-    RotatedRows,
     StateColumns,
     SupportPolygon,
     cop_rows,
     foot_rows,
 )
+from sim.planner.rotated_rows import RotatedRows
 from sim.planner.steps import LEFT, RIGHT, GaitTiming, SupportSchedule
 
 N_X, N_Y = 5, 4

@@ -15,11 +15,12 @@ from sim.planner.active_set import ActiveSetQp
 from sim.planner.active_set_native import NativeActiveSetQp
 from sim.planner.basis import shift_operator
 from sim.planner.config import GeneratorConfig, MpcWeights, mean_window_samples
-from sim.planner.constraints import RotatedRows, StateColumns, cop_rows, foot_rows
+from sim.planner.constraints import StateColumns, cop_rows, foot_rows
 from sim.planner.lipm import Lipm
 from sim.planner.orientation import OrientationQp, YawLimits
 from sim.planner.plan import Bases
 from sim.planner.qp import DenseQpSolver
+from sim.planner.rotated_rows import RotatedRows
 from sim.planner.steps import HorizonLayout, SupportSchedule
 
 
