@@ -233,28 +233,15 @@ def check_feasible(scenario: Scenario, source: str) -> None:
     for name in ("max_iter", "max_inner_iter"):
         if getattr(solver, name) < 1:
             raise ScenarioError(f"{source}: [solver] {name} must be at least 1")
-    if solver.active_set_backend not in ("auto", "c", "python"):
-        raise ScenarioError(
-            f"{source}: [solver] active_set_backend must be 'auto', 'c' or 'python', "
-            f"got {solver.active_set_backend!r}"
-        )
-    if scenario.control.ik_backend not in ("auto", "cpp", "python"):
-        raise ScenarioError(
-            f"{source}: [control] ik_backend must be 'auto', 'cpp' or 'python', "
-            f"got {scenario.control.ik_backend!r}"
-        )
-    if scenario.control.estimation not in ("odometry", "ground_truth"):
-        raise ScenarioError(
-            f"{source}: [control] estimation must be 'odometry' or 'ground_truth', "
-            f"got {scenario.control.estimation!r}"
-        )
-    if scenario.control.stepping not in ("commanded", "throughout", "online"):
-        raise ScenarioError(
-            f"{source}: [control] stepping must be 'commanded', 'throughout' or 'online', "
-            f"got {scenario.control.stepping!r}"
-        )
-    if scenario.config.timing.first_swing not in ("left", "right"):
-        raise ScenarioError(f"{source}: [gait] first_swing must be 'left' or 'right'")
+    for where, value, choices in (
+        ("[solver] active_set_backend", solver.active_set_backend, ("auto", "c", "python")),
+        ("[control] ik_backend", control.ik_backend, ("auto", "cpp", "python")),
+        ("[control] estimation", control.estimation, ("odometry", "ground_truth")),
+        ("[control] stepping", control.stepping, ("commanded", "throughout", "online")),
+        ("[gait] first_swing", scenario.config.timing.first_swing, ("left", "right")),
+    ):
+        if value not in choices:
+            raise ScenarioError(f"{source}: {where} must be {_either(choices)}, got {value!r}")
     timing = scenario.config.timing
     for name in (
         "single_support_s",
@@ -269,3 +256,9 @@ def check_feasible(scenario: Scenario, source: str) -> None:
                 f"{source}: [gait] {name} = {value:g} must be a positive multiple of the "
                 f"{scenario.config.period_s:g} s MPC period"
             )
+
+
+def _either(choices: tuple[str, ...]) -> str:
+    """``'a', 'b' or 'c'``: the choices as an error message lists them."""
+    quoted = [repr(choice) for choice in choices]
+    return ", ".join(quoted[:-1]) + " or " + quoted[-1]
