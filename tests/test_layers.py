@@ -6,7 +6,15 @@ import pathlib
 import pytest
 
 SRC = pathlib.Path(__file__).resolve().parents[1] / "src" / "sim"
-SHARED = {"maths", "errors", "proxsuite_build", "files", "interrupts", "progress"}
+SHARED = {
+    "maths",
+    "errors",
+    "proxsuite_build",
+    "files",
+    "interrupts",
+    "progress",
+    "native_libraries",
+}
 #: package -> the sim packages it may import (besides itself and SHARED)
 ALLOWED = {
     "planner": set(),

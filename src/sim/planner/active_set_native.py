@@ -17,13 +17,12 @@ from __future__ import annotations
 
 import ctypes
 import functools
-import os
-from importlib.machinery import EXTENSION_SUFFIXES
 from pathlib import Path
 
 import numpy as np
 
 from sim.errors import BadInput
+from sim.native_libraries import find_library
 from sim.planner.active_set import MAX_PASSES
 
 LIBRARY_NAME = "libsim_active_set.so"  # native/qp/build.sh's
@@ -53,13 +52,10 @@ class _Problem(ctypes.Structure):
 
 def library_path() -> Path | None:
     """Where the compiled kernel is, or None when it is not built."""
-    candidates = []
-    if os.environ.get("SIM_QP_LIBRARY"):
-        candidates.append(Path(os.environ["SIM_QP_LIBRARY"]))
     here = Path(__file__).resolve().parent
-    candidates += [here / f"{EXTENSION_NAME}{suffix}" for suffix in EXTENSION_SUFFIXES]
-    candidates.append(here.parents[2] / "native" / "qp" / LIBRARY_NAME)
-    return next((path for path in candidates if path.is_file()), None)
+    return find_library(
+        "SIM_QP_LIBRARY", here, EXTENSION_NAME, here.parents[2] / "native" / "qp" / LIBRARY_NAME
+    )
 
 
 @functools.cache

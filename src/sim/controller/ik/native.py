@@ -19,8 +19,6 @@ Pinocchio version than it was compiled for.
 from __future__ import annotations
 
 import ctypes
-import os
-from importlib.machinery import EXTENSION_SUFFIXES
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -29,6 +27,7 @@ import pinocchio as pin
 
 from sim.controller.ik.tasks import ComTask, PostureTask, SoleTask, TorsoOrientationTask
 from sim.errors import BadInput
+from sim.native_libraries import find_library
 
 if TYPE_CHECKING:
     from sim.controller.ik.solver import WholeBodyIk
@@ -44,13 +43,10 @@ _ERROR_SIZE = 1024
 
 def library_path() -> Path | None:
     """Where the compiled tick is, or None when it is not built."""
-    candidates = []
-    if os.environ.get("SIM_IK_LIBRARY"):
-        candidates.append(Path(os.environ["SIM_IK_LIBRARY"]))
     here = Path(__file__).resolve().parent
-    candidates += [here / f"{EXTENSION_NAME}{suffix}" for suffix in EXTENSION_SUFFIXES]
-    candidates.append(here.parents[3] / "native" / "ik" / LIBRARY_NAME)
-    return next((path for path in candidates if path.is_file()), None)
+    return find_library(
+        "SIM_IK_LIBRARY", here, EXTENSION_NAME, here.parents[3] / "native" / "ik" / LIBRARY_NAME
+    )
 
 
 def load_library() -> ctypes.CDLL:
