@@ -184,22 +184,27 @@ def print_summary(summary: dict, stream=sys.stdout) -> None:
             file=stream,
         )
     off = [
-        (lab, e)
+        (lab, e, seg["window_s"])
         for seg in segments
         for lab, e in zip(labels, seg["velocity_error_pct"], strict=True)
         if e is not None and abs(e) > COMMAND_MISSED_PCT
     ]
     if off and not summary["fell"]:
-        lab, e = max(off, key=lambda item: abs(item[1]))
+        lab, e, (t0, t1) = max(off, key=lambda item: abs(item[1]))
         if mpc["infeasible"]:
             why = f"{mpc['infeasible']} of {mpc['solves']} MPC solves were infeasible"
         else:
             why = (
                 "the basis may be too coarse for this command (Laguerre on the y jerk, say), "
-                "or its speeds together may exceed what the gait and the foot hull allow "
-                "(the validator checks each axis and turning while side-stepping, not every mix)"
+                "its speeds together may exceed what the gait and the foot hull allow "
+                "(the validator checks each axis and turning while side-stepping, not every "
+                "mix), or a push or ground the controller does not know of moved the robot"
             )
-        print(f"  warning: {lab} missed its command by {e:+.0f} %; {why}", file=stream)
+        print(
+            f"  warning: {lab} missed its command by {e:+.0f} % over whole gait cycles "
+            f"({t0:g}-{t1:g} s); {why}",
+            file=stream,
+        )
     if len(segments) > 1:
         for seg in segments:
             seg_errors = ", ".join(
