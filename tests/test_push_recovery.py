@@ -138,3 +138,36 @@ def test_recovery_from_standing_steps_without_step_timing():
     assert np.abs(trajectory["com_vel"][last_s, :2]).max() < 0.06
     default = dataclasses.replace(stand, control=ControlConfig())
     assert simulate_full(default, BasisChoice("pulse").build(16)).extra["recovery_walks"] == 0
+
+
+#: the capture walk of docs/benchmarks.md's "Infeasible capture solves" without step timing
+STAND_CAPTURE = ControlConfig(
+    recovery_from_standing=True,
+    recovery_capture=True,
+    recovery_steps=4,
+    recovery_reach_scale=2.0,
+    recovery_backward_scale=2.5,
+    recovery_swing_flat_s=0.01,
+    recovery_land_on_contact=True,
+)
+
+
+def test_an_infeasible_capture_solve_aims_the_step_at_the_dcm():
+    # 0.525 m/s outward (-y): every capture solve of the first 0.6 s is infeasible; their
+    # footholds, the iterate's (0, 0), swing the right foot to the middle and the robot
+    # falls; aimed at the DCM at its landing, the foot steps out and the robot comes to rest
+    assert not ControlConfig().recovery_infeasible_to_dcm  # off by default
+    push = Push(1.0, 0.05, (0.0, -0.525 * MASS_KG / 0.05, 0.0))
+    stand = dataclasses.replace(standing(3.5, [push]), control=STAND_CAPTURE)
+    assert simulate_full(stand, BasisChoice("pulse").build(16)).fell
+    aimed = dataclasses.replace(
+        stand, control=dataclasses.replace(STAND_CAPTURE, recovery_infeasible_to_dcm=True)
+    )
+    result = simulate_full(aimed, BasisChoice("pulse").build(16))
+    assert not result.fell and result.extra["recovery_walks"] == 1
+    trajectory = result.trajectory
+    footsteps = trajectory["footsteps"]
+    assert footsteps[2, 2] < -0.3  # the right foot, 0.28 m further out
+    last_s = trajectory["t"] > 3.2
+    assert np.abs(trajectory["com_vel"][last_s, :2]).max() < 0.06
+    assert trajectory["contact"][last_s].all()

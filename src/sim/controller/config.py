@@ -122,6 +122,12 @@ class ControlConfig:
             step lands, not only when the walk starts: a landing's impact slows the CoM
             more than the plan's LIPM does, and the plan from its own reference then
             throws the next step too far and the stabiliser loads the foot about to lift.
+        recovery_infeasible_to_dcm: with ``recovery_capture``, a capture-walk solve that
+            is infeasible puts the walk's next foothold to land where the measured DCM
+            will be at its landing (the CoP held at the stance sole's edge), within the
+            walk's foot hull; otherwise that foothold is the infeasible iterate's, (0, 0)
+            for a stand pushed sideways or diagonally at 0.525-0.6 m/s, and the stepping
+            foot swings to the middle of the feet.
         ik_backend: the whole-body IK's tick: ``python``, ``cpp`` (the same maths in
             C++, ``IkConfig.backend``; it needs the compiled library), or ``auto``:
             ``cpp`` when the library is built and loads, else ``python``
@@ -187,6 +193,7 @@ class ControlConfig:
     recovery_swing_flat_s: float = -1.0
     recovery_land_on_contact: bool = False
     recovery_replan_on_landing: bool = False
+    recovery_infeasible_to_dcm: bool = False
     ik_backend: str = "auto"
     lift_delay_max_s: float = 0.0
     landing_on_contact: bool = True

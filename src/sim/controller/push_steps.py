@@ -30,6 +30,7 @@ from sim.controller.step_timing import TimingLimits, decide_landing
 from sim.planner.config import GeneratorConfig
 from sim.planner.constraints import FootHull
 from sim.planner.plan import Plan
+from sim.planner.steps import LEFT
 from sim.planner.walker import Walker
 
 #: a landing is moved only by at least this much, so noise in the DCM error does not
@@ -142,6 +143,8 @@ class PushSteps:
         if self._capture_walk_under_way(t):
             if self.control.recovery_land_on_contact:
                 self.interpolator.land_on_contact = self.schedule.swing_foothold(t)
+            if self.control.recovery_infeasible_to_dcm and not plan.stats.feasible:
+                self._aim_at_the_dcm(t, plan)
             return None  # the plan from the measured CoM places the steps
         if self.control.landing_on_contact and self._dcm_excess() is not None:
             self.interpolator.land_on_contact = self.schedule.swing_foothold(t)
@@ -289,6 +292,39 @@ class PushSteps:
                 width_max_m=control.recovery_width_scale * hull.width_max_m,
             )
         )
+
+    def _aim_at_the_dcm(self, t: float, plan: Plan) -> None:
+        """An infeasible capture solve: its next foothold goes where the DCM will be.
+
+        An infeasible solve's footholds are not a plan (proxsuite's iterate: (0, 0), the
+        middle of the feet, for a stand pushed sideways or diagonally at 0.525-0.6 m/s),
+        so the next foothold of the walk to land is put, in ``plan``, at the DCM predicted
+        at its landing under the LIPM with the CoP held on the stance sole's edge the DCM
+        heads for, ξ(T) = p + (ξ₀ − p) e^{ω T}, clipped into the walk's foot hull around
+        the stance foot (the footholds after it are left to the next feasible solve).
+        """
+        schedule = self.schedule
+        land = schedule.land_times_s
+        ahead = np.flatnonzero(land[self._capture_replanned :] > t + 1e-9)
+        if not len(ahead):
+            return
+        i = self._capture_replanned + int(ahead[0])
+        if i < 1:
+            return
+        stance = self.walker.footholds[i - 1]
+        c, s = np.cos(stance[2]), np.sin(stance[2])
+        rotation = np.array([[c, -s], [s, c]])
+        local = (self._measured_dcm() - stance[:2]) @ rotation
+        polygon = self.config.polygon
+        half = np.array([polygon.sole_length_m, polygon.sole_width_m]) / 2.0
+        edge = np.clip(local, -half, half)
+        to_land_s = max(0.0, float(land[i]) - t)
+        target = edge + (local - edge) * np.exp(self.walker.omega * to_land_s)
+        hull = self.walker.generator.config.hull
+        sign = 1.0 if int(schedule.sides[i]) == LEFT else -1.0
+        target[0] = np.clip(target[0], hull.forward_min_m, hull.forward_max_m)
+        target[1] = sign * np.clip(sign * target[1], hull.width_min_m, hull.width_max_m)
+        plan.footholds[i, :2] = stance[:2] + rotation @ target
 
     def _replan_after_landings(self, t: float) -> None:
         """Restart the walker's reference from the measured CoM once per landed recovery step.
