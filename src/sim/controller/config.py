@@ -44,7 +44,9 @@ class ControlConfig:
             ``standing_step_margin_m`` inside its soles, takes recovery steps (the walk
             ``recovery_steps`` and ``recovery_capture`` describe) whether or not
             ``step_timing`` is on; the walking pushes are answered as before (step timing
-            only with ``step_timing``). False: only ``step_timing`` turns those steps on.
+            only with ``step_timing``), also once a pushed walk has come to rest: only a
+            robot that has not walked (every step so far a recovery step) takes them.
+            False: only ``step_timing`` turns those steps on.
         recovery_steps: with step timing, a robot pushed while standing, its DCM beyond
             ``standing_step_margin_m`` inside its soles, takes this many steps (the last
             a closing step beside the other foot).

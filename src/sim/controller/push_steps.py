@@ -93,6 +93,7 @@ class PushSteps:
         self.recovery_walks = 0
         self.normal_n = np.zeros(2)
         self._capture_walk_end_s = -1.0  # a capture walk's closing landing [s]
+        self._recovery_steps = 0  # steps of the schedule's recovery walks
         self._capture_replanned = 0  # footholds before this one have been planned from
         self._outward_swings: set[int] = set()  # swings timed after an outward push
         self._timing_limits = TimingLimits(
@@ -113,8 +114,11 @@ class PushSteps:
     def before_solve(self, t: float) -> None:
         """Standing and pushed beyond the ankles: add recovery steps; end a capture walk."""
         control = self.control
-        stepping_from_standing = control.step_timing or control.recovery_from_standing
+        stepping_from_standing = control.step_timing or (
+            control.recovery_from_standing and self._never_walked()
+        )
         if stepping_from_standing and self._dcm_beyond_the_feet(t):
+            steps_before = self.schedule.n_steps
             if self.control.recovery_capture:
                 self._start_capture_walk(t)
             else:
@@ -122,6 +126,7 @@ class PushSteps:
                 self.walker.append_walk(t, self.control.recovery_steps, self.config.period_s)
                 self.interpolator.on_new_walk()
             self.recovery_walks += 1
+            self._recovery_steps += self.schedule.n_steps - steps_before
         if self._capture_walk_end_s >= 0.0:
             # a step landed on contact brings the closing landing sooner
             self._capture_walk_end_s = float(self.schedule.walk_ends_s[-1])
@@ -339,6 +344,14 @@ class PushSteps:
         if len(landed):
             self.walker.restart_com(self.estimate.position_m[:2], self.estimate.velocity_m_s[:2])
             self._capture_replanned += int(landed[-1]) + 1
+
+    def _never_walked(self) -> bool:
+        """Every step of the schedule so far is a recovery step: the robot has only stood.
+
+        ``recovery_from_standing`` answers pushes on a standing robot; a walk pushed and
+        come to rest is left as without it (walking pushes keep their answer).
+        """
+        return self.schedule.n_steps == self._recovery_steps
 
     def _capture_walk_under_way(self, t: float) -> bool:
         """A capture walk has not landed its closing step by t: no step adjustment.
