@@ -220,7 +220,9 @@ def test_a_robot_falling_when_the_run_ends_ends_fell(tmp_path):
     from sim.scenario import load
 
     path = tmp_path / "late_push.toml"
-    path.write_text("duration_s = 1.5\n" + PUSH.format(t=1.2, f=1500.0))
+    # the ankles alone (no recovery steps): the robot is still tipping over at 1.5 s
+    control = "[control]\nrecovery_from_standing = false\n"
+    path.write_text("duration_s = 1.5\n" + PUSH.format(t=1.2, f=1500.0) + control)
     result = walk(load(str(path)))
     assert result.end == "fell" and result.fell
     summary = result.summary

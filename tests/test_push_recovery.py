@@ -10,16 +10,34 @@ from sim.planner.basis_choice import BasisChoice
 from sim.runs.full import simulate_full
 from sim.world.perturbations import Push
 
+#: the capture walk's defaults before they were turned on: the gait's hull and swing, landed
+#: by the clock, an infeasible solve's footholds kept
+PREVIOUS_CAPTURE = dict(
+    recovery_reach_scale=1.0,
+    recovery_backward_scale=0.0,
+    recovery_swing_flat_s=-1.0,
+    recovery_land_on_contact=False,
+    recovery_infeasible_to_dcm=False,
+)
 #: the previous release's defaults for a pushed step: its foothold moves within the planned
-#: hull, and a foot short of its target is dragged on
+#: hull, and a foot short of its target is dragged on; standing, no step without step timing
+#: (and then the step adjustment's recovery walk, not a capture walk)
 LOCATION_ONLY = ControlConfig(
     landing_on_contact=False,
     recovery_forward_m=0.0,
     recovery_outward_m=0.0,
     swing_forward_speed_m_s=0.0,
+    recovery_from_standing=False,
+    recovery_capture=False,
+    **PREVIOUS_CAPTURE,
 )
 TIMING = dataclasses.replace(LOCATION_ONLY, step_timing=True)
 MASS_KG = 90.27
+
+
+def replace_control(run, **keys):
+    """``run`` with ``keys`` replaced in its ``[control]``."""
+    return dataclasses.replace(run, control=dataclasses.replace(run.control, **keys))
 
 
 def standing(duration_s: float, pushes=()):
@@ -45,7 +63,9 @@ def test_a_standing_robot_pushed_beyond_its_ankles_steps():
     assert len(footsteps) >= 3 and footsteps[2, 1] > 0.1  # a step forward, landed
 
 
-CAPTURE = ControlConfig(step_timing=True, recovery_capture=True, recovery_steps=2)
+CAPTURE = dataclasses.replace(
+    LOCATION_ONLY, step_timing=True, recovery_capture=True, recovery_steps=2
+)
 
 
 def test_standing_unpushed_with_capture_steps_takes_no_step():
@@ -123,11 +143,11 @@ def test_a_fast_recovery_swing_lands_on_its_foothold():
 
 def test_recovery_from_standing_steps_without_step_timing():
     # the same forward-outward push as above: with recovery_from_standing the capture
-    # steps come without step_timing, which the walking pushes would use; the default
-    # controller (neither key) does not step
+    # steps come without step_timing, which the walking pushes would use; without
+    # recovery_from_standing (nor step_timing) the robot does not step
     dv = 0.45 * MASS_KG / 0.05 / 2**0.5
     push = Push(1.0, 0.05, (dv, -dv, 0.0))
-    control = ControlConfig(recovery_from_standing=True, recovery_capture=True, recovery_steps=2)
+    control = dataclasses.replace(ControlConfig(), recovery_steps=2, **PREVIOUS_CAPTURE)
     stand = dataclasses.replace(standing(3.0, [push]), control=control)
     result = simulate_full(stand, BasisChoice("pulse").build(16))
     assert not result.fell and result.extra["recovery_walks"] == 1
@@ -136,33 +156,38 @@ def test_recovery_from_standing_steps_without_step_timing():
     assert len(trajectory["footsteps"]) == 4
     last_s = trajectory["t"] > 2.7
     assert np.abs(trajectory["com_vel"][last_s, :2]).max() < 0.06
-    default = dataclasses.replace(stand, control=ControlConfig())
-    assert simulate_full(default, BasisChoice("pulse").build(16)).extra["recovery_walks"] == 0
+    off = dataclasses.replace(stand, control=ControlConfig(recovery_from_standing=False))
+    assert simulate_full(off, BasisChoice("pulse").build(16)).extra["recovery_walks"] == 0
 
 
-#: the capture walk of docs/benchmarks.md's "Infeasible capture solves" without step timing
-STAND_CAPTURE = ControlConfig(
-    recovery_from_standing=True,
-    recovery_capture=True,
-    recovery_steps=4,
-    recovery_reach_scale=2.0,
-    recovery_backward_scale=2.5,
-    recovery_swing_flat_s=0.01,
-    recovery_land_on_contact=True,
-)
+#: the default standing recovery (docs/benchmarks.md, "Standing pushes without step timing")
+STAND_CAPTURE = ControlConfig()
+
+
+def test_the_default_steps_from_standing_but_not_after_a_walk():
+    # a stand pushed forward at 0.45 m/s steps (its ankles hold 0.3 m/s); a walk pushed
+    # forward at 0.6 m/s at mid swing comes to rest early (at 4.39 s, its DCM then beyond
+    # the feet) and is left as without recovery_from_standing: no standing recovery walk
+    push = Push(1.0, 0.05, (0.45 * MASS_KG / 0.05, 0.0, 0.0))
+    stand = dataclasses.replace(standing(3.0, [push]), control=ControlConfig())
+    result = simulate_full(stand, BasisChoice("pulse").build(16))
+    assert not result.fell and result.extra["recovery_walks"] == 1
+    assert len(result.trajectory["footsteps"]) > 2
+    walked = mid_swing_push(0.6, 1.0, 0.0, ControlConfig())
+    assert walked.extra["recovery_walks"] == 0
+    off = mid_swing_push(0.6, 1.0, 0.0, ControlConfig(recovery_from_standing=False))
+    assert walked.extra["max_stance_slip_m"] == off.extra["max_stance_slip_m"]
 
 
 def test_an_infeasible_capture_solve_aims_the_step_at_the_dcm():
     # 0.525 m/s outward (-y): every capture solve of the first 0.6 s is infeasible; their
     # footholds, the iterate's (0, 0), swing the right foot to the middle and the robot
     # falls; aimed at the DCM at its landing, the foot steps out and the robot comes to rest
-    assert not ControlConfig().recovery_infeasible_to_dcm  # off by default
+    assert STAND_CAPTURE.recovery_infeasible_to_dcm  # on by default
     push = Push(1.0, 0.05, (0.0, -0.525 * MASS_KG / 0.05, 0.0))
-    stand = dataclasses.replace(standing(3.5, [push]), control=STAND_CAPTURE)
-    assert simulate_full(stand, BasisChoice("pulse").build(16)).fell
-    aimed = dataclasses.replace(
-        stand, control=dataclasses.replace(STAND_CAPTURE, recovery_infeasible_to_dcm=True)
-    )
+    aimed = dataclasses.replace(standing(3.5, [push]), control=STAND_CAPTURE)
+    kept = replace_control(aimed, recovery_infeasible_to_dcm=False)
+    assert simulate_full(kept, BasisChoice("pulse").build(16)).fell
     result = simulate_full(aimed, BasisChoice("pulse").build(16))
     assert not result.fell and result.extra["recovery_walks"] == 1
     trajectory = result.trajectory

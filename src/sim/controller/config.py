@@ -46,18 +46,22 @@ class ControlConfig:
             ``step_timing`` is on; the walking pushes are answered as before (step timing
             only with ``step_timing``), also once a pushed walk has come to rest: only a
             robot that has not walked (every step so far a recovery step) takes them.
+            On by default with the capture walk's keys below (docs/benchmarks.md,
+            "Standing pushes without step timing": every standing cell of the push
+            matrix above the ankles alone, the walking rows run for run the same).
             False: only ``step_timing`` turns those steps on.
-        recovery_steps: with step timing, a robot pushed while standing, its DCM beyond
-            ``standing_step_margin_m`` inside its soles, takes this many steps (the last
-            a closing step beside the other foot).
-        recovery_capture: with step timing, recovery steps from standing as capture
+        recovery_steps: with step timing or ``recovery_from_standing``, a robot pushed
+            while standing, its DCM beyond ``standing_step_margin_m`` inside its soles,
+            takes this many steps (the last a closing step beside the other foot).
+        recovery_capture: recovery steps from standing as capture
             steps (controller/recovery.py): the foot on the side the DCM leaves the
             soles (or the less loaded one) steps first, after ``recovery_transfer_s``,
             each step in ``recovery_single_support_s``; the walker's reference restarts
             from the measured CoM, so the MPC's CoP and terminal DCM constraints place
             the steps where the measured DCM can be caught, and no step adjustment moves
             them until the walk's closing step has landed. False: the steps alternate
-            from the last closing step and the step timing adaptation places them.
+            from the last closing step and the step adjustment (with ``step_timing``
+            the step timing adaptation) places them.
         recovery_transfer_s: with ``recovery_capture``, the weight transfer before the
             first recovery step lifts [s].
         recovery_single_support_s: with ``recovery_capture``, the single support of each
@@ -176,12 +180,12 @@ class ControlConfig:
     estimation: str = "odometry"
     stepping: str = "commanded"
     step_timing: bool = False
-    recovery_from_standing: bool = False
+    recovery_from_standing: bool = True
     recovery_steps: int = 4
-    recovery_capture: bool = False
+    recovery_capture: bool = True
     recovery_transfer_s: float = 0.1
     recovery_single_support_s: float = 0.3
-    recovery_reach_scale: float = 1.0
+    recovery_reach_scale: float = 2.0
     standing_step_margin_m: float = 0.02
     min_single_support_s: float = 0.45
     max_single_support_s: float = 0.8
@@ -190,12 +194,12 @@ class ControlConfig:
     timing_cost_m_s: float = 0.2
     recovery_forward_m: float = 0.13
     recovery_outward_m: float = 0.07
-    recovery_backward_scale: float = 0.0
+    recovery_backward_scale: float = 2.5
     recovery_width_scale: float = 1.0
-    recovery_swing_flat_s: float = -1.0
-    recovery_land_on_contact: bool = False
+    recovery_swing_flat_s: float = 0.01
+    recovery_land_on_contact: bool = True
     recovery_replan_on_landing: bool = False
-    recovery_infeasible_to_dcm: bool = False
+    recovery_infeasible_to_dcm: bool = True
     ik_backend: str = "auto"
     lift_delay_max_s: float = 0.0
     landing_on_contact: bool = True
