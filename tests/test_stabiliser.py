@@ -218,3 +218,20 @@ def test_disabled_it_reports_the_dcm_error_and_corrects_nothing():
     for correction in (out.com_offset, out.foot_tilt, out.foot_height, out.zmp_desired):
         np.testing.assert_array_equal(correction, 0.0)
     np.testing.assert_array_equal(s.dcm_integral, 0.0)
+
+
+def test_hold_edge_cop_leaves_a_cop_on_the_edge_the_dcm_feedback_wants_it_beyond():
+    """The DCM 0.3 m to the left of a left stance sole: the desired ZMP clipped to the margin."""
+    assert StabiliserConfig().hold_edge_cop is False
+    # the measured CoP on the sole's left edge (0.05 m), beyond the target (0.035 m)
+    loads = np.array([wrench(WEIGHT, (0.0, 0.05)), wrench(0.0)])
+    pulled, held = stabiliser(), stabiliser(hold_edge_cop=True)
+    for _ in range(10):
+        out_pulled = tick(pulled, com_error=(0.0, 0.3), contact=LEFT_ONLY, wrenches=loads)
+        out_held = tick(held, com_error=(0.0, 0.3), contact=LEFT_ONLY, wrenches=loads)
+    assert out_pulled.foot_tilt[0, 0] > 0.0  # rolled to bring the CoP back in to 0.035
+    assert out_held.foot_tilt[0, 0] == 0.0  # left on the edge
+    # a CoP on the other side of its target is still brought to it
+    inside = np.array([wrench(WEIGHT, (0.0, 0.0)), wrench(0.0)])
+    out = tick(held, com_error=(0.0, 0.3), contact=LEFT_ONLY, wrenches=inside)
+    assert out.foot_tilt[0, 0] < 0.0

@@ -171,6 +171,29 @@ class ControlConfig:
             the DCM, whose divergence had not carried it there yet, and the robot fell
             back off the new foot's heel. Timed, the landing is sooner and the foothold
             comes back with it. False: the foothold alone is moved.
+        hold_edge_cop: the stabiliser's foot damping leaves a CoP that the DCM feedback
+            wants beyond the sole's margin where it is, on the edge, instead of pulling it
+            back to the margin (``StabiliserConfig.hold_edge_cop``; the Python stabiliser
+            runs, also with the C++ IK). Pulled back, the ankle rolls the stance sole
+            (up to ``foot_tilt_max_rad``) and holds the other foot off the ground. False:
+            always pulled back.
+        hip_roll_max_rad: the hip strategy across the feet (controller/hip_strategy.py):
+            while the estimated DCM is within ``hip_roll_margin_m`` of the soles'
+            lateral edge or past it, the trunk's roll accelerates towards it, so the
+            angular momentum moves the CMP past the edge the CoP cannot pass; up to this
+            roll [rad], braking to stop there. 0: the trunk stays upright (the IK's
+            torso task as always). It runs the Python IK (the C++ tick keeps the
+            torso upright): ``ik_backend`` "auto" is then "python", "cpp" an error.
+        hip_roll_shift_m: with ``hip_roll_max_rad``, the CMP shift the trunk's
+            acceleration gives, m g shift / I of roll acceleration [m].
+        hip_roll_margin_m: with ``hip_roll_max_rad``, how close to the soles' lateral
+            edge the DCM starts the roll [m].
+        hip_roll_return_rad_s: with ``hip_roll_max_rad``, the natural frequency of the
+            critically damped return upright once the DCM is back inside [rad/s].
+        hip_roll_inner_m: with ``hip_roll_max_rad``, on one foot a DCM this far past
+            the stance sole's inner edge (pushed outward, towards the swing foot's side)
+            starts the roll towards it too [m]. inf: only the outer edge counts (the
+            DCM crosses the inner edge towards the next foothold as the robot walks).
     """
 
     replan_dcm_threshold_m: float = math.inf
@@ -204,3 +227,9 @@ class ControlConfig:
     lift_delay_max_s: float = 0.0
     landing_on_contact: bool = True
     outward_step_timing: bool = False
+    hold_edge_cop: bool = False
+    hip_roll_max_rad: float = 0.0
+    hip_roll_shift_m: float = 0.03
+    hip_roll_margin_m: float = 0.01
+    hip_roll_return_rad_s: float = 3.0
+    hip_roll_inner_m: float = math.inf

@@ -60,6 +60,11 @@ class StabiliserConfig:
         contact_force_n: a foot counts as loaded above this vertical force [N]: many
             times the F/T sensors' force noise (a few N), so noise does not make a foot
             flicker between loaded and unloaded.
+        hold_edge_cop: foot damping leaves, per sole axis, a measured CoP that lies
+            between its target and a desired ZMP beyond the margin (the DCM feedback
+            wants the CoP on that edge): pulled back to the target, the ankle rolls the
+            robot over the edge (``[control] hold_edge_cop``). False: always pulled to
+            the target.
     """
 
     enabled: bool = True
@@ -78,6 +83,7 @@ class StabiliserConfig:
     com_admittance: float = 0.0
     com_offset_max_m: float = 0.05
     contact_force_n: float = 30.0
+    hold_edge_cop: bool = False
 
 
 @dataclass
@@ -216,7 +222,10 @@ class Stabiliser:
                 tx = fz * (cop_y - targets[side][1])
                 ty = -fz * (cop_x - targets[side][0])
                 c, s = math.cos(yaw), math.sin(yaw)
-                for i, error in enumerate((c * tx + s * ty, -s * tx + c * ty)):
+                errors = [c * tx + s * ty, -s * tx + c * ty]
+                if cfg.hold_edge_cop:
+                    self._hold_edge(errors, zmp_desired, (cop_x, cop_y), soles[side])
+                for i, error in enumerate(errors):
                     rate = min(rate_max, max(-rate_max, cfg.foot_damping * error))
                     tilt[i] = min(tilt_max, max(-tilt_max, tilt[i] + dt * rate))
             else:
@@ -256,6 +265,26 @@ class Stabiliser:
         ):
             out.com_offset -= self.dt_s * cfg.com_admittance * (out.zmp_desired - zmp_measured)
             np.clip(out.com_offset, -cfg.com_offset_max_m, cfg.com_offset_max_m, out=out.com_offset)
+
+    def _hold_edge(
+        self, errors: list[float], desired: list[float], cop: tuple, sole: list[float]
+    ) -> None:
+        """``hold_edge_cop``: zero the torque errors (roll, pitch) that pull a CoP off an edge.
+
+        Per sole axis: when the desired ZMP is beyond the shrunk sole and the measured CoP
+        lies beyond the target on the same side, the ankle leaves the CoP where it is.
+        """
+        c, s = math.cos(sole[3]), math.sin(sole[3])
+        dx, dy = desired[0] - sole[0], desired[1] - sole[1]
+        px, py = cop[0] - sole[0], cop[1] - sole[1]
+        local_desired = (c * dx + s * dy, -s * dx + c * dy)  # along, across the sole
+        local_cop = (c * px + s * py, -s * px + c * py)
+        # the roll error (index 0) moves the CoP across the sole, the pitch error along it
+        for error_index, axis in ((0, 1), (1, 0)):
+            half = self._inner_half[axis]
+            wanted, at = local_desired[axis], local_cop[axis]
+            if (wanted > half and at > half) or (wanted < -half and at < -half):
+                errors[error_index] = 0.0
 
     def _nearest_in_sole(self, point: list[float], sole: list[float]) -> tuple[float, float]:
         """The point of the sole (x, y, z, yaw; shrunk by the margin) nearest ``point``, world."""

@@ -13,6 +13,7 @@ timing and recovery walks from standing, off by default);
 error is larger (off by default).
 """
 
+import dataclasses
 import time
 
 import numpy as np
@@ -20,13 +21,15 @@ import numpy as np
 from sim.controller.config import ControlConfig
 from sim.controller.contact import ContactDetector
 from sim.controller.estimator import ComEstimate, ComEstimator
+from sim.controller.hip_strategy import TrunkRoll
 from sim.controller.ik import IkConfig, IkTargets, WholeBodyIk
 from sim.controller.ik.native import resolve_backend as resolve_ik_backend
 from sim.controller.online_steps import OnlineStepping
 from sim.controller.push_steps import PushSteps
 from sim.controller.references import ReferenceInterpolator, WalkReference
 from sim.controller.stabiliser import Stabiliser, StabiliserConfig, StabiliserOutput
-from sim.maths import sole_rotation, yaw_of_rotation
+from sim.errors import BadInput
+from sim.maths import GRAVITY_M_S2, sole_rotation, yaw_of_rotation
 from sim.planner.command import CommandSource
 from sim.planner.config import GeneratorConfig
 from sim.planner.plan import Bases, Plan
@@ -93,7 +96,12 @@ class WalkingController:
         polygon = config.polygon
         # with the C++ IK, its compiled library runs the stabiliser and the estimator too
         #: the IK's tick that runs: ``cpp`` or ``python`` (``[control] ik_backend`` resolved)
-        self.ik_backend = resolve_ik_backend(self.control.ik_backend)
+        backend = self.control.ik_backend
+        if self.control.hip_roll_max_rad > 0.0:  # the C++ tick keeps the torso upright
+            if backend == "cpp":
+                raise BadInput("hip_roll_max_rad > 0 needs ik_backend 'python' or 'auto'")
+            backend = "python"
+        self.ik_backend = resolve_ik_backend(backend)
         compiled = self.ik_backend == "cpp"
         stabiliser_class, estimator_class = Stabiliser, ComEstimator
         if compiled:
@@ -101,8 +109,12 @@ class WalkingController:
             from sim.controller.stabiliser_native import CompiledStabiliser
 
             stabiliser_class, estimator_class = CompiledStabiliser, CompiledComEstimator
+        stabiliser = stabiliser or StabiliserConfig()
+        if self.control.hold_edge_cop:  # the Python tick's alone (the C++ one has no such rule)
+            stabiliser = dataclasses.replace(stabiliser, hold_edge_cop=True)
+            stabiliser_class = Stabiliser
         self.stabiliser = stabiliser_class(
-            stabiliser or StabiliserConfig(),
+            stabiliser,
             dt_s,
             robot.mass_kg,
             robot.com_height_m,
@@ -124,6 +136,18 @@ class WalkingController:
         #: how a push moves the steps (step adjustment, step timing, recovery walks)
         self.push = PushSteps(
             self.walker, self.interpolator, self.estimate, config, self.control, dt_s
+        )
+        #: the hip strategy across the feet (``hip_roll_max_rad``; 0: upright)
+        control = self.control
+        self.trunk_roll = TrunkRoll(
+            control.hip_roll_max_rad,
+            control.hip_roll_shift_m,
+            control.hip_roll_margin_m,
+            control.hip_roll_return_rad_s,
+            robot.mass_kg * GRAVITY_M_S2,
+            dt_s,
+            (polygon.sole_length_m / 2.0, polygon.sole_width_m / 2.0),
+            control.hip_roll_inner_m,
         )
         self._loaded = np.zeros(2, dtype=bool)
         self._corrected = {0, 1}  # footholds already set where the foot really is
@@ -233,6 +257,8 @@ class WalkingController:
         ref = self.interpolator.at(t + self.dt_s, touching, estimator.soles, estimator.sole_tilts)
         correction = self.stabiliser.update(ref, estimate, wrenches)
         self._set_targets(ref, correction)
+        if self.trunk_roll.max_rad > 0.0:
+            self._lean_trunk(ref)
         start = time.perf_counter()
         if self._flat_targets is None:
             q = self.ik.solve(self.targets)
@@ -320,6 +346,14 @@ class WalkingController:
                 roll, pitch = roll + ref.sole_tilt[side, 0], pitch + ref.sole_tilt[side, 1]
             angles += (yaw, roll, pitch)
         self._flat_targets[:] = values + angles
+
+    def _lean_trunk(self, ref: WalkReference) -> None:
+        """The torso's roll target from the hip strategy (``hip_roll_max_rad``)."""
+        estimate, omega = self.estimate, self.stabiliser.omega
+        dcm = estimate.position_m[:2] + estimate.velocity_m_s[:2] / omega
+        lean = self.trunk_roll.update(dcm, ref.sole_pose, ref.in_contact, ref.waist_yaw)
+        self.targets.torso_roll_rad = -lean  # leaning left is a negative roll about x
+        self.targets.torso_roll_rate_rad_s = -self.trunk_roll.rate_rad_s
 
     def _dcm_error_norm(self) -> float:
         """|ξ_estimated - ξ_reference| at this sample [m] (0 before the first plan)."""

@@ -217,10 +217,24 @@ def check_feasible(scenario: Scenario, source: str) -> None:
         "recovery_forward_m",
         "recovery_outward_m",
         "lift_delay_max_s",
+        "hip_roll_max_rad",
+        "hip_roll_margin_m",
+        "hip_roll_inner_m",
     ):
         if getattr(control, name) < 0:
             raise ScenarioError(
                 f"{source}: [control] {name} = {getattr(control, name):g} must not be negative"
+            )
+    if control.hip_roll_max_rad > 0:
+        for name in ("hip_roll_shift_m", "hip_roll_return_rad_s"):
+            if not getattr(control, name) > 0:
+                raise ScenarioError(
+                    f"{source}: [control] {name} must be positive with hip_roll_max_rad"
+                )
+        if control.ik_backend == "cpp":
+            raise ScenarioError(
+                f"{source}: [control] hip_roll_max_rad needs ik_backend 'python' or 'auto' "
+                "(the C++ IK tick keeps the torso upright)"
             )
     if control.replan_dcm_threshold_m <= 0:
         raise ScenarioError(

@@ -85,8 +85,11 @@ class IkTargets:
         right_sole_yaw_rad: right sole yaw [rad].
         right_sole_rotation: optional (3, 3) right sole orientation, overrides the yaw.
         right_sole_twist: right sole feedforward velocity, as ``left_sole_twist``.
-        torso_yaw_rad: torso (waist) yaw [rad]; its roll and pitch are 0.
+        torso_yaw_rad: torso (waist) yaw [rad]; its pitch is 0.
         torso_yaw_rate_rad_s: torso feedforward yaw rate [rad/s].
+        torso_roll_rad: torso roll about its heading's x axis, after the yaw [rad]
+            (0 but for the hip strategy, :mod:`sim.controller.hip_strategy`).
+        torso_roll_rate_rad_s: its feedforward rate [rad/s].
     """
 
     com_m: np.ndarray = field(default_factory=_zeros3)
@@ -101,3 +104,5 @@ class IkTargets:
     right_sole_twist: np.ndarray = field(default_factory=_zeros6)
     torso_yaw_rad: float = 0.0
     torso_yaw_rate_rad_s: float = 0.0
+    torso_roll_rad: float = 0.0
+    torso_roll_rate_rad_s: float = 0.0

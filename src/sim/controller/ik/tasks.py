@@ -157,10 +157,12 @@ class SoleTask(_FrameTask):
 
 
 class TorsoOrientationTask(_FrameTask):
-    """Orientation of a trunk frame: roll and pitch 0, yaw ``targets.torso_yaw_rad``.
+    """Orientation of a trunk frame: pitch 0, yaw and roll from the targets.
 
-    The error is ``log(R* Rᵀ)`` in world axes [rad]; the feedforward is the yaw rate
-    ``targets.torso_yaw_rate_rad_s`` about world z.
+    The yaw is ``targets.torso_yaw_rad``, the roll ``targets.torso_roll_rad`` about the
+    heading's x axis (0 but for the hip strategy). The error is ``log(R* Rᵀ)`` in world
+    axes [rad]; the feedforward is the yaw rate ``targets.torso_yaw_rate_rad_s`` about
+    world z, and the roll rate about the heading's x axis.
 
     Args:
         frame: the frame's name (``base_link`` is the waist, where the IMU is).
@@ -183,12 +185,19 @@ class TorsoOrientationTask(_FrameTask):
     ) -> None:
         """Rotation error, world axes [rad]."""
         target = yaw_rotation(targets.torso_yaw_rad, self._rotation_target)
+        if targets.torso_roll_rad != 0.0:
+            c, s = math.cos(targets.torso_roll_rad), math.sin(targets.torso_roll_rad)
+            target = target @ np.array(((1.0, 0.0, 0.0), (0.0, c, -s), (0.0, s, c)))
         self._orientation_error(target, data.oMf[self._frame_id].rotation, out)
 
     def velocity(self, error: np.ndarray, targets: IkTargets, out: np.ndarray) -> None:
-        """K e plus the yaw rate about world z [rad/s]."""
+        """K e plus the yaw rate about world z and the roll rate about the heading's x [rad/s]."""
         np.multiply(error, self.gain, out=out)
         out[2] += targets.torso_yaw_rate_rad_s
+        if targets.torso_roll_rate_rad_s != 0.0:
+            yaw = targets.torso_yaw_rad
+            out[0] += targets.torso_roll_rate_rad_s * math.cos(yaw)
+            out[1] += targets.torso_roll_rate_rad_s * math.sin(yaw)
 
 
 class PostureTask(JointTask):
