@@ -194,6 +194,19 @@ class ControlConfig:
             the stance sole's inner edge (pushed outward, towards the swing foot's side)
             starts the roll towards it too [m]. inf: only the outer edge counts (the
             DCM crosses the inner edge towards the next foothold as the robot walks).
+        swing_attitude_gain: share of the measured error of a pushed swing sole's
+            pitch, roll and height (against what the IK is asked for) taken off its IK
+            target, so the real sole keeps its reference's attitude and height while the
+            robot rotates over its stance sole's toe or heel (controller/swing_attitude.py).
+            Without it the swing foot turns with the body, toe or heel down, meets the
+            ground early and short and lands on its edge. Only a pushed swing (its foothold
+            moved by a DCM error, and the step after an early landing) is corrected, so
+            unpushed walks are unchanged. 0: off; at most 1.
+        swing_attitude_roll: with ``swing_attitude_gain``, the roll is corrected too
+            (False: pitch and height only).
+        swing_attitude_sagittal_only: with ``swing_attitude_gain``, only a swing whose DCM
+            error points along the stance foot when it is first pushed (its forward or
+            backward part at least twice its lateral one) is corrected.
     """
 
     replan_dcm_threshold_m: float = math.inf
@@ -233,3 +246,6 @@ class ControlConfig:
     hip_roll_margin_m: float = 0.01
     hip_roll_return_rad_s: float = 3.0
     hip_roll_inner_m: float = math.inf
+    swing_attitude_gain: float = 0.0
+    swing_attitude_roll: bool = True
+    swing_attitude_sagittal_only: bool = False

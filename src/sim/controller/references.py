@@ -142,6 +142,20 @@ class ReferenceInterpolator:
         #: the footholds that landed so (their next step's timing may be adapted)
         self.landed_on_contact: set[int] = set()
 
+    def pushed_swing_side(self) -> int:
+        """The side of a pushed swing foot in the air, or -1.
+
+        Pushed: its foothold was moved by a DCM error (``land_on_contact``), or it is the
+        step after such a foot landed early.
+        """
+        swing = self._swing
+        if swing is None or swing.touchdown_s is not None:
+            return -1
+        foothold = self._swing_foothold
+        if foothold == self.land_on_contact or foothold - 1 in self.landed_on_contact:
+            return self._swing_side
+        return -1
+
     @property
     def footholds(self) -> np.ndarray:
         """(n_footholds, 3) the footholds of the committed plan."""

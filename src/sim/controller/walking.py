@@ -28,6 +28,7 @@ from sim.controller.online_steps import OnlineStepping
 from sim.controller.push_steps import PushSteps
 from sim.controller.references import ReferenceInterpolator, WalkReference
 from sim.controller.stabiliser import Stabiliser, StabiliserConfig, StabiliserOutput
+from sim.controller.swing_attitude import pushed_swing_offsets, swing_attitude
 from sim.errors import BadInput
 from sim.maths import GRAVITY_M_S2, sole_rotation, yaw_of_rotation
 from sim.planner.command import CommandSource
@@ -149,6 +150,10 @@ class WalkingController:
             (polygon.sole_length_m / 2.0, polygon.sole_width_m / 2.0),
             control.hip_roll_inner_m,
         )
+        #: a pushed swing sole held level and at its height in the world (None: off)
+        self.attitude = swing_attitude(self.control, dt_s)
+        #: this tick's (roll, pitch, height) offsets per side (None: none)
+        self._attitude_offsets: list[list[float]] | None = None
         self._loaded = np.zeros(2, dtype=bool)
         self._corrected = {0, 1}  # footholds already set where the foot really is
         #: the command source's velocity at the last MPC sample (v_x, v_y, ω_z)
@@ -256,6 +261,10 @@ class WalkingController:
         estimator = self.estimator
         ref = self.interpolator.at(t + self.dt_s, touching, estimator.soles, estimator.sole_tilts)
         correction = self.stabiliser.update(ref, estimate, wrenches)
+        if self.attitude is not None:
+            self._attitude_offsets = pushed_swing_offsets(
+                self.attitude, self.interpolator, estimator, ref, correction, self.push.dcm_error()
+            )
         self._set_targets(ref, correction)
         if self.trunk_roll.max_rad > 0.0:
             self._lean_trunk(ref)
@@ -314,10 +323,13 @@ class WalkingController:
             (RIGHT, targets.right_sole_m, targets.right_sole_twist),
         ):
             x, y, z, yaw = poses[side]
+            roll, pitch = tilts[side]
+            if self._attitude_offsets is not None:
+                d_roll, d_pitch, d_z = self._attitude_offsets[side]
+                roll, pitch, z = roll + d_roll, pitch + d_pitch, z + d_z
             position[:] = (x, y, z + heights[side])
             vx, vy, vz, v_yaw = rates[side]
             twist[:] = (vx, vy, vz, 0.0, 0.0, v_yaw)  # no roll or pitch rate
-            roll, pitch = tilts[side]
             if not ref.level and ref.sole_tilt[side].any():  # on ground tilted from the plan's
                 roll, pitch = roll + ref.sole_tilt[side, 0], pitch + ref.sole_tilt[side, 1]
             sole_rotation(yaw, roll, pitch, self._sole_rotations[side])
@@ -340,8 +352,11 @@ class WalkingController:
         for side in (LEFT, RIGHT):
             sx, sy, sz, yaw = poses[side]
             vx, vy, vz, v_yaw = rates[side]
-            values += (sx, sy, sz + heights[side], vx, vy, vz, 0.0, 0.0, v_yaw)
             roll, pitch = tilts[side]
+            if self._attitude_offsets is not None:
+                d_roll, d_pitch, d_z = self._attitude_offsets[side]
+                roll, pitch, sz = roll + d_roll, pitch + d_pitch, sz + d_z
+            values += (sx, sy, sz + heights[side], vx, vy, vz, 0.0, 0.0, v_yaw)
             if not ref.level and ref.sole_tilt[side].any():  # on ground tilted from the plan's
                 roll, pitch = roll + ref.sole_tilt[side, 0], pitch + ref.sole_tilt[side, 1]
             angles += (yaw, roll, pitch)

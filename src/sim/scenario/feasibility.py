@@ -236,6 +236,11 @@ def check_feasible(scenario: Scenario, source: str) -> None:
                 f"{source}: [control] hip_roll_max_rad needs ik_backend 'python' or 'auto' "
                 "(the C++ IK tick keeps the torso upright)"
             )
+    if not 0 <= control.swing_attitude_gain <= 1:
+        raise ScenarioError(
+            f"{source}: [control] swing_attitude_gain = {control.swing_attitude_gain:g} "
+            "must be in [0, 1] (0: off; 1: all of the measured error corrected)"
+        )
     if control.replan_dcm_threshold_m <= 0:
         raise ScenarioError(
             f"{source}: [control] replan_dcm_threshold_m must be positive (inf: never re-plan)"
