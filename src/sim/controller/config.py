@@ -134,6 +134,24 @@ class ControlConfig:
             walk's foot hull; otherwise that foothold is the infeasible iterate's, (0, 0)
             for a stand pushed sideways or diagonally at 0.525-0.6 m/s, and the stepping
             foot swings to the middle of the feet.
+        recovery_soft_dcm_weight: with ``recovery_capture``, a capture-walk solve that is
+            infeasible is solved again with slacks on its terminal-DCM rows weighted by
+            this ρ and on its CoP rows by ``recovery_soft_cop_weight`` [1/m²]
+            (``planner/soft_rows.py``): the nearest plan to an uncatchable push, where the
+            hard QP gives none and the walker's reference coasts on the previous plan.
+            0: off (the previous plan shifted, as for any infeasible solve).
+        recovery_soft_cop_weight: ρ of the CoP rows' slacks in that softened solve
+            [1/m²]; 0: the CoP rows stay hard, only the terminal DCM gives (the plan then
+            leaves the horizon's last DCM outside its foot, never a CoP off the soles).
+        recovery_velocity_weight_scale: with ``recovery_capture``, the capture walk's
+            CoM velocity weights (``MpcWeights.velocity`` and ``mean_velocity``) scaled by
+            this: below 1 the plan may take the walk's steps to slow the CoM, where the
+            gait's weights stop it with one step to the hull's reach.
+        recovery_cop_weight: with ``recovery_capture``, the capture walk's CoP-centring
+            weight β [1/m²] (0: the gait's, ``MpcWeights.cop_at_rest`` = 100 as the
+            command is zero): a lower β lets the plan hold the CoP towards the stance
+            sole's edge, which slows the DCM, instead of at the sole's centre, from where
+            the DCM runs further and the step must reach further to catch it.
         ik_backend: the whole-body IK's tick: ``python``, ``cpp`` (the same maths in
             C++, ``IkConfig.backend``; it needs the compiled library), or ``auto``:
             ``cpp`` when the library is built and loads, else ``python``
@@ -236,6 +254,10 @@ class ControlConfig:
     recovery_land_on_contact: bool = True
     recovery_replan_on_landing: bool = False
     recovery_infeasible_to_dcm: bool = True
+    recovery_soft_dcm_weight: float = 0.0
+    recovery_soft_cop_weight: float = 0.0
+    recovery_velocity_weight_scale: float = 1.0
+    recovery_cop_weight: float = 0.0
     ik_backend: str = "auto"
     lift_delay_max_s: float = 0.0
     landing_on_contact: bool = True

@@ -16,7 +16,6 @@ estimated DCM against the reference's. Beyond a dead band the error moves the st
   steps planned from the measured CoM (:mod:`sim.controller.recovery` picks the foot).
 """
 
-import dataclasses
 from dataclasses import replace
 
 import numpy as np
@@ -24,12 +23,13 @@ import numpy as np
 from sim.controller.config import ControlConfig
 from sim.controller.estimator import ComEstimate
 from sim.controller.lateral_steps import LiftHold, pushed_outward
-from sim.controller.recovery import choose_swing_side, feet_frame
+from sim.controller.recovery import capture_hull, capture_weights, choose_swing_side, feet_frame
 from sim.controller.references import ReferenceInterpolator
 from sim.controller.step_timing import TimingLimits, decide_landing
 from sim.planner.config import GeneratorConfig
 from sim.planner.constraints import FootHull
 from sim.planner.plan import Plan
+from sim.planner.soft_rows import SOFT
 from sim.planner.steps import LEFT
 from sim.planner.walker import Walker
 
@@ -133,6 +133,7 @@ class PushSteps:
             if self.control.recovery_replan_on_landing:
                 self._replan_after_landings(t)
         if self._capture_walk_end_s >= 0.0 and not self._capture_walk_under_way(t):
+            self._soften(0.0, 0.0)
             self.walker.use_hull(self.config.hull)  # the capture walk has closed
             self.interpolator.swing_config = self._gait_swing
             self._capture_walk_end_s = -1.0
@@ -148,7 +149,8 @@ class PushSteps:
         if self._capture_walk_under_way(t):
             if self.control.recovery_land_on_contact:
                 self.interpolator.land_on_contact = self.schedule.swing_foothold(t)
-            if self.control.recovery_infeasible_to_dcm and not plan.stats.feasible:
+            infeasible = not plan.stats.feasible or plan.stats.status == SOFT
+            if self.control.recovery_infeasible_to_dcm and infeasible:
                 self._aim_at_the_dcm(t, plan)
             return None  # the plan from the measured CoM places the steps
         if self.control.landing_on_contact and self._dcm_excess() is not None:
@@ -287,16 +289,15 @@ class PushSteps:
             self.interpolator.swing_config = replace(
                 self._gait_swing, flat_s=control.recovery_swing_flat_s
             )
-        hull, scale = self.config.hull, control.recovery_reach_scale
-        backward = control.recovery_backward_scale or scale
         walker.use_hull(
-            dataclasses.replace(
-                hull,
-                forward_max_m=scale * hull.forward_max_m,
-                forward_min_m=backward * hull.forward_min_m,
-                width_max_m=control.recovery_width_scale * hull.width_max_m,
-            )
+            capture_hull(self.config.hull, control), capture_weights(self.config.weights, control)
         )
+        self._soften(control.recovery_soft_dcm_weight, control.recovery_soft_cop_weight)
+
+    def _soften(self, dcm_weight: float, cop_weight: float) -> None:
+        """The walker's generator solves infeasible QPs softened with these ρ (0: it does not)."""
+        self.walker.generator.soft_dcm_weight = dcm_weight
+        self.walker.generator.soft_cop_weight = cop_weight
 
     def _aim_at_the_dcm(self, t: float, plan: Plan) -> None:
         """An infeasible capture solve: its next foothold goes where the DCM will be.

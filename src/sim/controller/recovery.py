@@ -11,9 +11,46 @@ of the other foot would have to cross); otherwise, forward or backward, the less
 one, as its weight is the quicker to shift onto the other.
 """
 
+from dataclasses import replace
+
 import numpy as np
 
+from sim.controller.config import ControlConfig
+from sim.planner.config import MpcWeights
+from sim.planner.constraints import FootHull
 from sim.planner.steps import LEFT, RIGHT
+
+
+def capture_hull(hull: FootHull, control: ControlConfig) -> FootHull:
+    """The capture walk's foot hull: the gait's ``hull`` reaching further while it lasts.
+
+    Forward by ``recovery_reach_scale``, back by ``recovery_backward_scale`` (0: the
+    forward scale), the widest stance by ``recovery_width_scale``.
+    """
+    scale = control.recovery_reach_scale
+    backward = control.recovery_backward_scale or scale
+    return replace(
+        hull,
+        forward_max_m=scale * hull.forward_max_m,
+        forward_min_m=backward * hull.forward_min_m,
+        width_max_m=control.recovery_width_scale * hull.width_max_m,
+    )
+
+
+def capture_weights(weights: MpcWeights, control: ControlConfig) -> MpcWeights:
+    """The capture walk's cost weights: the gait's ``weights`` with the capture keys'.
+
+    The CoM velocity weights scaled by ``recovery_velocity_weight_scale``; the CoP
+    centring weight β (walking and at rest alike) ``recovery_cop_weight`` unless 0.
+    """
+    speed = control.recovery_velocity_weight_scale
+    weights = replace(
+        weights, velocity=speed * weights.velocity, mean_velocity=speed * weights.mean_velocity
+    )
+    if control.recovery_cop_weight > 0.0:
+        beta = control.recovery_cop_weight
+        weights = replace(weights, cop=beta, cop_at_rest=beta)
+    return weights
 
 
 def feet_frame(feet_xy_yaw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -36,6 +36,7 @@ from sim.planner.lipm import Lipm
 from sim.planner.orientation import OrientationQp, YawPlan
 from sim.planner.plan import Bases, Plan, SolveStats
 from sim.planner.qp import ACTIVE_SET, DenseQpSolver, QpResult
+from sim.planner.soft_rows import SOFT, solve_softened
 from sim.planner.steps import SupportSchedule
 
 
@@ -92,6 +93,10 @@ class PatternGenerator:
         self._previous_active: np.ndarray | None = None
         self._previous_qp: HorizonQp | None = None  # the QP they are of
         self._replaced: tuple = (None, None, None, None)
+        #: ρ of the terminal-DCM and CoP rows' slacks [1/m²] of the softened QP solved when
+        #: the hard one is infeasible (planner/soft_rows.py); 0: none, the previous plan kept
+        self.soft_dcm_weight = 0.0
+        self.soft_cop_weight = 0.0
         # from this sample on every horizon sample is in the final double support
         end_s = schedule.end_of_walking_s + config.timing.final_transfer_s
         self._last_layout_k = max(0, math.ceil(end_s / config.period_s - 1e-9))
@@ -209,6 +214,23 @@ class PatternGenerator:
             active_set,
             self._guess(qp),
         )
+        if not result.solved and self.soft_dcm_weight > 0.0 and yaw.result.solved:
+            soft = solve_softened(
+                self.solver,
+                h,
+                g,
+                rows.c,
+                rows.lower,
+                rows.upper,
+                qp.row_ids,
+                qp.n_cop_rows,
+                self.soft_dcm_weight,
+                self.soft_cop_weight,
+                shifted(),
+            )
+            if soft.solved:
+                soft.status = SOFT
+                result = soft
         feasible = result.solved and yaw.result.solved
         if not feasible and self._previous_x is not None:
             x0 = shifted()

@@ -16,7 +16,7 @@ import dataclasses
 import numpy as np
 
 from sim.planner.command import held_over_horizon
-from sim.planner.config import GeneratorConfig
+from sim.planner.config import GeneratorConfig, MpcWeights
 from sim.planner.constraints import FootHull
 from sim.planner.generator import PatternGenerator
 from sim.planner.lipm import axis_state_at, integrate
@@ -57,7 +57,7 @@ class Walker:
         self.schedule = schedule
         self.generator = PatternGenerator(config, bases, schedule)
         #: the generator of each foot hull planned with, the configuration's first
-        self._generators = {config.hull: self.generator}
+        self._generators = {(config.hull, config.weights): self.generator}
         self.period_s = config.period_s
         self.k = 0
         self.com_state = np.array(com_state, dtype=float)
@@ -163,18 +163,20 @@ class Walker:
         self._guess_footholds(schedule.n_footholds)
         self._rescheduled()
 
-    def use_hull(self, hull: FootHull) -> None:
-        """Plan from the next solve on with the foot hull ``hull`` (eq. 11).
+    def use_hull(self, hull: FootHull, weights: MpcWeights | None = None) -> None:
+        """Plan from the next solve on with the foot hull ``hull`` (eq. 11) and ``weights``.
 
-        Recovery steps may reach further than the gait's; each hull's generator is made
-        once (its horizons condensed as first solved) and kept, so going back to the
+        Recovery steps may reach further than the gait's, and be planned with other
+        weights (None: the configuration's); each pair's generator is made once (its
+        horizons condensed as first solved) and kept, so going back to the
         configuration's hull costs nothing.
         """
-        generator = self._generators.get(hull)
+        weights = weights or self.config.weights
+        generator = self._generators.get((hull, weights))
         if generator is None:
-            config = dataclasses.replace(self.config, hull=hull)
+            config = dataclasses.replace(self.config, hull=hull, weights=weights)
             generator = PatternGenerator(config, self.generator.bases, self.schedule)
-            self._generators[hull] = generator
+            self._generators[(hull, weights)] = generator
         self.generator = generator
 
     def _rescheduled(self) -> None:

@@ -201,6 +201,16 @@ def check_feasible(scenario: Scenario, source: str) -> None:
             f"{source}: [control] recovery_backward_scale = "
             f"{control.recovery_backward_scale:g} must be 0 (recovery_reach_scale) or at least 1"
         )
+    for name in ("recovery_soft_dcm_weight", "recovery_soft_cop_weight", "recovery_cop_weight"):
+        if getattr(control, name) < 0:
+            raise ScenarioError(
+                f"{source}: [control] {name} = {getattr(control, name):g} must be at least 0"
+            )
+    if control.recovery_velocity_weight_scale <= 0:
+        raise ScenarioError(
+            f"{source}: [control] recovery_velocity_weight_scale = "
+            f"{control.recovery_velocity_weight_scale:g} must be positive"
+        )
     if control.recovery_swing_flat_s >= control.recovery_single_support_s / 2:
         raise ScenarioError(
             f"{source}: [control] recovery_swing_flat_s = {control.recovery_swing_flat_s:g} "
