@@ -59,6 +59,8 @@ GOOD = "duration_s = 2.0\n[[command]]\nstart_s = 0.0\nend_s = 1.0\nvelocity = [0
         (GOOD + "[control]\nstep_timing = 1\n", "must be true or false"),
         (GOOD + "[control]\nmin_single_support_s = 0.9\n", "at most max_single_support_s"),
         (GOOD + "[control]\nswing_speed_m_s = 0.0\n", "swing_speed_m_s must be positive"),
+        (GOOD + "[control]\nlanding_load_n = -1.0\n", "must not be negative"),
+        (GOOD + "[control]\nswing_early_height_power = 0.5\n", "must be at least 1"),
         (GOOD + "[control]\nrecovery_transfer_s = 0.0\n", "recovery_transfer_s = 0 must be"),
         (GOOD + "[control]\nrecovery_capture = 'yes'\n", "must be true or false"),
         (GOOD + "[control]\nrecovery_reach_scale = 0.5\n", "must be at least 1"),

@@ -180,6 +180,21 @@ class ControlConfig:
             over the old one. The step after it is timed from the DCM with its foothold
             (``step_timing``'s decision for that step alone) and touches down wherever it
             meets the ground. False: a foot short of its target is dragged on.
+        landing_load_n: a pushed swing foot (``landing_on_contact``) that meets the
+            ground from ``SwingConfig.arm_phase`` on and carries at least this vertical
+            force [N] has landed where it is, however far across its target's heading:
+            pushed diagonally, the swing foot meets the ground 1.5-3 cm across its target
+            while the robot rolls onto it (at 20 % of the single support, forward-inward
+            0.375 m/s: 400 N on it; backward-outward 0.525: 1750 N, the stance foot in
+            the air), and taken as a swing it was driven on across under load, and the
+            walk's support schedule kept it a swing. 0: across, only within
+            ``SwingConfig.arm_distance_m``.
+        swing_early_height_power: ``SwingConfig.early_height_power``: a swing whose
+            landing a retime (step timing) brings sooner stays up while its re-planned
+            sideways travel is under way, its height profile from the retime on run at
+            τ to this power (τ: the fraction of the time then left). Pushed outward, the
+            sped-up profile brought the foot down 4 cm short of its reference. 1: the
+            profile is only sped up; at least 1.
         outward_step_timing: a swing whose DCM error beyond the dead band points outward
             (away from the stance foot, more than along it) is timed from the DCM with
             its foothold (``step_timing``'s decision for that swing alone,
@@ -261,6 +276,8 @@ class ControlConfig:
     ik_backend: str = "auto"
     lift_delay_max_s: float = 0.0
     landing_on_contact: bool = True
+    landing_load_n: float = 0.0
+    swing_early_height_power: float = 1.0
     outward_step_timing: bool = False
     hold_edge_cop: bool = False
     hip_roll_max_rad: float = 0.0

@@ -146,7 +146,11 @@ class PushSteps:
         Call before committing ``plan``; a step it moves is counted.
         """
         t = k * self.config.period_s
-        if self._capture_walk_under_way(t):
+        capture = self._capture_walk_under_way(t)
+        # a loaded foot lands across its target in walking steps only: in a capture walk
+        # from standing it lost the backward 0.6 m/s stand (recovery_land_on_contact's)
+        self.interpolator.landing_load_n = 0.0 if capture else self.control.landing_load_n
+        if capture:
             if self.control.recovery_land_on_contact:
                 self.interpolator.land_on_contact = self.schedule.swing_foothold(t)
             infeasible = not plan.stats.feasible or plan.stats.status == SOFT

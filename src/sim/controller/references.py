@@ -141,6 +141,13 @@ class ReferenceInterpolator:
         self.land_on_contact = -1
         #: the footholds that landed so (their next step's timing may be adapted)
         self.landed_on_contact: set[int] = set()
+        #: a pushed swing foot carrying this vertical force [N] has landed wherever it is
+        #: across its target (``ControlConfig.landing_load_n``; 0: never so)
+        self.landing_load_n = 0.0
+        #: (2,) left/right measured vertical force [N]; the walking controller shares its array
+        self.normal_n = np.zeros(2)
+        #: a stance foot bearing less than this bears nothing, for ``landing_load_n`` [N]
+        self.unloaded_n = 50.0
 
     def pushed_swing_side(self) -> int:
         """The side of a pushed swing foot in the air, or -1.
@@ -247,6 +254,7 @@ class ReferenceInterpolator:
                 and (
                     swinging < 0
                     or self._near_target(swing, sole)
+                    or self._loaded_pushed_swing(swinging, side, sole)
                     or self.ground.lowest_m(side, soles, tilts) > self.swing_config.higher_ground_m
                 )
             ):
@@ -361,6 +369,30 @@ class ReferenceInterpolator:
             across = -math.sin(yaw) * dx + math.cos(yaw) * dy
             return across * across <= self.swing_config.arm_distance_m**2
         return dx * dx + dy * dy <= self.swing_config.arm_distance_m**2
+
+    def _loaded_pushed_swing(self, swinging: int, side: int, sole: np.ndarray | None) -> bool:
+        """A pushed swing foot carrying ``landing_load_n``, wide of its target or alone down.
+
+        Pushed: ``land_on_contact``. Wider: on the far side of the target from the stance
+        foot. Short of the target (towards the stance foot) it lands only once the stance
+        foot bears nothing (``unloaded_n``): a short foot dragged on to its target while
+        both feet bore weight was measured the better of the two (mid-swing
+        backward-outward pushes).
+        """
+        if self.landing_load_n <= 0.0 or swinging != self.land_on_contact or sole is None:
+            return False
+        normal = self.normal_n
+        if float(normal[side]) < self.landing_load_n:
+            return False
+        if float(normal[1 - side]) < self.unloaded_n:
+            return True
+        swing = self._swing
+        yaw = swing.target[2]
+        c, s = math.cos(yaw), math.sin(yaw)
+        across = -s * (sole[0] - swing.target[0]) + c * (sole[1] - swing.target[1])
+        stance = self._stance_pose[1 - side]
+        stance_across = -s * (stance[0] - swing.target[0]) + c * (stance[1] - swing.target[1])
+        return across * stance_across < 0.0
 
     def landed_early(self) -> tuple[int, np.ndarray] | None:
         """(foothold, (x, y, yaw)) of a swing foot down before its planned land time, or None.

@@ -54,6 +54,12 @@ class SwingConfig:
         higher_ground_m: a foot that touched down with its sole measured more than this
             above the planned ground has met higher ground (a floor step, a slope), not
             its own compliance (a few mm): it stands where it stopped [m].
+        early_height_power: a swing whose landing a retime brings sooner follows its
+            height profile from the retime on at the phase s_r + (1 - s_r) τᵖ (τ: the
+            fraction of the time left then, p this power), so it stays up while the
+            re-planned horizontal travel is under way and comes down in the last part:
+            pushed outward, the sped-up profile brought the foot down with 4 cm of its
+            sideways travel still to go. 1: the profile is only sped up.
     """
 
     apex_m: float = 0.05
@@ -65,6 +71,7 @@ class SwingConfig:
     late_ramp_s: float = 0.02
     late_depth_m: float = 0.04
     higher_ground_m: float = 0.005
+    early_height_power: float = 1.0
 
 
 def quintic(p0: np.ndarray, v0: np.ndarray, a0: np.ndarray, p1: np.ndarray, duration_s: float):
@@ -139,6 +146,10 @@ class SwingFoot:
         self._move_until = land_s - config.flat_s
         # the phase s(t) runs from (t_w, s_w) to (land_s, 1): (lift_s, 0) until retimed
         self._warp = (lift_s, 0.0)
+        # the height profile's phase: from (t_h, s_h) to (land_s, 1) as τᵖ (p: 1 unless
+        # a retime brought the landing sooner, ``early_height_power``)
+        self._height_warp = (lift_s, 0.0, 1.0)
+        self._height_held = False
 
     def retime(self, t: float, land_s: float) -> None:
         """Land at ``land_s`` instead (step timing adaptation), re-planned from time t.
@@ -151,6 +162,12 @@ class SwingFoot:
         if self._frozen is not None or land_s == self.land_s:
             return
         s_now = self.phase(t)
+        sooner = land_s < self.land_s
+        if t > self.lift_s:
+            s_height, _ = self._height_phase(t)
+            power = self.config.early_height_power if sooner else 1.0
+            self._height_warp = (t, min(max(s_height, 0.0), 1.0), power)
+            self._height_held = self._height_held or power != 1.0
         self._warp = (t, min(max(s_now, 0.0), 1.0)) if t > self.lift_s else (self.lift_s, 0.0)
         self.land_s = land_s
         move_until = land_s - self.config.flat_s
@@ -219,8 +236,13 @@ class SwingFoot:
             return z * (1.0 - blend), -z * rate / window
         if t > self.land_s:
             return self._late_descent(t - self.land_s)
-        s = min(1.0, max(0.0, self.phase(t)))
-        span = self._phase_span()  # dt/ds: the single support's duration unless retimed
+        if self._height_held:
+            s, rate = self._height_phase(t)  # rate: ds/dt
+            span = 1.0 / rate if rate > 0.0 else np.inf
+        else:
+            s = self.phase(t)
+            span = self._phase_span()  # dt/ds: the single support's duration unless retimed
+        s = min(1.0, max(0.0, s))
         # the landing term's slope at land, -v unless retimed (then v times the speed-up)
         landing = cfg.late_speed_m_s if self._warp[1] == 0.0 else self._landing_m / span
         bell = 4.0 * s * (1.0 - s)
@@ -234,6 +256,19 @@ class SwingFoot:
             z += self.start_height_m * (1.0 - blend)
             dz -= self.start_height_m * rate / span
         return float(z), float(dz)
+
+    def _height_phase(self, t: float) -> tuple[float, float]:
+        """The height profile's phase at t and its rate [1/s].
+
+        :meth:`phase` until a retime brings the landing sooner with ``early_height_power``
+        above 1; from then on s_r + (1 - s_r) τᵖ from that retime's (t_r, s_r).
+        """
+        if not self._height_held:
+            return self.phase(t), 1.0 / self._phase_span()
+        t_h, s_h, power = self._height_warp
+        left_s = self.land_s - t_h
+        tau = min(1.0, max(0.0, (t - t_h) / left_s))
+        return s_h + (1.0 - s_h) * tau**power, (1.0 - s_h) * power * tau ** (power - 1.0) / left_s
 
     def phase(self, t: float) -> float:
         """Phase of the single support at t: 0 at lift-off, 1 at the planned land time."""

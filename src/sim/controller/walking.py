@@ -92,6 +92,11 @@ class WalkingController:
         footholds, com_state = initial_state(robot, schedule)
         self.walker = Walker(config, bases, schedule, footholds, com_state)
         self.interpolator = ReferenceInterpolator(self.walker)
+        if self.control.swing_early_height_power != 1.0:
+            self.interpolator.swing_config = dataclasses.replace(
+                self.interpolator.swing_config,
+                early_height_power=self.control.swing_early_height_power,
+            )
         #: the schedule grown from the command as it comes (``stepping = "online"``)
         self.online = OnlineStepping(self.walker) if self.control.stepping == "online" else None
         polygon = config.polygon
@@ -138,6 +143,8 @@ class WalkingController:
         self.push = PushSteps(
             self.walker, self.interpolator, self.estimate, config, self.control, dt_s
         )
+        self.interpolator.landing_load_n = self.control.landing_load_n
+        self.interpolator.normal_n = self.push.normal_n  # the feet's forces, set every tick
         #: the hip strategy across the feet (``hip_roll_max_rad``; 0: upright)
         control = self.control
         self.trunk_roll = TrunkRoll(

@@ -216,6 +216,11 @@ def check_feasible(scenario: Scenario, source: str) -> None:
             f"{source}: [control] recovery_swing_flat_s = {control.recovery_swing_flat_s:g} "
             "must be below half of recovery_single_support_s (negative: the gait's)"
         )
+    if not control.swing_early_height_power >= 1:
+        raise ScenarioError(
+            f"{source}: [control] swing_early_height_power = "
+            f"{control.swing_early_height_power:g} must be at least 1"
+        )
     if control.swing_speed_m_s <= 0:
         raise ScenarioError(f"{source}: [control] swing_speed_m_s must be positive")
     for name in (
@@ -227,6 +232,7 @@ def check_feasible(scenario: Scenario, source: str) -> None:
         "recovery_forward_m",
         "recovery_outward_m",
         "lift_delay_max_s",
+        "landing_load_n",
         "hip_roll_max_rad",
         "hip_roll_margin_m",
         "hip_roll_inner_m",
