@@ -22,9 +22,9 @@ def _inward_push_at_mid_swing(control: ControlConfig):
 
 
 def test_the_stance_ankle_rolls_the_cop_back_from_the_edge_only_without_the_key():
-    assert ControlConfig().hold_edge_cop is False
-    pulled = _inward_push_at_mid_swing(ControlConfig())
-    held = _inward_push_at_mid_swing(ControlConfig(hold_edge_cop=True))
+    assert ControlConfig().hold_edge_cop is True  # the default since issue 14's lateral round
+    pulled = _inward_push_at_mid_swing(ControlConfig(hold_edge_cop=False))
+    held = _inward_push_at_mid_swing(ControlConfig())
     t = pulled.trajectory["t"]
     window = (t > 3.05) & (t < 3.25)
     # the left (stance) sole's roll offset: the DCM feedback wants the CoP past the outer

@@ -10,8 +10,8 @@ from sim.runs.full import simulate_full
 from sim.world.perturbations import Push
 
 MASS_KG = 90.27
-#: outward step timing with the CoP held on the stance sole's edge (both off by default)
-EDGE = ControlConfig(outward_step_timing=True, hold_edge_cop=True)
+#: the default (outward step timing, the CoP held on the stance sole's edge) without the key
+EDGE = ControlConfig(landing_load_n=0.0)
 
 
 def _backward_outward_push_at_20_percent(control: ControlConfig):
@@ -26,7 +26,9 @@ def _backward_outward_push_at_20_percent(control: ControlConfig):
 
 
 def test_a_loaded_swing_foot_across_its_target_lands_only_with_the_key():
-    assert ControlConfig().landing_load_n == 0.0
+    defaults = ControlConfig()
+    assert defaults.landing_load_n == 300.0
+    assert defaults.outward_step_timing and defaults.hold_edge_cop
     # the right foot meets the ground at 2.88 s 3 cm inside its target and takes the
     # robot's weight (the stance foot lifts at 2.92 s): without the key it is still a
     # swing, driven on outward under load until its retimed landing, and the robot falls

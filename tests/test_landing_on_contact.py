@@ -30,6 +30,9 @@ DRAGGED_ON = ControlConfig(
     recovery_forward_m=0.0,
     recovery_outward_m=0.0,
     swing_forward_speed_m_s=0.0,
+    outward_step_timing=False,
+    hold_edge_cop=False,
+    landing_load_n=0.0,
 )
 
 

@@ -29,6 +29,9 @@ LOCATION_ONLY = ControlConfig(
     swing_forward_speed_m_s=0.0,
     recovery_from_standing=False,
     recovery_capture=False,
+    outward_step_timing=False,
+    hold_edge_cop=False,
+    landing_load_n=0.0,
     **PREVIOUS_CAPTURE,
 )
 TIMING = dataclasses.replace(LOCATION_ONLY, step_timing=True)

@@ -40,14 +40,19 @@ def test_off_by_default():
     assert swing_attitude(ControlConfig(), DT_S) is None
 
 
+#: the default before the lateral round's keys (measured with it: the default now walks on
+#: after this push, docs/benchmarks.md)
+BEFORE_LATERAL = ControlConfig(outward_step_timing=False, hold_edge_cop=False, landing_load_n=0.0)
+
+
 def test_a_backward_push_the_default_falls_under_is_caught_with_the_sole_held_level():
     # pushed back by 0.6 m/s, the robot rotates over its stance heel and the swing foot
     # turns with it, heel down by 0.14 rad, meets the ground early and the robot falls;
     # with the correction the sole stays within 0.03 rad of level until it lands
-    default = pushed_at_mid_swing(-0.6)
+    default = pushed_at_mid_swing(-0.6, BEFORE_LATERAL)
     assert default.fell
     assert swing_pitch_before_landing(default) > 0.1
-    result = pushed_at_mid_swing(-0.6, ControlConfig(swing_attitude_gain=1.0))
+    result = pushed_at_mid_swing(-0.6, dataclasses.replace(BEFORE_LATERAL, swing_attitude_gain=1.0))
     assert not result.fell
     assert swing_pitch_before_landing(result) < 0.03
 

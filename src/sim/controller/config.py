@@ -180,14 +180,18 @@ class ControlConfig:
             over the old one. The step after it is timed from the DCM with its foothold
             (``step_timing``'s decision for that step alone) and touches down wherever it
             meets the ground. False: a foot short of its target is dragged on.
-        landing_load_n: a pushed swing foot (``landing_on_contact``) that meets the
-            ground from ``SwingConfig.arm_phase`` on and carries at least this vertical
-            force [N] has landed where it is, however far across its target's heading:
-            pushed diagonally, the swing foot meets the ground 1.5-3 cm across its target
-            while the robot rolls onto it (at 20 % of the single support, forward-inward
-            0.375 m/s: 400 N on it; backward-outward 0.525: 1750 N, the stance foot in
-            the air), and taken as a swing it was driven on across under load, and the
-            walk's support schedule kept it a swing. 0: across, only within
+        landing_load_n: a pushed swing foot (``landing_on_contact``) of a walking step
+            that meets the ground from ``SwingConfig.arm_phase`` on carrying at least
+            this vertical force [N] has landed where it is, however far across its
+            target's heading, when it stands wider than the target (away from the stance
+            foot) or the stance foot bears nothing: pushed diagonally early in the swing,
+            the robot rolls onto a swing foot 1.5-3 cm across its target (20 % of the
+            single support, forward-inward 0.375 m/s: 400 N on it, 1.5 cm wide;
+            backward-outward 0.525: 1750 N, the stance foot in the air), and kept a swing
+            it was driven on under load and the support schedule kept it in the air. A
+            foot short of its target with both feet loaded is still dragged on (landed,
+            mid-swing backward-outward 0.45 fell), and capture walks from standing keep
+            their rule (landed, standing backward 0.6 fell). 0: across, only within
             ``SwingConfig.arm_distance_m``.
         swing_early_height_power: ``SwingConfig.early_height_power``: a swing whose
             landing a retime (step timing) brings sooner stays up while its re-planned
@@ -276,10 +280,10 @@ class ControlConfig:
     ik_backend: str = "auto"
     lift_delay_max_s: float = 0.0
     landing_on_contact: bool = True
-    landing_load_n: float = 0.0
+    landing_load_n: float = 300.0
     swing_early_height_power: float = 1.0
-    outward_step_timing: bool = False
-    hold_edge_cop: bool = False
+    outward_step_timing: bool = True
+    hold_edge_cop: bool = True
     hip_roll_max_rad: float = 0.0
     hip_roll_shift_m: float = 0.03
     hip_roll_margin_m: float = 0.01
