@@ -84,6 +84,24 @@ def test_the_cpp_tick_follows_with_other_gains_and_the_admittance():
 
 
 @needs_library
+def test_the_cpp_tick_holds_an_edge_cop_as_the_python_one_does():
+    """hold_edge_cop on, with gains that drive the desired ZMP past the soles' edges."""
+    config = dataclasses.replace(StabiliserConfig(), hold_edge_cop=True, dcm_gain=40.0)
+    lockstep(config)
+    # the rule acted on these inputs: without it the ankles move otherwise
+    held, pulled = (
+        Stabiliser(dataclasses.replace(config, hold_edge_cop=on), DT, MASS, HEIGHT, HALF)
+        for on in (True, False)
+    )
+    differ = 0
+    for reference, estimate, wrenches in walking_inputs(2000):
+        a = held.update(reference, estimate, wrenches).foot_tilt
+        b = pulled.update(reference, estimate, wrenches).foot_tilt
+        differ += not np.array_equal(a, b)
+    assert differ > 100
+
+
+@needs_library
 def test_the_cpp_tick_disabled_gives_the_dcm_error_alone():
     lockstep(dataclasses.replace(StabiliserConfig(), enabled=False), n_ticks=200)
 

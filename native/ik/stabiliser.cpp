@@ -30,6 +30,7 @@ enum ConfigIndex
   kForceDifferenceMax,
   kContactForce,
   kWeight,
+  kHoldEdgeCop,  // 1: the ankle leaves a CoP on an edge the DCM feedback wants it beyond
   kConfigSize,
 };
 
@@ -82,6 +83,28 @@ void nearest_in_sole(const Stabiliser &st, const double *p, const double *sole, 
   const double ly = py_min(hy, py_max(-hy, -s * dx + c * dy));
   out[0] = sole[0] + c * lx - s * ly;
   out[1] = sole[1] + s * lx + c * ly;
+}
+
+// Stabiliser._hold_edge: per sole axis, zero the torque error that would pull a measured CoP
+// back from beyond the shrunk sole when the desired ZMP is beyond it on the same side.
+void hold_edge(const Stabiliser &st, double *errors, const double *desired, double cop_x,
+               double cop_y, const double *sole)
+{
+  const double c = std::cos(sole[3]), s = std::sin(sole[3]);
+  const double dx = desired[0] - sole[0], dy = desired[1] - sole[1];
+  const double px = cop_x - sole[0], py = cop_y - sole[1];
+  const double local_desired[2] = {c * dx + s * dy, -s * dx + c * dy};  // along, across
+  const double local_cop[2] = {c * px + s * py, -s * px + c * py};
+  const double inner_half[2] = {st.c[kInnerHalfX], st.c[kInnerHalfY]};
+  // the roll error (index 0) moves the CoP across the sole (axis 1), the pitch error along it
+  const int pairs[2][2] = {{0, 1}, {1, 0}};
+  for (const auto &pair : pairs)
+  {
+    const int error_index = pair[0], axis = pair[1];
+    const double half = inner_half[axis], wanted = local_desired[axis], at = local_cop[axis];
+    if ((wanted > half && at > half) || (wanted < -half && at < -half))
+      errors[error_index] = 0.0;
+  }
 }
 
 void update(Stabiliser &st)
@@ -161,7 +184,9 @@ void update(Stabiliser &st)
       const double tx = fz * (cop_y - targets[side][1]);
       const double ty = -fz * (cop_x - targets[side][0]);
       const double cy = std::cos(sole[3]), sy = std::sin(sole[3]);
-      const double errors[2] = {cy * tx + sy * ty, -sy * tx + cy * ty};
+      double errors[2] = {cy * tx + sy * ty, -sy * tx + cy * ty};
+      if (c[kHoldEdgeCop] != 0.0)
+        hold_edge(st, errors, zmp_desired, cop_x, cop_y, sole);
       for (int i = 0; i < 2; ++i)
       {
         const double rate = clip(c[kFootDamping] * errors[i], rate_max);

@@ -210,8 +210,8 @@ class ControlConfig:
             comes back with it. False: the foothold alone is moved.
         hold_edge_cop: the stabiliser's foot damping leaves a CoP that the DCM feedback
             wants beyond the sole's margin where it is, on the edge, instead of pulling it
-            back to the margin (``StabiliserConfig.hold_edge_cop``; the Python stabiliser
-            runs, also with the C++ IK). Pulled back, the ankle rolls the stance sole
+            back to the margin (``StabiliserConfig.hold_edge_cop``; the C++ stabiliser
+            has the same rule). Pulled back, the ankle rolls the stance sole
             (up to ``foot_tilt_max_rad``) and holds the other foot off the ground. False:
             always pulled back.
         hip_roll_max_rad: the hip strategy across the feet (controller/hip_strategy.py):

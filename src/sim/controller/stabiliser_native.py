@@ -49,7 +49,7 @@ class CompiledStabiliser(Stabiliser):
              c.dcm_integral_leak_s, c.dcm_integral_max_m, *self._inner_half, c.foot_damping,
              c.foot_tilt_rate_max, c.foot_tilt_max_rad, c.foot_tilt_leak_s,
              c.force_difference_gain, c.force_difference_leak_s, c.force_difference_max_m,
-             c.contact_force_n, self.weight_n],
+             c.contact_force_n, self.weight_n, 1.0 if c.hold_edge_cop else 0.0],
             dtype=float,
         )  # fmt: skip
         self._wrenches = np.zeros((2, 6))

@@ -116,9 +116,8 @@ class WalkingController:
 
             stabiliser_class, estimator_class = CompiledStabiliser, CompiledComEstimator
         stabiliser = stabiliser or StabiliserConfig()
-        if self.control.hold_edge_cop:  # the Python tick's alone (the C++ one has no such rule)
+        if self.control.hold_edge_cop:
             stabiliser = dataclasses.replace(stabiliser, hold_edge_cop=True)
-            stabiliser_class = Stabiliser
         self.stabiliser = stabiliser_class(
             stabiliser,
             dt_s,
