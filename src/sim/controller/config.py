@@ -244,6 +244,23 @@ class ControlConfig:
         swing_attitude_sagittal_only: with ``swing_attitude_gain``, only a swing whose DCM
             error points along the stance foot when it is first pushed (its forward or
             backward part at least twice its lateral one) is corrected.
+        landing_on_contact_anywhere: with ``landing_on_contact``, a pushed swing foot
+            touches down wherever it meets the ground, across its target's heading too
+            (not only within ``SwingConfig.arm_distance_m`` of it). Pushed diagonally, the
+            robot rotates over its stance sole's corner and the swing foot meets the
+            ground short of its target across the heading as well; not taken as a
+            touchdown, its reference goes on and the leg, pressed into the ground and
+            dragged towards it (2.7 kN, 1 kN backward for 50 ms), throws the body up and
+            back.
+        stance_attitude_gain: share of a stance sole's measured tilt (against what the
+            IK is asked for) added to its IK target while a pushed swing is in the air
+            and ``stance_attitude_hold_s`` after it, so the IK's model stands on the sole
+            as it is (rotating over its toe or heel) and its upright torso is upright in
+            the world (controller/stance_attitude.py). 0: off; at most 1.
+        stance_attitude_hold_s: with ``stance_attitude_gain``, how long after a pushed
+            swing touched down the feet on the ground are still followed [s].
+        stance_attitude_roll: with ``stance_attitude_gain``, the roll is followed too
+            (False: pitch only).
     """
 
     replan_dcm_threshold_m: float = math.inf
@@ -292,3 +309,7 @@ class ControlConfig:
     swing_attitude_gain: float = 0.0
     swing_attitude_roll: bool = True
     swing_attitude_sagittal_only: bool = False
+    landing_on_contact_anywhere: bool = False
+    stance_attitude_gain: float = 0.0
+    stance_attitude_hold_s: float = 0.3
+    stance_attitude_roll: bool = False

@@ -139,6 +139,9 @@ class ReferenceInterpolator:
         #: it touches down on contact wherever it is along its target's heading, and its
         #: landing moves to then (-1: none)
         self.land_on_contact = -1
+        #: that swing touches down wherever it meets the ground, across its target's
+        #: heading too (``ControlConfig.landing_on_contact_anywhere``)
+        self.land_anywhere = False
         #: the footholds that landed so (their next step's timing may be adapted)
         self.landed_on_contact: set[int] = set()
         #: a pushed swing foot carrying this vertical force [N] has landed wherever it is
@@ -365,6 +368,8 @@ class ReferenceInterpolator:
         if self._swing_foothold - 1 in self.landed_on_contact:
             return True  # the step after an early landing: wherever it meets the ground
         if self._swing_foothold == self.land_on_contact:
+            if self.land_anywhere:
+                return True
             yaw = swing.target[2]
             across = -math.sin(yaw) * dx + math.cos(yaw) * dy
             return across * across <= self.swing_config.arm_distance_m**2

@@ -28,6 +28,7 @@ from sim.controller.online_steps import OnlineStepping
 from sim.controller.push_steps import PushSteps
 from sim.controller.references import ReferenceInterpolator, WalkReference
 from sim.controller.stabiliser import Stabiliser, StabiliserConfig, StabiliserOutput
+from sim.controller.stance_attitude import stance_attitude, stance_offsets
 from sim.controller.swing_attitude import pushed_swing_offsets, swing_attitude
 from sim.errors import BadInput
 from sim.maths import GRAVITY_M_S2, sole_rotation, yaw_of_rotation
@@ -97,6 +98,7 @@ class WalkingController:
                 self.interpolator.swing_config,
                 early_height_power=self.control.swing_early_height_power,
             )
+        self.interpolator.land_anywhere = self.control.landing_on_contact_anywhere
         #: the schedule grown from the command as it comes (``stepping = "online"``)
         self.online = OnlineStepping(self.walker) if self.control.stepping == "online" else None
         polygon = config.polygon
@@ -158,6 +160,8 @@ class WalkingController:
         )
         #: a pushed swing sole held level and at its height in the world (None: off)
         self.attitude = swing_attitude(self.control, dt_s)
+        #: a pushed robot's stance sole followed as it tilts (None: off)
+        self.stance_attitude = stance_attitude(self.control, dt_s)
         #: this tick's (roll, pitch, height) offsets per side (None: none)
         self._attitude_offsets: list[list[float]] | None = None
         self._loaded = np.zeros(2, dtype=bool)
@@ -271,6 +275,8 @@ class WalkingController:
             self._attitude_offsets = pushed_swing_offsets(
                 self.attitude, self.interpolator, estimator, ref, correction, self.push.dcm_error()
             )
+        if self.stance_attitude is not None:
+            self._add_stance_offsets(estimator, correction, touching)
         self._set_targets(ref, correction)
         if self.trunk_roll.max_rad > 0.0:
             self._lean_trunk(ref)
@@ -281,6 +287,22 @@ class WalkingController:
             q = self.ik.solve_flat(ref.waist_yaw)
         self.ik_us = (time.perf_counter() - start) * 1e6
         return q
+
+    def _add_stance_offsets(self, estimator, correction, touching) -> None:
+        """The stance soles' tilt offsets (``stance_attitude_gain``) added to this tick's."""
+        stance = stance_offsets(
+            self.stance_attitude, self.interpolator, estimator, correction, touching
+        )
+        if stance is None:
+            return
+        swing = self._attitude_offsets if self.attitude is not None else None
+        if swing is None:
+            swing = self._attitude_offsets = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
+        else:
+            swing = self._attitude_offsets = [list(o) for o in swing]
+        for side in (0, 1):
+            swing[side][0] += stance[side][0]
+            swing[side][1] += stance[side][1]
 
     def _correct_landed_footholds(self, t: float) -> None:
         """Put each foothold that has landed (and settled) where its foot really is.

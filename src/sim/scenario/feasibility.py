@@ -257,6 +257,13 @@ def check_feasible(scenario: Scenario, source: str) -> None:
             f"{source}: [control] swing_attitude_gain = {control.swing_attitude_gain:g} "
             "must be in [0, 1] (0: off; 1: all of the measured error corrected)"
         )
+    if not 0 <= control.stance_attitude_gain <= 1:
+        raise ScenarioError(
+            f"{source}: [control] stance_attitude_gain = {control.stance_attitude_gain:g} "
+            "must be in [0, 1] (0: off; 1: all of the measured tilt followed)"
+        )
+    if not control.stance_attitude_hold_s >= 0:
+        raise ScenarioError(f"{source}: [control] stance_attitude_hold_s must be >= 0")
     if control.replan_dcm_threshold_m <= 0:
         raise ScenarioError(
             f"{source}: [control] replan_dcm_threshold_m must be positive (inf: never re-plan)"
