@@ -2,6 +2,7 @@
 landing_on_contact_anywhere, controller/references.py)."""
 
 import dataclasses
+import math
 
 import numpy as np
 
@@ -49,3 +50,28 @@ def test_a_diagonally_pushed_foot_is_not_pressed_into_the_ground():
     default_peak_n, default_vx = landing_window(pushed_forward_outward())
     assert default_peak_n > 2000.0 and default_vx < 0.0
     assert peak_n < 1500.0 and vx > 0.1
+
+
+def second_step_landing_s(control: ControlConfig) -> float:
+    """When the step after a 0.3 m/s backward-inward double-support push lands [s] (inf: not
+    by the end of the run)."""
+    force = 0.3 * MASS_KG / 0.05 * np.sqrt(0.5)
+    push = Push(2.325, 0.05, (-force, force, 0.0))
+    walk = dataclasses.replace(
+        scenarios.load("forward"), duration_s=3.8, pushes=(push,), control=control
+    )
+    result = simulate_full(walk, BasisChoice("pulse").build(16))
+    footsteps = result.trajectory["footsteps"]  # the landed ones
+    return float(footsteps[5, 0]) if len(footsteps) > 5 else math.inf
+
+
+def test_a_contact_farther_across_than_the_bound_is_not_a_touchdown():
+    # the second step meets the ground at 3.53 s some 0.2-0.3 m across its target's
+    # heading (the adjustment moved the target outward): anywhere, that is its landing;
+    # within 0.1 m, it is not, and the foot lands later (after the run's 3.8 s)
+    anywhere = second_step_landing_s(ControlConfig(landing_on_contact_anywhere=True))
+    bounded = second_step_landing_s(
+        ControlConfig(landing_on_contact_anywhere=True, landing_on_contact_across_m=0.1)
+    )
+    assert anywhere < 3.6
+    assert bounded > anywhere + 0.1

@@ -252,6 +252,9 @@ class ControlConfig:
             touchdown, its reference goes on and the leg, pressed into the ground and
             dragged towards it (2.7 kN, 1 kN backward for 50 ms), throws the body up and
             back.
+        landing_on_contact_across_m: with ``landing_on_contact_anywhere``, how far across
+            its target's heading a pushed swing's contact may be and still be its
+            touchdown [m] (inf: anywhere).
         stance_attitude_gain: share of a stance sole's measured tilt (against what the
             IK is asked for) added to its IK target while a pushed swing is in the air
             and ``stance_attitude_hold_s`` after it, so the IK's model stands on the sole
@@ -310,6 +313,7 @@ class ControlConfig:
     swing_attitude_roll: bool = True
     swing_attitude_sagittal_only: bool = False
     landing_on_contact_anywhere: bool = False
+    landing_on_contact_across_m: float = math.inf
     stance_attitude_gain: float = 0.0
     stance_attitude_hold_s: float = 0.3
     stance_attitude_roll: bool = False

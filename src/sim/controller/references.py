@@ -142,6 +142,9 @@ class ReferenceInterpolator:
         #: that swing touches down wherever it meets the ground, across its target's
         #: heading too (``ControlConfig.landing_on_contact_anywhere``)
         self.land_anywhere = False
+        #: with ``land_anywhere``: how far across the heading [m]
+        #: (``ControlConfig.landing_on_contact_across_m``)
+        self.land_anywhere_across_m = math.inf
         #: the footholds that landed so (their next step's timing may be adapted)
         self.landed_on_contact: set[int] = set()
         #: a pushed swing foot carrying this vertical force [N] has landed wherever it is
@@ -368,10 +371,10 @@ class ReferenceInterpolator:
         if self._swing_foothold - 1 in self.landed_on_contact:
             return True  # the step after an early landing: wherever it meets the ground
         if self._swing_foothold == self.land_on_contact:
-            if self.land_anywhere:
-                return True
             yaw = swing.target[2]
             across = -math.sin(yaw) * dx + math.cos(yaw) * dy
+            if self.land_anywhere:
+                return abs(across) <= self.land_anywhere_across_m
             return across * across <= self.swing_config.arm_distance_m**2
         return dx * dx + dy * dy <= self.swing_config.arm_distance_m**2
 

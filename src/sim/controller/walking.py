@@ -99,6 +99,7 @@ class WalkingController:
                 early_height_power=self.control.swing_early_height_power,
             )
         self.interpolator.land_anywhere = self.control.landing_on_contact_anywhere
+        self.interpolator.land_anywhere_across_m = self.control.landing_on_contact_across_m
         #: the schedule grown from the command as it comes (``stepping = "online"``)
         self.online = OnlineStepping(self.walker) if self.control.stepping == "online" else None
         polygon = config.polygon

@@ -257,6 +257,10 @@ def check_feasible(scenario: Scenario, source: str) -> None:
             f"{source}: [control] swing_attitude_gain = {control.swing_attitude_gain:g} "
             "must be in [0, 1] (0: off; 1: all of the measured error corrected)"
         )
+    if not control.landing_on_contact_across_m > 0:
+        raise ScenarioError(
+            f"{source}: [control] landing_on_contact_across_m must be positive (inf: anywhere)"
+        )
     if not 0 <= control.stance_attitude_gain <= 1:
         raise ScenarioError(
             f"{source}: [control] stance_attitude_gain = {control.stance_attitude_gain:g} "
