@@ -150,6 +150,9 @@ class PushSteps:
         # a loaded foot lands across its target in walking steps only: in a capture walk
         # from standing it lost the backward 0.6 m/s stand (recovery_land_on_contact's)
         self.interpolator.landing_load_n = 0.0 if capture else self.control.landing_load_n
+        # a capture walk's steps land on contact by the old rule (its standing row lost
+        # two cells with landing_on_contact_anywhere)
+        self.interpolator.land_anywhere = self.control.landing_on_contact_anywhere and not capture
         if capture:
             if self.control.recovery_land_on_contact:
                 self.interpolator.land_on_contact = self.schedule.swing_foothold(t)
