@@ -14,6 +14,9 @@ from sim.world.perturbations import Push
 
 MASS_KG = 90.27
 PUSH_S = 2.54  # 20 % of the third single support (the push matrix's ss20 row)
+#: the lateral keys as they were when these cases were traced (they are on by default now,
+#: and with them these pushes take another course)
+BEFORE_LATERAL = {"outward_step_timing": False, "hold_edge_cop": False, "landing_load_n": 0.0}
 
 
 def pushed_forward_outward(control: ControlConfig | None = None):
@@ -45,9 +48,13 @@ def test_a_diagonally_pushed_foot_is_not_pressed_into_the_ground():
     # pushed forward-outward, the swing foot meets the ground short across its target's
     # heading too: by default not a touchdown, the leg is pressed down and dragged on,
     # 2.7 kN, and the CoM's forward velocity turns backward; anywhere, it lands on contact
-    anywhere = pushed_forward_outward(ControlConfig(landing_on_contact_anywhere=True))
+    anywhere = pushed_forward_outward(
+        ControlConfig(landing_on_contact_anywhere=True, **BEFORE_LATERAL)
+    )
     peak_n, vx = landing_window(anywhere)
-    default_peak_n, default_vx = landing_window(pushed_forward_outward())
+    default_peak_n, default_vx = landing_window(
+        pushed_forward_outward(ControlConfig(**BEFORE_LATERAL))
+    )
     assert default_peak_n > 2000.0 and default_vx < 0.0
     assert peak_n < 1500.0 and vx > 0.1
 
@@ -69,9 +76,13 @@ def test_a_contact_farther_across_than_the_bound_is_not_a_touchdown():
     # the second step meets the ground at 3.53 s some 0.2-0.3 m across its target's
     # heading (the adjustment moved the target outward): anywhere, that is its landing;
     # within 0.1 m, it is not, and the foot lands later (after the run's 3.8 s)
-    anywhere = second_step_landing_s(ControlConfig(landing_on_contact_anywhere=True))
+    anywhere = second_step_landing_s(
+        ControlConfig(landing_on_contact_anywhere=True, **BEFORE_LATERAL)
+    )
     bounded = second_step_landing_s(
-        ControlConfig(landing_on_contact_anywhere=True, landing_on_contact_across_m=0.1)
+        ControlConfig(
+            landing_on_contact_anywhere=True, landing_on_contact_across_m=0.1, **BEFORE_LATERAL
+        )
     )
     assert anywhere < 3.6
     assert bounded > anywhere + 0.1
